@@ -1,0 +1,90 @@
+cmake_minimum_required(VERSION 3.20)
+project(nhtrack VERSION 0.1.0 LANGUAGES CXX)
+
+option(NHTRACK_BUILD_TESTS "Build the nhtrack test suite" ON)
+option(NHTRACK_BUILD_BENCHMARKS "Build the nhtrack Google Benchmark suite" OFF)
+option(NHTRACK_BUILD_CLI "Build the nhtrack command-line tool" ON)
+option(NHTRACK_BUILD_EXAMPLES "Build the numbered examples" ON)
+option(NHTRACK_WITH_MUJOCO "Build the MuJoCo plant (needs libmujoco-dev)" ON)
+option(NHTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+set(NHTRACK_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(NHTRACK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_library(nhtrack
+  src/core/error.cpp
+  src/model/robot.cpp
+  src/reference/reference.cpp
+  src/control/velocity_controller.cpp
+  src/control/adaptive_torque.cpp
+  src/disturbance/disturbance.cpp
+  src/sim/closed_loop.cpp
+  src/sim/simulator.cpp
+  src/sim/summary.cpp
+  src/io/scenario.cpp
+  src/io/output.cpp
+)
+add_library(nhtrack::nhtrack ALIAS nhtrack)
+target_include_directories(nhtrack PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(nhtrack PUBLIC Eigen3::Eigen Boost::headers PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_options(nhtrack PRIVATE ${NHTRACK_WARNINGS})
+set_target_properties(nhtrack PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME nhtrack)
+target_compile_definitions(nhtrack PRIVATE NHTRACK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+if(NHTRACK_BUILD_CLI)
+  find_package(CLI11 REQUIRED)
+  add_executable(nhtrack_cli cli/main.cpp cli/figures.cpp)
+  set_target_properties(nhtrack_cli PROPERTIES OUTPUT_NAME nhtrack)
+  target_link_libraries(nhtrack_cli PRIVATE nhtrack CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_compile_options(nhtrack_cli PRIVATE ${NHTRACK_WARNINGS})
+  install(TARGETS nhtrack_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+if(NHTRACK_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+if(NHTRACK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(NHTRACK_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# install and package config
+install(TARGETS nhtrack EXPORT nhtrackTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/nhtrack DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/nhtrack/scenarios)
+install(EXPORT nhtrackTargets NAMESPACE nhtrack:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/nhtrack)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/nhtrackConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/nhtrackConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/nhtrack)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/nhtrackConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/nhtrackConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/nhtrackConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/nhtrack)
