@@ -37,9 +37,7 @@ add_library(nhtrack
   src/disturbance/disturbance.cpp
   src/sim/closed_loop.cpp
   src/sim/simulator.cpp
-  src/sim/summary.cpp
-  src/io/scenario.cpp
-  src/io/output.cpp
+  src/sim/scenario.cpp
 )
 add_library(nhtrack::nhtrack ALIAS nhtrack)
 target_include_directories(nhtrack PUBLIC
@@ -50,7 +48,7 @@ target_compile_options(nhtrack PRIVATE ${NHTRACK_WARNINGS})
 set_target_properties(nhtrack PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME nhtrack)
 target_compile_definitions(nhtrack PRIVATE NHTRACK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
-if(NHTRACK_BUILD_CLI)
+if(NHTRACK_BUILD_CLI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
   find_package(CLI11 REQUIRED)
   add_executable(nhtrack_cli cli/main.cpp cli/figures.cpp)
   set_target_properties(nhtrack_cli PROPERTIES OUTPUT_NAME nhtrack)
@@ -59,11 +57,11 @@ if(NHTRACK_BUILD_CLI)
   install(TARGETS nhtrack_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
-if(NHTRACK_BUILD_EXAMPLES)
+if(NHTRACK_BUILD_EXAMPLES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt)
   add_subdirectory(examples)
 endif()
 
-if(NHTRACK_BUILD_TESTS)
+if(NHTRACK_BUILD_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
   enable_testing()
   add_subdirectory(tests)
 endif()

@@ -1,0 +1,57 @@
+// Differential-drive robot: kinematics (paper eqs. 5, 7a), reduced dynamics (6), wheel map (22).
+//
+// Kinematics (7a), with q = (x, y, theta) and x2 = (v, w):
+//   dx/dt = v cos(theta),  dy/dt = v sin(theta),  dtheta/dt = w.
+//
+// Reduced dynamics (6) with C = 0 and viscous friction G(x2) = (b_v v, b_w w):
+//   Mbar dx2/dt + G(x2) = tau_bar + tau_bar_d,   Mbar = diag(M, I),
+// where M [kg] is the mass, I [kg m^2] the yaw inertia about the axle midpoint, tau_bar_1 [N]
+// the forward force and tau_bar_2 [N m] the yaw torque.
+//
+// Wheel torque map (22); tau_r, tau_l [N m] are the right and left wheel torques, r [m] the
+// wheel radius, R [m] the half track (centre to wheel). w > 0 is counter-clockwise, so a
+// larger right torque turns left:
+//   tau_bar_1 = (tau_r + tau_l) / r,       tau_bar_2 = R (tau_r - tau_l) / r,
+//   tau_r = (r/2) (tau_bar_1 + tau_bar_2 / R),   tau_l = (r/2) (tau_bar_1 - tau_bar_2 / R).
+#pragma once
+
+#include <cmath>
+
+#include "nhtrack/core/types.hpp"
+
+namespace nhtrack {
+
+struct RobotParams {
+  double mass_kg = 10.0;               // M, true value (unknown to the adaptive controller)
+  double yaw_inertia_kg_m2 = 5.0;      // I, true value
+  double wheel_radius_m = 0.1;         // r
+  double half_track_m = 0.25;          // R, centre to wheel
+  double friction_v_n_s_per_m = 0.0;   // b_v >= 0, viscous force -b_v v
+  double friction_w_n_m_s = 0.0;       // b_w >= 0, viscous torque -b_w w
+
+  // Throws InvalidInput (field names prefixed by `prefix`) unless M, I, r, R > 0 and finite,
+  // b_v, b_w >= 0 and finite.
+  void validate(const char* prefix = "robot") const;
+};
+
+struct WheelTorques {
+  double right_n_m = 0.0;
+  double left_n_m = 0.0;
+};
+
+// (22): generalized input (force [N], yaw torque [N m]) -> wheel torques.
+WheelTorques wheel_torques_from_generalized(const RobotParams& p, const Vec2& tau_bar);
+// (22) inverse: wheel torques -> generalized input.
+Vec2 generalized_from_wheel_torques(const RobotParams& p, const WheelTorques& tau);
+
+// (7a): pose rate for velocities x2.
+inline Pose pose_rate(const Pose& q, const Velocity& x2) {
+  return {x2.v * std::cos(q.theta), x2.v * std::sin(q.theta), x2.w};
+}
+
+// (6): dx2/dt = Mbar^{-1} (tau_bar + tau_bar_d - G(x2)).
+Vec2 velocity_rate(const RobotParams& p, const Velocity& x2, const Vec2& tau_bar,
+                   const Vec2& tau_bar_d);
+
+}  // namespace nhtrack
+

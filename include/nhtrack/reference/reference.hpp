@@ -1,0 +1,121 @@
+// Reference trajectories (paper eq. 8).
+//
+// A reference is a kinematically consistent motion (x_r, y_r, theta_r, v_r, w_r):
+//   dx_r/dt = v_r cos(theta_r),  dy_r/dt = v_r sin(theta_r),  dtheta_r/dt = w_r,
+// with units m, m, rad, m/s, rad/s. The torque layer also needs dv_r/dt [m/s^2] and
+// dw_r/dt [rad/s^2]; they are computed exactly (closed form, or dual numbers).
+//
+// A Reference is a piecewise composition of primitives. Piece k covers [t_k, t_{k+1}) and is
+// written in local time tau = t - t_k. The pose is continuous at every junction; v_r and w_r
+// may jump there. Those junctions are the breakpoints, where the simulator restarts its
+// integrator. The last piece extends to t = +inf.
+//
+// Primitives (local time tau, pose at tau = 0 given by the parameters):
+//   Line        x = x0 + v tau cos(h), y = y0 + v tau sin(h), theta = h, v_r = v, w_r = 0.
+//               Paper Case 1: x0 = y0 = 0, h = pi/4, v = 10 m/s.
+//   Arc         circle of centre (cx, cy) and radius rho travelled at speed v (> 0 forward);
+//               theta = theta0 + w_r tau with w_r = +v/rho (ccw) or -v/rho (cw), and
+//               (x, y) = c + rho (sin theta, -cos theta) (ccw) or c + rho (-sin theta, cos theta)
+//               (cw). Scenario `circle`: c = 0, rho = 5, v = 1, ccw, theta0 = 0, i.e.
+//               (5 sin 0.2t, -5 cos 0.2t), theta_r = 0.2 t.
+//   Turn        turn on the spot at (x0, y0): theta = theta0 + rate tau, v_r = 0, w_r = rate.
+//   Hold        fixed pose (regulation): v_r = w_r = 0.
+//   Parallel    paper Case 3 (NOTES item 14), with phi = c tau + pi/4, 0 <= tau <= pi/(2c):
+//               x = 2a cos(phi), y = b sin(2 phi), theta = pi - atan(b cos(2phi) / (a sin(phi))),
+//               v_r = 2c sqrt(a^2 sin^2(phi) + b^2 cos^2(2phi)),
+//               w_r = a b c (cos(phi) cos(2phi) + 2 sin(phi) sin(2phi))
+//                     / (a^2 sin^2(phi) + b^2 cos^2(2phi)).
+//               a, b [m] > 0, c [rad/s] > 0.
+//
+// Built-ins:
+//   paper_line()          Case 1.
+//   garage()              Case 2: Line (15,4,pi,3) on [0,5), Turn (0,4,pi,pi/10) on [5,10),
+//                         Line (0,4,3pi/2,1) on [10,14), Hold (0,0,3pi/2) after 14 s.
+//   parallel_parking(a,b,c) Case 3, then Hold (-a sqrt2, -b, pi) after pi/(2c).
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace nhtrack {
+
+struct ReferenceSample {
+  double x = 0.0, y = 0.0, theta = 0.0;  // m, m, rad
+  double v = 0.0, w = 0.0;               // m/s, rad/s
+  double v_dot = 0.0, w_dot = 0.0;       // m/s^2, rad/s^2
+};
+
+struct LinePrimitive {
+  double x0_m = 0.0, y0_m = 0.0, heading_rad = 0.0, speed_m_per_s = 0.0;
+};
+struct ArcPrimitive {
+  double center_x_m = 0.0, center_y_m = 0.0, radius_m = 1.0, speed_m_per_s = 1.0;
+  bool ccw = true;
+  double theta0_rad = 0.0;
+};
+struct TurnPrimitive {
+  double x0_m = 0.0, y0_m = 0.0, theta0_rad = 0.0, rate_rad_per_s = 0.0;
+};
+struct HoldPrimitive {
+  double x_m = 0.0, y_m = 0.0, theta_rad = 0.0;
+};
+struct ParallelPrimitive {
+  double a_m = 5.0, b_m = 4.0, c_rad_per_s = 0.1;
+  double duration_s() const;  // pi / (2c)
+};
+
+using Primitive =
+    std::variant<LinePrimitive, ArcPrimitive, TurnPrimitive, HoldPrimitive, ParallelPrimitive>;
+
+// Name of the primitive kind ("line", "arc", "turn", "hold", "parallel").
+const char* primitive_name(const Primitive& p);
+// Evaluates a primitive at local time tau [s].
+ReferenceSample sample_primitive(const Primitive& p, double tau);
+// Throws InvalidInput (fields under `prefix`) if a parameter is non-finite or out of range.
+void validate_primitive(const Primitive& p, const std::string& prefix);
+
+struct Piece {
+  Primitive shape;
+  double duration_s = 0.0;  // > 0; +inf only for the last piece
+};
+
+class Reference {
+ public:
+  // Builds from consecutive pieces starting at t = 0. Throws InvalidInput if a piece is
+  // invalid, a non-final duration is not finite and > 0, or the pose jumps by more than
+  // kContinuityTol (m or rad) at a junction. The last piece's duration is ignored (+inf).
+  explicit Reference(std::vector<Piece> pieces, const std::string& field = "reference");
+
+  static Reference paper_line();
+  static Reference line(const LinePrimitive& p);
+  static Reference circle(const ArcPrimitive& p);
+  static Reference garage();
+  static Reference parallel_parking(double a_m, double b_m, double c_rad_per_s);
+  static Reference fixed_pose(const HoldPrimitive& p);
+
+  static constexpr double kContinuityTol = 1e-9;
+
+  // Right-continuous sample: at a breakpoint, the later piece is used.
+  ReferenceSample sample(double t) const { return sample(t, piece_at(t)); }
+  // Sample of piece k's formula at absolute time t (valid on the piece's closed interval).
+  ReferenceSample sample(double t, std::size_t piece) const {
+    return sample_primitive(pieces_[piece].shape, t - starts_[piece]);
+  }
+  std::size_t piece_at(double t) const;
+  std::size_t num_pieces() const { return pieces_.size(); }
+  double piece_start(std::size_t k) const { return starts_[k]; }
+  // Interior junction times t_1 < t_2 < ... (start of pieces 1..n-1).
+  std::span<const double> breakpoints() const {
+    return std::span<const double>(starts_).subspan(1);
+  }
+  std::span<const Piece> pieces() const { return pieces_; }
+
+ private:
+  std::vector<Piece> pieces_;
+  std::vector<double> starts_;  // starts_[k] = t_k, starts_[0] = 0
+};
+
+}  // namespace nhtrack

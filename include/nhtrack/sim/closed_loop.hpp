@@ -1,0 +1,73 @@
+// The closed loop as one ODE (paper Fig. 2): plant (7a)-(7b), velocity controller (14),
+// adaptive torque controller (18)-(20), disturbance (Assumption 2).
+//
+// State s (12 entries, fixed size):
+//   s[0..2]  = (x [m], y [m], theta [rad])           pose, theta continuous
+//   s[3..4]  = (v [m/s], w [rad/s])                   true velocities
+//   s[5..8]  = Theta_hat = (M, I, b_v, b_w) estimates  (entries beyond p stay 0)
+//   s[9..11] = tau_m_hat                              internal-model estimate
+// Right-hand side, dynamic mode:
+//   d(x, y, theta)/dt = (v cos theta, v sin theta, w)
+//   d(v, w)/dt        = Mbar^{-1} (tau_bar + tau_bar_d(t) - G(v, w))
+//   dTheta_hat/dt, dtau_m_hat/dt from (19), (20)
+// with tau_bar from (18) and x2*, dx2*/dt from the velocity controller at the current state.
+// Kinematic mode: (v, w) = x2* + v_d(t) algebraically; s[3..11] have zero rate.
+//
+// The reference is evaluated with the formula of one piece (set_piece), so that an
+// integrator step never mixes two pieces.
+#pragma once
+
+#include <array>
+#include <cstddef>
+
+#include "nhtrack/sim/scenario.hpp"
+
+namespace nhtrack {
+
+constexpr std::size_t kStateSize = 12;
+using State = std::array<double, kStateSize>;
+
+// Names of the state entries, for messages ("x", "y", "theta", "v", "w", "theta_hat[0]", ...).
+const char* state_name(std::size_t i);
+
+// Everything the loop computes at one instant.
+struct Observation {
+  ReferenceSample ref;
+  TrackingError error;   // continuous theta_e
+  Velocity x2;           // true (dynamic) or x2* + v_d (kinematic)
+  VelocityCommand cmd;   // x2* and its rate
+  TorqueOutput torque;   // zero in kinematic mode
+  WheelTorques wheels;   // (22)
+  Vec2 tau_d = Vec2::Zero();
+};
+
+class ClosedLoop {
+ public:
+  explicit ClosedLoop(const Scenario& sc);  // validates the scenario
+
+  State initial_state() const;
+  void set_piece(std::size_t k) { piece_ = k; }
+  std::size_t piece() const { return piece_; }
+
+  // ODE right-hand side. Allocates nothing.
+  void rhs(const State& s, State& ds, double t) const;
+  Observation observe(const State& s, double t) const;
+
+  const Reference& reference() const { return reference_; }
+  const Scenario& scenario() const { return sc_; }
+  const AdaptiveTorqueController& torque_controller() const { return torque_; }
+  const VelocityController& velocity_controller() const { return velocity_; }
+  const Disturbance& disturbance() const { return disturbance_; }
+
+ private:
+  void evaluate(const State& s, double t, Observation& o) const;
+
+  Scenario sc_;
+  Reference reference_;
+  VelocityController velocity_;
+  AdaptiveTorqueController torque_;
+  Disturbance disturbance_;
+  std::size_t piece_ = 0;
+};
+
+}  // namespace nhtrack

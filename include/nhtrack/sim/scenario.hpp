@@ -1,0 +1,82 @@
+// A scenario: every setting of one simulation, as a plain struct with defaults.
+//
+// Defaults are the paper's common settings (M = 10 kg, I = 5 kg m^2, eps = 1/3, gamma = 0.5,
+// t0 = 0, Gamma = I, P = I, r = 0.1 m, R = 0.25 m, zero initial estimates, the paper's
+// disturbance). The io layer loads them in layers: defaults, then a YAML file, then overrides.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "nhtrack/control/adaptive_torque.hpp"
+#include "nhtrack/control/velocity_controller.hpp"
+#include "nhtrack/disturbance/disturbance.hpp"
+#include "nhtrack/model/robot.hpp"
+#include "nhtrack/reference/reference.hpp"
+
+namespace nhtrack {
+
+enum class ReferenceKind { kLine, kCircle, kGarage, kParallelParking, kFixedPose, kPiecewise };
+const char* to_string(ReferenceKind k);
+
+struct ReferenceSpec {
+  ReferenceKind kind = ReferenceKind::kLine;
+  LinePrimitive line{0.0, 0.0, kPi / 4.0, 10.0};          // kLine (paper Case 1)
+  ArcPrimitive circle{0.0, 0.0, 5.0, 1.0, true, 0.0};     // kCircle
+  ParallelPrimitive parallel{5.0, 4.0, 0.1};              // kParallelParking (Case 3)
+  HoldPrimitive hold{0.0, 0.0, 0.0};                      // kFixedPose
+  std::vector<Piece> pieces;                              // kPiecewise
+
+  Reference build() const;
+};
+
+enum class VelocityControllerKind { kPaper, kKanayama };
+const char* to_string(VelocityControllerKind k);
+
+struct VelocityControllerSpec {
+  VelocityControllerKind kind = VelocityControllerKind::kPaper;
+  PaperControllerParams paper;
+  KanayamaControllerParams kanayama;
+
+  VelocityController build() const;
+};
+
+// dynamic: the full loop, velocities driven by torques (TPTC).
+// kinematic: velocities equal x2* + v_d exactly (TPVC); no torque layer.
+enum class PlantMode { kDynamic, kKinematic };
+const char* to_string(PlantMode m);
+
+enum class IntegratorKind { kDopri5, kRk4 };
+const char* to_string(IntegratorKind k);
+
+struct IntegratorOptions {
+  IntegratorKind kind = IntegratorKind::kDopri5;
+  double rtol = 1e-9;            // Dormand-Prince relative tolerance
+  double atol = 1e-9;            // Dormand-Prince absolute tolerance
+  double step_s = 1e-3;          // RK4 fixed step
+  long max_steps = 20'000'000;   // accepted-step budget
+};
+
+struct InitialState {
+  double x_m = 0.0, y_m = 0.0, theta_rad = 0.0, v_m_per_s = 0.0, w_rad_per_s = 0.0;
+};
+
+struct Scenario {
+  std::string name = "unnamed";
+  RobotParams robot;
+  ReferenceSpec reference;
+  VelocityControllerSpec velocity_controller;
+  AdaptiveTorqueParams torque_controller;
+  DisturbanceParams disturbance;
+  PlantMode plant_mode = PlantMode::kDynamic;
+  VelocityDisturbanceParams kinematic_disturbance;
+  InitialState initial_state;
+  double duration_s = 30.0;
+  IntegratorOptions integrator;
+  double output_dt_s = 0.01;
+
+  // Throws InvalidInput for the first invalid field.
+  void validate() const;
+};
+
+}  // namespace nhtrack

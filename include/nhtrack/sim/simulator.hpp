@@ -1,0 +1,82 @@
+// Simulation of a scenario: integrates the closed-loop ODE with Boost.Odeint and records a
+// trace on a fixed output grid and a summary.
+//
+// Integrators:
+//   dopri5  adaptive Dormand-Prince 5(4) with dense output (odeint's runge_kutta_dopri5 in a
+//           controlled dense-output stepper). Local error per component i is held below
+//           atol + rtol (|s_i| + dt |ds_i/dt|). Output-grid points are interpolated with the
+//           method's dense output.
+//   rk4     classical Runge-Kutta, fixed step h; a grid point between steps is reached by an
+//           extra RK4 step of the remaining length from the last step (the main trajectory
+//           is not disturbed).
+// Breakpoints: each reference piece is integrated on its own interval [t_k, t_{k+1}]; the
+// stepper is restarted at t_{k+1} with the exact end state. No step crosses a breakpoint.
+// Peaks of |tau_bar| and |wheel torque| are taken at every accepted step end (both sides of a
+// breakpoint) and at every grid point.
+// A non-finite state or output stops the run with Status::kDiverged; the trace keeps what
+// was recorded up to there, and the message names the time and the quantity.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "nhtrack/core/error.hpp"
+#include "nhtrack/sim/closed_loop.hpp"
+
+namespace nhtrack {
+
+struct TraceRow {
+  double t = 0.0;
+  Pose pose;
+  ReferenceSample ref;
+  TrackingError error;  // theta_e continuous; wrap_angle() it for reporting
+  Velocity x2;
+  VelocityCommand cmd;
+  Vec2 tau_bar = Vec2::Zero();
+  WheelTorques wheels;
+  Vec4 theta_hat = Vec4::Zero();
+  Vec3 tau_m_hat = Vec3::Zero();
+  Vec2 tau_d = Vec2::Zero();
+};
+
+struct ErrorTriple {
+  double x_e = 0.0, y_e = 0.0, theta_e = 0.0;
+};
+
+struct IntegratorStats {
+  std::string name;
+  double rtol = 0.0, atol = 0.0, step_s = 0.0;
+  long steps = 0;      // accepted steps
+  long rhs_evals = 0;  // right-hand-side evaluations by the integrator
+};
+
+struct Summary {
+  std::string scenario;
+  Status status = Status::kOk;
+  std::string message;           // empty when ok
+  double t_end = 0.0;            // last time reached
+  ErrorTriple final_error;       // at t_end; theta_e wrapped to (-pi, pi]
+  ErrorTriple max_abs_error_last_5s;  // over grid points with t >= duration - 5 s
+  ErrorTriple rms_error;         // over all grid points
+  Vec2 peak_abs_tau_bar = Vec2::Zero();
+  WheelTorques peak_abs_wheel_torque;
+  int num_params = 2;
+  Vec4 final_theta_hat = Vec4::Zero();
+  Vec3 final_tau_m_hat = Vec3::Zero();
+  State final_state{};
+  IntegratorStats integrator;
+  double wall_time_s = 0.0;      // the simulation alone
+};
+
+struct SimOptions {
+  bool record_trace = true;
+};
+
+struct SimResult {
+  Summary summary;
+  std::vector<TraceRow> trace;
+};
+
+SimResult simulate(const Scenario& sc, const SimOptions& opt = {});
+
+}  // namespace nhtrack

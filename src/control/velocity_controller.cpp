@@ -1,0 +1,185 @@
+#include "nhtrack/control/velocity_controller.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "nhtrack/core/dual.hpp"
+#include "nhtrack/core/error.hpp"
+
+namespace nhtrack {
+namespace {
+
+template <class T>
+struct ErrorT {
+  T x_e, y_e, theta_e;
+};
+
+template <class T>
+ErrorT<T> error_t(T x, T y, T th, T xr, T yr, T thr) {
+  using std::cos;
+  using std::sin;
+  const T c = cos(th), s = sin(th);
+  const T dx = xr - x, dy = yr - y;
+  return {c * dx + s * dy, -s * dx + c * dy, thr - th};
+}
+
+// limit at s = 0 of x1 x0 / s along the motion: value 0, one-sided rate d0 d1 / |d|
+inline double q1_at_origin(double, double, double) { return 0.0; }
+inline Dual q1_at_origin(Dual x0, Dual x1, Dual x2) {
+  const double n = std::sqrt(x0.der * x0.der + x1.der * x1.der + x2.der * x2.der);
+  return {0.0, n > 0.0 ? x0.der * x1.der / n : 0.0};
+}
+
+template <class T>
+void paper_law(const PaperControllerParams& p, T t, const ErrorT<T>& e, T vr, T wr, T& v, T& w,
+               PaperInternals* in) {
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  const double eps = p.epsilon, k0 = p.k0_per_s, k1 = p.k1_per_s;
+  // (11)
+  const T x0 = e.theta_e, x1 = e.y_e, x2 = -e.x_e;
+  // (13)
+  const T lambda = x0 * x0 + x1 * x1 + x2 * x2;
+  const T h = 1.0 + p.gamma * cos(t - p.t0_s);
+  const T hdot = -p.gamma * sin(t - p.t0_s);
+  const T sin_x0 = sin(x0);
+  T s, q1, q2;  // q1 = x1 x0 / s, q2 = x1 (x1 v_r sin x0 - k0 x2^2) / s
+  if (value_of(lambda) > 0.0) {
+    s = sqrt(lambda);
+    q1 = x1 * x0 / s;
+    q2 = x1 * (x1 * vr * sin_x0 - k0 * x2 * x2) / s;
+  } else {
+    // both quotients are O(s); q2 is O(s^2) so its rate vanishes too
+    s = T(0.0);
+    q1 = q1_at_origin(x0, x1, x2);
+    q2 = T(0.0);
+  }
+  const T d = 1.0 + s;
+  const T xbar0 = x0 + eps * h * x1 / d;
+  // (14b) with NOTES item 4
+  const T alpha = 1.0 - eps * h * x2 / d - eps * h * q1 / (d * d);
+  const T beta = eps * ((hdot * x1 + h * wr * x2 + h * vr * sin_x0) / d - h * q2 / (d * d));
+  v = -k0 * x2 + vr * cos(x0);
+  w = wr + beta / alpha + k1 * xbar0;
+  if (in) {
+    *in = {value_of(x0),    value_of(x1),    value_of(x2),     value_of(lambda),
+           value_of(h),     value_of(xbar0), value_of(alpha),  value_of(beta)};
+  }
+}
+
+template <class T>
+void kanayama_law(const KanayamaControllerParams& p, const ErrorT<T>& e, T vr, T wr, T& v,
+                  T& w) {
+  using std::cos;
+  using std::sin;
+  v = vr * cos(e.theta_e) + p.kx_per_s * e.x_e;
+  w = wr + vr * (p.ky_per_m2 * e.y_e + p.ktheta_per_m * sin(e.theta_e));
+}
+
+// seed the duals with the true motion (7a), the reference motion (8) and dt/dt = 1
+struct Seeded {
+  Dual t, x, y, th, xr, yr, thr, vr, wr;
+};
+inline Seeded seed(double t, const Pose& q, const Velocity& x2, const ReferenceSample& r) {
+  return {Dual(t, 1.0),
+          Dual(q.x, x2.v * std::cos(q.theta)),
+          Dual(q.y, x2.v * std::sin(q.theta)),
+          Dual(q.theta, x2.w),
+          Dual(r.x, r.v * std::cos(r.theta)),
+          Dual(r.y, r.v * std::sin(r.theta)),
+          Dual(r.theta, r.w),
+          Dual(r.v, r.v_dot),
+          Dual(r.w, r.w_dot)};
+}
+
+void check(bool ok, const char* prefix, const char* name, double v, const char* rule) {
+  if (!ok) throw InvalidInput(std::string(prefix) + "." + name, format_number(v), rule);
+}
+
+}  // namespace
+
+TrackingError tracking_error(const Pose& q, const ReferenceSample& r) {
+  const auto e = error_t(q.x, q.y, q.theta, r.x, r.y, r.theta);
+  return {e.x_e, e.y_e, e.theta_e};
+}
+
+void PaperControllerParams::validate(const char* prefix) const {
+  check(std::isfinite(k0_per_s) && k0_per_s > 0.0, prefix, "k0_per_s", k0_per_s,
+        "must be finite and > 0");
+  check(std::isfinite(k1_per_s) && k1_per_s > 0.0, prefix, "k1_per_s", k1_per_s,
+        "must be finite and > 0");
+  check(std::isfinite(gamma) && gamma > 0.0 && gamma < 1.0, prefix, "gamma", gamma,
+        "must satisfy 0 < gamma < 1");
+  check(std::isfinite(epsilon) && epsilon > 0.0, prefix, "epsilon", epsilon,
+        "must be finite and > 0");
+  if (!(epsilon * (1.0 + gamma) < 8.0 / 9.0)) {
+    throw InvalidInput(std::string(prefix) + ".epsilon", format_number(epsilon),
+                       "epsilon * (1 + gamma) = " + format_number(epsilon * (1.0 + gamma)) +
+                           " must be < 8/9 so that alpha stays > 0");
+  }
+  check(std::isfinite(t0_s), prefix, "t0_s", t0_s, "must be finite");
+}
+
+PaperVelocityController::PaperVelocityController(const PaperControllerParams& p) : p_(p) {
+  p_.validate();
+}
+
+void PaperVelocityController::compute(double t, const Pose& q, const Velocity& x2,
+                                      const ReferenceSample& r, VelocityCommand& out) const {
+  const Seeded d = seed(t, q, x2, r);
+  const auto e = error_t(d.x, d.y, d.th, d.xr, d.yr, d.thr);
+  Dual v, w;
+  paper_law(p_, d.t, e, d.vr, d.wr, v, w, nullptr);
+  out = {v.val, w.val, v.der, w.der};
+}
+
+Velocity PaperVelocityController::command(double t, const Pose& q,
+                                          const ReferenceSample& r) const {
+  const auto e = error_t(q.x, q.y, q.theta, r.x, r.y, r.theta);
+  Velocity out;
+  paper_law(p_, t, e, r.v, r.w, out.v, out.w, nullptr);
+  return out;
+}
+
+PaperInternals PaperVelocityController::internals(double t, const Pose& q,
+                                                  const ReferenceSample& r) const {
+  const auto e = error_t(q.x, q.y, q.theta, r.x, r.y, r.theta);
+  double v = 0.0, w = 0.0;
+  PaperInternals in;
+  paper_law(p_, t, e, r.v, r.w, v, w, &in);
+  return in;
+}
+
+void KanayamaControllerParams::validate(const char* prefix) const {
+  check(std::isfinite(kx_per_s) && kx_per_s > 0.0, prefix, "kx_per_s", kx_per_s,
+        "must be finite and > 0");
+  check(std::isfinite(ky_per_m2) && ky_per_m2 > 0.0, prefix, "ky_per_m2", ky_per_m2,
+        "must be finite and > 0");
+  check(std::isfinite(ktheta_per_m) && ktheta_per_m > 0.0, prefix, "ktheta_per_m", ktheta_per_m,
+        "must be finite and > 0");
+}
+
+KanayamaVelocityController::KanayamaVelocityController(const KanayamaControllerParams& p)
+    : p_(p) {
+  p_.validate();
+}
+
+void KanayamaVelocityController::compute(double, const Pose& q, const Velocity& x2,
+                                         const ReferenceSample& r, VelocityCommand& out) const {
+  const Seeded d = seed(0.0, q, x2, r);
+  const auto e = error_t(d.x, d.y, d.th, d.xr, d.yr, d.thr);
+  Dual v, w;
+  kanayama_law(p_, e, d.vr, d.wr, v, w);
+  out = {v.val, w.val, v.der, w.der};
+}
+
+Velocity KanayamaVelocityController::command(double, const Pose& q,
+                                             const ReferenceSample& r) const {
+  const auto e = error_t(q.x, q.y, q.theta, r.x, r.y, r.theta);
+  Velocity out;
+  kanayama_law(p_, e, r.v, r.w, out.v, out.w);
+  return out;
+}
+
+}  // namespace nhtrack

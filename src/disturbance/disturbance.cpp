@@ -1,0 +1,64 @@
+#include "nhtrack/disturbance/disturbance.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "nhtrack/core/error.hpp"
+
+namespace nhtrack {
+namespace {
+void fin(const char* prefix, const char* name, double v) {
+  if (!std::isfinite(v))
+    throw InvalidInput(std::string(prefix) + "." + name, format_number(v), "must be finite");
+}
+}  // namespace
+
+void DisturbanceParams::validate(const char* prefix) const {
+  fin(prefix, "amplitude", amplitude);
+  fin(prefix, "frequency_rad_per_s", frequency_rad_per_s);
+  fin(prefix, "offset", offset);
+  fin(prefix, "transient_gain", transient_gain);
+}
+
+Mat3 DisturbanceParams::internal_model_e() const {
+  Mat3 e = Mat3::Zero();
+  e(0, 1) = frequency_rad_per_s;
+  e(1, 0) = -frequency_rad_per_s;
+  return e;
+}
+
+Mat23 DisturbanceParams::internal_model_f() {
+  return (Mat23() << 1.0, 0.0, 1.0, 0.0, 1.0, 1.0).finished();
+}
+
+Vec3 Disturbance::tau_m(double t) const {
+  if (!p.enabled) return Vec3::Zero();
+  const double ph = p.frequency_rad_per_s * t;
+  return {p.amplitude * std::sin(ph), p.amplitude * std::cos(ph), p.offset};
+}
+
+Vec2 Disturbance::tau_l(double t) const {
+  if (!p.enabled) return Vec2::Zero();
+  return {p.transient_gain * std::exp(-t) * std::sin(t), p.transient_gain * std::exp(-t * t)};
+}
+
+Vec2 Disturbance::tau_bar_d(double t) const {
+  if (!p.enabled) return Vec2::Zero();
+  const Vec3 m = tau_m(t);
+  return tau_l(t) + Vec2(m(0) + m(2), m(1) + m(2));
+}
+
+void VelocityDisturbanceParams::validate(const char* prefix) const {
+  fin(prefix, "amplitude_v_m_per_s", amplitude_v_m_per_s);
+  fin(prefix, "amplitude_w_rad_per_s", amplitude_w_rad_per_s);
+  if (!std::isfinite(decay_rate_per_s) || decay_rate_per_s <= 0.0)
+    throw InvalidInput(std::string(prefix) + ".decay_rate_per_s", format_number(decay_rate_per_s),
+                       "must be finite and > 0 (v_d must be square integrable)");
+}
+
+Velocity VelocityDisturbanceParams::at(double t) const {
+  const double k = std::exp(-decay_rate_per_s * t);
+  return {amplitude_v_m_per_s * k, amplitude_w_rad_per_s * k};
+}
+
+}  // namespace nhtrack

@@ -1,0 +1,56 @@
+#include "nhtrack/model/robot.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "nhtrack/core/error.hpp"
+
+namespace nhtrack {
+
+double wrap_angle(double a) {
+  double r = std::remainder(a, 2.0 * kPi);  // in [-pi, pi]
+  if (r <= -kPi) r += 2.0 * kPi;
+  return r;
+}
+
+namespace {
+void require_positive(const char* prefix, const char* name, double v) {
+  if (!std::isfinite(v) || v <= 0.0)
+    throw InvalidInput(std::string(prefix) + "." + name, format_number(v),
+                       "must be finite and > 0");
+}
+void require_nonnegative(const char* prefix, const char* name, double v) {
+  if (!std::isfinite(v) || v < 0.0)
+    throw InvalidInput(std::string(prefix) + "." + name, format_number(v),
+                       "must be finite and >= 0");
+}
+}  // namespace
+
+void RobotParams::validate(const char* prefix) const {
+  require_positive(prefix, "mass_kg", mass_kg);
+  require_positive(prefix, "yaw_inertia_kg_m2", yaw_inertia_kg_m2);
+  require_positive(prefix, "wheel_radius_m", wheel_radius_m);
+  require_positive(prefix, "half_track_m", half_track_m);
+  require_nonnegative(prefix, "friction_v_n_s_per_m", friction_v_n_s_per_m);
+  require_nonnegative(prefix, "friction_w_n_m_s", friction_w_n_m_s);
+}
+
+WheelTorques wheel_torques_from_generalized(const RobotParams& p, const Vec2& tau_bar) {
+  const double half_r = 0.5 * p.wheel_radius_m;
+  const double turn = tau_bar(1) / p.half_track_m;
+  return {half_r * (tau_bar(0) + turn), half_r * (tau_bar(0) - turn)};
+}
+
+Vec2 generalized_from_wheel_torques(const RobotParams& p, const WheelTorques& tau) {
+  const double inv_r = 1.0 / p.wheel_radius_m;
+  return {(tau.right_n_m + tau.left_n_m) * inv_r,
+          p.half_track_m * (tau.right_n_m - tau.left_n_m) * inv_r};
+}
+
+Vec2 velocity_rate(const RobotParams& p, const Velocity& x2, const Vec2& tau_bar,
+                   const Vec2& tau_bar_d) {
+  return {(tau_bar(0) + tau_bar_d(0) - p.friction_v_n_s_per_m * x2.v) / p.mass_kg,
+          (tau_bar(1) + tau_bar_d(1) - p.friction_w_n_m_s * x2.w) / p.yaw_inertia_kg_m2};
+}
+
+}  // namespace nhtrack

@@ -1,0 +1,200 @@
+#include "nhtrack/reference/reference.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "nhtrack/core/dual.hpp"
+#include "nhtrack/core/error.hpp"
+#include "nhtrack/core/types.hpp"
+
+namespace nhtrack {
+namespace {
+
+template <class... F>
+struct Overload : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overload(F...) -> Overload<F...>;
+
+// case 3 in local time; T = Dual gives exact rates of v_r and w_r
+template <class T>
+void parallel_eval(const ParallelPrimitive& p, T tau, T& x, T& y, T& theta, T& v, T& w) {
+  using std::atan;
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  const double a = p.a_m, b = p.b_m, c = p.c_rad_per_s;
+  const T phi = c * tau + kPi / 4.0;
+  const T sp = sin(phi), cp = cos(phi);
+  const T s2 = sin(2.0 * phi), c2 = cos(2.0 * phi);
+  x = 2.0 * a * cp;
+  y = b * s2;
+  theta = kPi - atan(b * c2 / (a * sp));
+  const T q = a * a * sp * sp + b * b * c2 * c2;
+  v = 2.0 * c * sqrt(q);
+  w = a * b * c * (cp * c2 + 2.0 * sp * s2) / q;
+}
+
+void require(bool ok, const std::string& field, double value, const char* rule) {
+  if (!ok) throw InvalidInput(field, format_number(value), rule);
+}
+
+}  // namespace
+
+double ParallelPrimitive::duration_s() const { return kPi / (2.0 * c_rad_per_s); }
+
+const char* primitive_name(const Primitive& p) {
+  return std::visit(Overload{[](const LinePrimitive&) { return "line"; },
+                             [](const ArcPrimitive&) { return "arc"; },
+                             [](const TurnPrimitive&) { return "turn"; },
+                             [](const HoldPrimitive&) { return "hold"; },
+                             [](const ParallelPrimitive&) { return "parallel"; }},
+                    p);
+}
+
+ReferenceSample sample_primitive(const Primitive& p, double tau) {
+  return std::visit(
+      Overload{
+          [tau](const LinePrimitive& l) {
+            const double c = std::cos(l.heading_rad), s = std::sin(l.heading_rad);
+            const double d = l.speed_m_per_s * tau;
+            return ReferenceSample{l.x0_m + d * c, l.y0_m + d * s, l.heading_rad,
+                                   l.speed_m_per_s, 0.0, 0.0, 0.0};
+          },
+          [tau](const ArcPrimitive& a) {
+            const double w = (a.ccw ? 1.0 : -1.0) * a.speed_m_per_s / a.radius_m;
+            const double th = a.theta0_rad + w * tau;
+            const double sgn = a.ccw ? 1.0 : -1.0;
+            return ReferenceSample{a.center_x_m + sgn * a.radius_m * std::sin(th),
+                                   a.center_y_m - sgn * a.radius_m * std::cos(th),
+                                   th,
+                                   a.speed_m_per_s,
+                                   w,
+                                   0.0,
+                                   0.0};
+          },
+          [tau](const TurnPrimitive& t) {
+            return ReferenceSample{t.x0_m, t.y0_m, t.theta0_rad + t.rate_rad_per_s * tau, 0.0,
+                                   t.rate_rad_per_s, 0.0, 0.0};
+          },
+          [](const HoldPrimitive& h) {
+            return ReferenceSample{h.x_m, h.y_m, h.theta_rad, 0.0, 0.0, 0.0, 0.0};
+          },
+          [tau](const ParallelPrimitive& pp) {
+            Dual x, y, th, v, w;
+            parallel_eval(pp, Dual(tau, 1.0), x, y, th, v, w);
+            return ReferenceSample{x.val, y.val, th.val, v.val, w.val, v.der, w.der};
+          }},
+      p);
+}
+
+void validate_primitive(const Primitive& p, const std::string& prefix) {
+  auto fin = [&](const char* name, double v) {
+    require(std::isfinite(v), prefix + "." + name, v, "must be finite");
+  };
+  auto pos = [&](const char* name, double v) {
+    require(std::isfinite(v) && v > 0.0, prefix + "." + name, v, "must be finite and > 0");
+  };
+  std::visit(Overload{[&](const LinePrimitive& l) {
+                        fin("x0_m", l.x0_m);
+                        fin("y0_m", l.y0_m);
+                        fin("heading_rad", l.heading_rad);
+                        fin("speed_m_per_s", l.speed_m_per_s);
+                      },
+                      [&](const ArcPrimitive& a) {
+                        fin("center_x_m", a.center_x_m);
+                        fin("center_y_m", a.center_y_m);
+                        pos("radius_m", a.radius_m);
+                        fin("speed_m_per_s", a.speed_m_per_s);
+                        fin("theta0_rad", a.theta0_rad);
+                      },
+                      [&](const TurnPrimitive& t) {
+                        fin("x0_m", t.x0_m);
+                        fin("y0_m", t.y0_m);
+                        fin("theta0_rad", t.theta0_rad);
+                        fin("rate_rad_per_s", t.rate_rad_per_s);
+                      },
+                      [&](const HoldPrimitive& h) {
+                        fin("x_m", h.x_m);
+                        fin("y_m", h.y_m);
+                        fin("theta_rad", h.theta_rad);
+                      },
+                      [&](const ParallelPrimitive& pp) {
+                        pos("a_m", pp.a_m);
+                        pos("b_m", pp.b_m);
+                        pos("c_rad_per_s", pp.c_rad_per_s);
+                      }},
+             p);
+}
+
+Reference::Reference(std::vector<Piece> pieces, const std::string& field)
+    : pieces_(std::move(pieces)) {
+  if (pieces_.empty()) throw InvalidInput(field + ".pieces", "[]", "must list at least one piece");
+  starts_.reserve(pieces_.size());
+  double t = 0.0;
+  for (std::size_t k = 0; k < pieces_.size(); ++k) {
+    const std::string pf = field + ".pieces[" + std::to_string(k) + "]";
+    validate_primitive(pieces_[k].shape, pf);
+    starts_.push_back(t);
+    if (k + 1 == pieces_.size()) {
+      pieces_[k].duration_s = std::numeric_limits<double>::infinity();
+      break;
+    }
+    const double d = pieces_[k].duration_s;
+    require(std::isfinite(d) && d > 0.0, pf + ".duration_s", d,
+            "must be finite and > 0 (only the last piece is unbounded)");
+    // pose continuity at the junction
+    const ReferenceSample end = sample_primitive(pieces_[k].shape, d);
+    const ReferenceSample next = sample_primitive(pieces_[k + 1].shape, 0.0);
+    const double jump = std::max({std::abs(end.x - next.x), std::abs(end.y - next.y),
+                                  std::abs(end.theta - next.theta)});
+    if (!(jump <= kContinuityTol * (1.0 + std::abs(end.x) + std::abs(end.y) +
+                                    std::abs(end.theta)))) {
+      throw InvalidInput(
+          field + ".pieces[" + std::to_string(k + 1) + "]", primitive_name(pieces_[k + 1].shape),
+          "pose must continue from the previous piece's end (" + format_number(end.x) + ", " +
+              format_number(end.y) + ", " + format_number(end.theta) + "); it starts at (" +
+              format_number(next.x) + ", " + format_number(next.y) + ", " +
+              format_number(next.theta) + ")");
+    }
+    t += d;
+  }
+}
+
+std::size_t Reference::piece_at(double t) const {
+  // last start <= t
+  auto it = std::upper_bound(starts_.begin() + 1, starts_.end(), t);
+  return static_cast<std::size_t>(it - starts_.begin()) - 1;
+}
+
+Reference Reference::paper_line() { return line({0.0, 0.0, kPi / 4.0, 10.0}); }
+
+Reference Reference::line(const LinePrimitive& p) {
+  return Reference({Piece{p, std::numeric_limits<double>::infinity()}});
+}
+
+Reference Reference::circle(const ArcPrimitive& p) {
+  return Reference({Piece{p, std::numeric_limits<double>::infinity()}});
+}
+
+Reference Reference::garage() {
+  return Reference({Piece{LinePrimitive{15.0, 4.0, kPi, 3.0}, 5.0},
+                    Piece{TurnPrimitive{0.0, 4.0, kPi, kPi / 10.0}, 5.0},
+                    Piece{LinePrimitive{0.0, 4.0, 1.5 * kPi, 1.0}, 4.0},
+                    Piece{HoldPrimitive{0.0, 0.0, 1.5 * kPi}, 0.0}});
+}
+
+Reference Reference::parallel_parking(double a_m, double b_m, double c_rad_per_s) {
+  ParallelPrimitive p{a_m, b_m, c_rad_per_s};
+  validate_primitive(p, "reference");
+  return Reference({Piece{p, p.duration_s()},
+                    Piece{HoldPrimitive{-a_m * std::sqrt(2.0), -b_m, kPi}, 0.0}});
+}
+
+Reference Reference::fixed_pose(const HoldPrimitive& p) {
+  return Reference({Piece{p, std::numeric_limits<double>::infinity()}});
+}
+
+}  // namespace nhtrack

@@ -1,0 +1,89 @@
+#include "nhtrack/sim/closed_loop.hpp"
+
+namespace nhtrack {
+
+const char* state_name(std::size_t i) {
+  static constexpr const char* kNames[kStateSize] = {
+      "x",            "y",            "theta",        "v",           "w",           "theta_hat[0]",
+      "theta_hat[1]", "theta_hat[2]", "theta_hat[3]", "tau_m_hat[0]", "tau_m_hat[1]", "tau_m_hat[2]"};
+  return i < kStateSize ? kNames[i] : "?";
+}
+
+namespace {
+const Scenario& validated(const Scenario& sc) {
+  sc.validate();
+  return sc;
+}
+}  // namespace
+
+ClosedLoop::ClosedLoop(const Scenario& sc)
+    : sc_(validated(sc)),
+      reference_(sc.reference.build()),
+      velocity_(sc.velocity_controller.build()),
+      torque_(sc.torque_controller),
+      disturbance_{sc.disturbance} {}
+
+State ClosedLoop::initial_state() const {
+  State s{};
+  const InitialState& i = sc_.initial_state;
+  s[0] = i.x_m;
+  s[1] = i.y_m;
+  s[2] = i.theta_rad;
+  if (sc_.plant_mode == PlantMode::kDynamic) {
+    s[3] = i.v_m_per_s;
+    s[4] = i.w_rad_per_s;
+  }
+  for (int k = 0; k < kMaxParams; ++k) s[5 + k] = sc_.torque_controller.theta_hat0(k);
+  for (int k = 0; k < 3; ++k) s[9 + k] = sc_.torque_controller.tau_m_hat0(k);
+  return s;
+}
+
+void ClosedLoop::evaluate(const State& s, double t, Observation& o) const {
+  const Pose q{s[0], s[1], s[2]};
+  o.ref = reference_.sample(t, piece_);
+  o.error = tracking_error(q, o.ref);
+  if (sc_.plant_mode == PlantMode::kKinematic) {
+    // tpvc: velocities are x2* + v_d, no torque layer
+    const Velocity c = command(velocity_, t, q, o.ref);
+    const Velocity vd = sc_.kinematic_disturbance.at(t);
+    o.cmd = {c.v, c.w, 0.0, 0.0};
+    o.x2 = {c.v + vd.v, c.w + vd.w};
+    o.torque = TorqueOutput{};
+    o.wheels = {};
+    o.tau_d.setZero();
+    return;
+  }
+  o.x2 = {s[3], s[4]};
+  compute(velocity_, t, q, o.x2, o.ref, o.cmd);
+  const Vec4 theta_hat(s[5], s[6], s[7], s[8]);
+  const Vec3 tau_m_hat(s[9], s[10], s[11]);
+  torque_.compute(o.x2, o.cmd, theta_hat, tau_m_hat, o.torque);
+  o.wheels = wheel_torques_from_generalized(sc_.robot, o.torque.tau_bar);
+  o.tau_d = disturbance_.tau_bar_d(t);
+}
+
+void ClosedLoop::rhs(const State& s, State& ds, double t) const {
+  Observation o;
+  evaluate(s, t, o);
+  const Pose dq = pose_rate({s[0], s[1], s[2]}, o.x2);
+  ds[0] = dq.x;
+  ds[1] = dq.y;
+  ds[2] = dq.theta;
+  if (sc_.plant_mode == PlantMode::kKinematic) {
+    for (std::size_t i = 3; i < kStateSize; ++i) ds[i] = 0.0;
+    return;
+  }
+  const Vec2 dx2 = velocity_rate(sc_.robot, o.x2, o.torque.tau_bar, o.tau_d);
+  ds[3] = dx2(0);
+  ds[4] = dx2(1);
+  for (int k = 0; k < kMaxParams; ++k) ds[5 + k] = o.torque.theta_hat_dot(k);
+  for (int k = 0; k < 3; ++k) ds[9 + k] = o.torque.tau_m_hat_dot(k);
+}
+
+Observation ClosedLoop::observe(const State& s, double t) const {
+  Observation o;
+  evaluate(s, t, o);
+  return o;
+}
+
+}  // namespace nhtrack

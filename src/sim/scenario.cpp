@@ -1,0 +1,95 @@
+#include "nhtrack/sim/scenario.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "nhtrack/core/error.hpp"
+
+namespace nhtrack {
+
+const char* to_string(ReferenceKind k) {
+  switch (k) {
+    case ReferenceKind::kLine:
+      return "line";
+    case ReferenceKind::kCircle:
+      return "circle";
+    case ReferenceKind::kGarage:
+      return "garage";
+    case ReferenceKind::kParallelParking:
+      return "parallel_parking";
+    case ReferenceKind::kFixedPose:
+      return "fixed_pose";
+    case ReferenceKind::kPiecewise:
+      return "piecewise";
+  }
+  return "?";
+}
+
+const char* to_string(VelocityControllerKind k) {
+  return k == VelocityControllerKind::kPaper ? "paper" : "kanayama";
+}
+const char* to_string(PlantMode m) { return m == PlantMode::kDynamic ? "dynamic" : "kinematic"; }
+const char* to_string(IntegratorKind k) { return k == IntegratorKind::kDopri5 ? "dopri5" : "rk4"; }
+
+Reference ReferenceSpec::build() const {
+  const double inf = std::numeric_limits<double>::infinity();
+  switch (kind) {
+    case ReferenceKind::kLine:
+      return Reference({Piece{line, inf}});
+    case ReferenceKind::kCircle:
+      return Reference({Piece{circle, inf}});
+    case ReferenceKind::kGarage:
+      return Reference::garage();
+    case ReferenceKind::kParallelParking:
+      validate_primitive(parallel, "reference.parallel");
+      return Reference::parallel_parking(parallel.a_m, parallel.b_m, parallel.c_rad_per_s);
+    case ReferenceKind::kFixedPose:
+      return Reference({Piece{hold, inf}});
+    case ReferenceKind::kPiecewise:
+      return Reference(pieces, "reference");
+  }
+  return Reference::paper_line();
+}
+
+VelocityController VelocityControllerSpec::build() const {
+  if (kind == VelocityControllerKind::kPaper) return PaperVelocityController(paper);
+  return KanayamaVelocityController(kanayama);
+}
+
+namespace {
+void positive(const char* field, double v) {
+  if (!std::isfinite(v) || v <= 0.0) throw InvalidInput(field, format_number(v), "must be finite and > 0");
+}
+void finite(const char* field, double v) {
+  if (!std::isfinite(v)) throw InvalidInput(field, format_number(v), "must be finite");
+}
+}  // namespace
+
+void Scenario::validate() const {
+  robot.validate("robot");
+  (void)reference.build();
+  if (velocity_controller.kind == VelocityControllerKind::kPaper)
+    velocity_controller.paper.validate("velocity_controller");
+  else
+    velocity_controller.kanayama.validate("velocity_controller");
+  torque_controller.validate("torque_controller");
+  disturbance.validate("disturbance");
+  kinematic_disturbance.validate("kinematic_disturbance");
+  finite("initial_state.x_m", initial_state.x_m);
+  finite("initial_state.y_m", initial_state.y_m);
+  finite("initial_state.theta_rad", initial_state.theta_rad);
+  finite("initial_state.v_m_per_s", initial_state.v_m_per_s);
+  finite("initial_state.w_rad_per_s", initial_state.w_rad_per_s);
+  positive("duration_s", duration_s);
+  positive("output_dt_s", output_dt_s);
+  if (integrator.kind == IntegratorKind::kDopri5) {
+    positive("integrator.rtol", integrator.rtol);
+    positive("integrator.atol", integrator.atol);
+  } else {
+    positive("integrator.step_s", integrator.step_s);
+  }
+  if (integrator.max_steps <= 0)
+    throw InvalidInput("integrator.max_steps", std::to_string(integrator.max_steps), "must be > 0");
+}
+
+}  // namespace nhtrack

@@ -1,0 +1,266 @@
+#include "nhtrack/sim/simulator.hpp"
+
+#include <algorithm>
+#include <boost/numeric/odeint.hpp>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "summary_accumulator.hpp"
+
+namespace nhtrack {
+namespace odeint = boost::numeric::odeint;
+
+namespace {
+
+// fills row from the loop's view of state s at time t
+TraceRow make_row(const ClosedLoop& loop, const State& s, double t, const Observation& o) {
+  TraceRow r;
+  r.t = t;
+  r.pose = {s[0], s[1], s[2]};
+  r.ref = o.ref;
+  r.error = o.error;
+  r.x2 = o.x2;
+  r.cmd = o.cmd;
+  r.tau_bar = o.torque.tau_bar;
+  r.wheels = o.wheels;
+  r.theta_hat = Vec4(s[5], s[6], s[7], s[8]);
+  r.tau_m_hat = Vec3(s[9], s[10], s[11]);
+  r.tau_d = o.tau_d;
+  (void)loop;
+  return r;
+}
+
+// first non-finite quantity in a state or observation, or nullptr
+const char* non_finite(const State& s, const Observation& o) {
+  for (std::size_t i = 0; i < kStateSize; ++i)
+    if (!std::isfinite(s[i])) return state_name(i);
+  if (!std::isfinite(o.cmd.v)) return "v_star";
+  if (!std::isfinite(o.cmd.w)) return "w_star";
+  if (!std::isfinite(o.cmd.v_dot)) return "v_star_dot";
+  if (!std::isfinite(o.cmd.w_dot)) return "w_star_dot";
+  if (!std::isfinite(o.torque.tau_bar(0))) return "tau_bar[0]";
+  if (!std::isfinite(o.torque.tau_bar(1))) return "tau_bar[1]";
+  return nullptr;
+}
+
+class Run {
+ public:
+  Run(const Scenario& sc, const SimOptions& opt)
+      : sc_(sc), loop_(sc), opt_(opt), acc_(sc, loop_.torque_controller().num_params()) {
+    const double dt = sc.output_dt_s;
+    n_grid_ = static_cast<long>(std::floor(sc.duration_s / dt * (1.0 + 1e-12))) + 1;
+    if (grid_time(n_grid_ - 1) < sc.duration_s - 1e-9 * dt) ++n_grid_;  // final point
+    tol_ = 1e-9 * dt;
+    if (opt_.record_trace) trace_.reserve(static_cast<std::size_t>(n_grid_));
+  }
+
+  SimResult go() {
+    SimResult res;
+    const auto t_start = std::chrono::steady_clock::now();
+    State x = loop_.initial_state();
+    std::vector<double> ends;
+    for (double b : loop_.reference().breakpoints())
+      if (b < sc_.duration_s) ends.push_back(b);
+    ends.push_back(sc_.duration_s);
+    double ta = 0.0;
+    bool ok = true;
+    for (std::size_t k = 0; k < ends.size() && ok; ++k) {
+      const double tb = ends[k];
+      const bool last = k + 1 == ends.size();
+      loop_.set_piece(k);
+      ok = at_segment_start(x, ta);
+      if (!ok) break;
+      if (sc_.integrator.kind == IntegratorKind::kDopri5)
+        ok = segment_dopri(x, ta, tb, last);
+      else
+        ok = segment_rk4(x, ta, tb, last);
+      ta = tb;
+    }
+    const auto t_stop = std::chrono::steady_clock::now();
+    Summary& s = res.summary;
+    acc_.finish(s, last_state_, t_last_, last_obs_);
+    s.status = status_;
+    s.message = message_;
+    s.integrator.name = to_string(sc_.integrator.kind);
+    if (sc_.integrator.kind == IntegratorKind::kDopri5) {
+      s.integrator.rtol = sc_.integrator.rtol;
+      s.integrator.atol = sc_.integrator.atol;
+    } else {
+      s.integrator.step_s = sc_.integrator.step_s;
+    }
+    s.integrator.steps = steps_;
+    s.integrator.rhs_evals = rhs_evals_;
+    s.wall_time_s = std::chrono::duration<double>(t_stop - t_start).count();
+    res.trace = std::move(trace_);
+    return res;
+  }
+
+ private:
+  double grid_time(long i) const {
+    return std::min(static_cast<double>(i) * sc_.output_dt_s, sc_.duration_s);
+  }
+
+  // observes (s, t); false (and status set) if something is non-finite
+  bool check(const State& s, double t, Observation& o) {
+    o = loop_.observe(s, t);
+    if (const char* bad = non_finite(s, o)) {
+      status_ = Status::kDiverged;
+      message_ = std::string("non-finite ") + bad + " at t = " + format_number(t) + " s";
+      t_last_ = t;
+      return false;
+    }
+    return true;
+  }
+
+  bool record_grid(const State& s, double t) {
+    Observation o;
+    if (!check(s, t, o)) return false;
+    acc_.add_grid(t, o);
+    if (opt_.record_trace) trace_.push_back(make_row(loop_, s, t, o));
+    last_obs_ = o;
+    last_state_ = s;
+    t_last_ = t;
+    return true;
+  }
+
+  bool record_step(const State& s, double t) {
+    Observation o;
+    if (!check(s, t, o)) return false;
+    acc_.add_peak(o);
+    last_obs_ = o;
+    last_state_ = s;
+    t_last_ = t;
+    return true;
+  }
+
+  bool at_segment_start(const State& x, double ta) {
+    if (!record_step(x, ta)) return false;
+    while (gi_ < n_grid_ && grid_time(gi_) <= ta + tol_) {
+      if (!record_grid(x, ta)) return false;
+      ++gi_;
+    }
+    return true;
+  }
+
+  // grid points in (t_old, t_new], below tb (or up to tb on the last segment)
+  template <class StateAt>
+  bool grid_between(double t_new, double tb, bool last, const State& x_new, StateAt&& at) {
+    while (gi_ < n_grid_) {
+      const double g = grid_time(gi_);
+      if (g > t_new + tol_) break;
+      if (!last && g >= tb - tol_) break;  // recorded at the next segment's start
+      if (std::abs(g - t_new) <= tol_) {
+        if (!record_grid(x_new, g)) return false;
+      } else {
+        State xg;
+        at(g, xg);
+        if (!record_grid(xg, g)) return false;
+      }
+      ++gi_;
+    }
+    return true;
+  }
+
+  bool over_budget(double t) {
+    if (++steps_ <= sc_.integrator.max_steps) return false;
+    status_ = Status::kStepLimit;
+    message_ = "exceeded integrator.max_steps = " + std::to_string(sc_.integrator.max_steps) +
+               " at t = " + format_number(t) + " s";
+    return true;
+  }
+
+  bool segment_dopri(State& x, double ta, double tb, bool last) {
+    auto sys = [this](const State& s, State& ds, double t) {
+      ++rhs_evals_;
+      loop_.rhs(s, ds, t);
+    };
+    auto dense = odeint::make_dense_output(sc_.integrator.atol, sc_.integrator.rtol,
+                                           odeint::runge_kutta_dopri5<State>());
+    const double span = tb - ta;
+    const double end_tol = 1e-12 * std::max(1.0, std::abs(tb));
+    dense.initialize(x, ta, std::min(1e-3, span));
+    double t = ta;
+    try {
+      while (tb - t > end_tol) {
+        // never step across tb: shorten the proposed step so it lands on tb
+        if (t + 1.1 * dense.current_time_step() >= tb)
+          dense.initialize(dense.current_state(), t, tb - t);
+        const auto [t_old, t_new] = dense.do_step(sys);
+        if (!(t_new > t_old)) {
+          status_ = Status::kStepLimit;
+          message_ = "step size underflow at t = " + format_number(t_old) + " s";
+          return false;
+        }
+        t = t_new;
+        const State& xn = dense.current_state();
+        if (!grid_between(t, tb, last, xn, [&](double g, State& xg) { dense.calc_state(g, xg); }))
+          return false;
+        if (!record_step(xn, t)) return false;
+        if (over_budget(t)) return false;
+      }
+    } catch (const std::exception& e) {
+      status_ = Status::kStepLimit;
+      message_ = std::string("integrator failed at t = ") + format_number(t) + " s: " + e.what();
+      return false;
+    }
+    x = dense.current_state();
+    return true;
+  }
+
+  bool segment_rk4(State& x, double ta, double tb, bool last) {
+    auto sys = [this](const State& s, State& ds, double t) {
+      ++rhs_evals_;
+      loop_.rhs(s, ds, t);
+    };
+    odeint::runge_kutta4<State> rk;
+    const double h = sc_.integrator.step_s;
+    const double end_tol = 1e-9 * h;
+    long n = 0;
+    double t = ta;
+    while (tb - t > end_tol) {
+      double t_next = ta + static_cast<double>(n + 1) * h;
+      if (t_next > tb - end_tol) t_next = tb;
+      State xn = x;
+      rk.do_step(sys, xn, t, t_next - t);
+      const State x_old = x;
+      const double t_old = t;
+      if (!grid_between(t_next, tb, last, xn, [&](double g, State& xg) {
+            xg = x_old;
+            rk.do_step(sys, xg, t_old, g - t_old);
+          }))
+        return false;
+      x = xn;
+      t = t_next;
+      ++n;
+      if (!record_step(x, t)) return false;
+      if (over_budget(t)) return false;
+    }
+    return true;
+  }
+
+  const Scenario& sc_;
+  ClosedLoop loop_;
+  SimOptions opt_;
+  SummaryAccumulator acc_;
+  std::vector<TraceRow> trace_;
+  long n_grid_ = 0;
+  long gi_ = 0;
+  double tol_ = 0.0;
+  long steps_ = 0;
+  long rhs_evals_ = 0;
+  Status status_ = Status::kOk;
+  std::string message_;
+  double t_last_ = 0.0;
+  Observation last_obs_;
+  State last_state_{};
+};
+
+}  // namespace
+
+SimResult simulate(const Scenario& sc, const SimOptions& opt) {
+  Run run(sc, opt);
+  return run.go();
+}
+
+}  // namespace nhtrack

@@ -1,0 +1,64 @@
+// Streaming summary: constant memory, independent of the number of grid points.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "nhtrack/sim/simulator.hpp"
+
+namespace nhtrack {
+
+class SummaryAccumulator {
+ public:
+  SummaryAccumulator(const Scenario& sc, int num_params)
+      : name_(sc.name), last5_from_(sc.duration_s - 5.0), num_params_(num_params) {}
+
+  void add_peak(const Observation& o) {
+    peak_tau_(0) = std::max(peak_tau_(0), std::abs(o.torque.tau_bar(0)));
+    peak_tau_(1) = std::max(peak_tau_(1), std::abs(o.torque.tau_bar(1)));
+    peak_wheel_.right_n_m = std::max(peak_wheel_.right_n_m, std::abs(o.wheels.right_n_m));
+    peak_wheel_.left_n_m = std::max(peak_wheel_.left_n_m, std::abs(o.wheels.left_n_m));
+  }
+
+  void add_grid(double t, const Observation& o) {
+    add_peak(o);
+    const double ex = o.error.x_e, ey = o.error.y_e, et = wrap_angle(o.error.theta_e);
+    sum_sq_.x_e += ex * ex;
+    sum_sq_.y_e += ey * ey;
+    sum_sq_.theta_e += et * et;
+    ++n_;
+    if (t >= last5_from_ - 1e-12) {
+      last5_.x_e = std::max(last5_.x_e, std::abs(ex));
+      last5_.y_e = std::max(last5_.y_e, std::abs(ey));
+      last5_.theta_e = std::max(last5_.theta_e, std::abs(et));
+    }
+  }
+
+  void finish(Summary& s, const State& x, double t_end, const Observation& last) const {
+    s.scenario = name_;
+    s.t_end = t_end;
+    s.final_error = {last.error.x_e, last.error.y_e, wrap_angle(last.error.theta_e)};
+    s.max_abs_error_last_5s = last5_;
+    const double n = n_ > 0 ? static_cast<double>(n_) : 1.0;
+    s.rms_error = {std::sqrt(sum_sq_.x_e / n), std::sqrt(sum_sq_.y_e / n),
+                   std::sqrt(sum_sq_.theta_e / n)};
+    s.peak_abs_tau_bar = peak_tau_;
+    s.peak_abs_wheel_torque = peak_wheel_;
+    s.num_params = num_params_;
+    s.final_theta_hat = Vec4(x[5], x[6], x[7], x[8]);
+    s.final_tau_m_hat = Vec3(x[9], x[10], x[11]);
+    s.final_state = x;
+  }
+
+ private:
+  std::string name_;
+  double last5_from_;
+  int num_params_;
+  Vec2 peak_tau_ = Vec2::Zero();
+  WheelTorques peak_wheel_;
+  ErrorTriple sum_sq_;
+  ErrorTriple last5_;
+  long n_ = 0;
+};
+
+}  // namespace nhtrack
