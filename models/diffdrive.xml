@@ -11,7 +11,10 @@
       So positive torque on both wheels drives the robot forward (+x), and right torque minus
       left torque > 0 turns it counter-clockwise (+z yaw).
     * Actuators in this order: ctrl[0] = `right_motor`, ctrl[1] = `left_motor`. Both are torque
-      motors, gear 1, with ctrl and force limited to +-5 N m.
+      motors, gear 1, with ctrl and force limited to +-3 N m. This limit is set by traction: with
+      friction 1.0 the wheels start to spin in a straight-line launch somewhere between 3.0 and
+      3.5 N m per wheel, because weight shifts onto the rear caster. At +-5 N m the wheels would
+      spin out. To get +-5 anyway, change the four numbers below.
 
   Inertia (explicit <inertial>; inertiafromgeom="false", so geoms add no mass)
     chassis 9.0 kg. CoM at the frame origin (the axle midpoint).
@@ -87,8 +90,8 @@
 
   <actuator>
     <motor name="right_motor" joint="right_wheel_joint" gear="1"
-           ctrllimited="true" ctrlrange="-5 5" forcelimited="true" forcerange="-5 5"/>
+           ctrllimited="true" ctrlrange="-3 3" forcelimited="true" forcerange="-3 3"/>
     <motor name="left_motor" joint="left_wheel_joint" gear="1"
-           ctrllimited="true" ctrlrange="-5 5" forcelimited="true" forcerange="-5 5"/>
+           ctrllimited="true" ctrlrange="-3 3" forcelimited="true" forcerange="-3 3"/>
   </actuator>
 </mujoco>

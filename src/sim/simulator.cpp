@@ -1,15 +1,14 @@
 #include "nhtrack/sim/simulator.hpp"
 
 #include <algorithm>
-#include <boost/numeric/odeint.hpp>
 #include <chrono>
 #include <cmath>
 #include <limits>
 
+#include "nhtrack/sim/integrator.hpp"
 #include "summary_accumulator.hpp"
 
 namespace nhtrack {
-namespace odeint = boost::numeric::odeint;
 
 namespace {
 
@@ -71,10 +70,7 @@ class Run {
       loop_.set_piece(k);
       ok = at_segment_start(x, ta);
       if (!ok) break;
-      if (sc_.integrator.kind == IntegratorKind::kDopri5)
-        ok = segment_dopri(x, ta, tb, last);
-      else
-        ok = segment_rk4(x, ta, tb, last);
+      ok = segment(x, ta, tb, last);
       ta = tb;
     }
     const auto t_stop = std::chrono::steady_clock::now();
@@ -162,81 +158,23 @@ class Run {
     return true;
   }
 
-  bool over_budget(double t) {
-    if (++steps_ <= sc_.integrator.max_steps) return false;
-    status_ = Status::kStepLimit;
-    message_ = "exceeded integrator.max_steps = " + std::to_string(sc_.integrator.max_steps) +
-               " at t = " + format_number(t) + " s";
-    return true;
-  }
-
-  bool segment_dopri(State& x, double ta, double tb, bool last) {
+  bool segment(State& x, double ta, double tb, bool last) {
     auto sys = [this](const State& s, State& ds, double t) {
       ++rhs_evals_;
       loop_.rhs(s, ds, t);
     };
-    auto dense = odeint::make_dense_output(sc_.integrator.atol, sc_.integrator.rtol,
-                                           odeint::runge_kutta_dopri5<State>());
-    const double span = tb - ta;
-    const double end_tol = 1e-12 * std::max(1.0, std::abs(tb));
-    dense.initialize(x, ta, std::min(1e-3, span));
-    double t = ta;
-    try {
-      while (tb - t > end_tol) {
-        // never step across tb: shorten the proposed step so it lands on tb
-        if (t + 1.1 * dense.current_time_step() >= tb)
-          dense.initialize(dense.current_state(), t, tb - t);
-        const auto [t_old, t_new] = dense.do_step(sys);
-        if (!(t_new > t_old)) {
-          status_ = Status::kStepLimit;
-          message_ = "step size underflow at t = " + format_number(t_old) + " s";
-          return false;
-        }
-        t = t_new;
-        const State& xn = dense.current_state();
-        if (!grid_between(t, tb, last, xn, [&](double g, State& xg) { dense.calc_state(g, xg); }))
-          return false;
-        if (!record_step(xn, t)) return false;
-        if (over_budget(t)) return false;
-      }
-    } catch (const std::exception& e) {
+    const long budget = sc_.integrator.max_steps - steps_;
+    const IntervalOutcome r = integrate_interval(
+        sc_.integrator, sys, x, ta, tb, budget,
+        [&](double, double t_new, const State& xn, auto&& at) {
+          return grid_between(t_new, tb, last, xn, at) && record_step(xn, t_new);
+        });
+    steps_ += r.steps;
+    if (r.kind == IntervalOutcome::kFailed) {
       status_ = Status::kStepLimit;
-      message_ = std::string("integrator failed at t = ") + format_number(t) + " s: " + e.what();
-      return false;
+      message_ = r.message;
     }
-    x = dense.current_state();
-    return true;
-  }
-
-  bool segment_rk4(State& x, double ta, double tb, bool last) {
-    auto sys = [this](const State& s, State& ds, double t) {
-      ++rhs_evals_;
-      loop_.rhs(s, ds, t);
-    };
-    odeint::runge_kutta4<State> rk;
-    const double h = sc_.integrator.step_s;
-    const double end_tol = 1e-9 * h;
-    long n = 0;
-    double t = ta;
-    while (tb - t > end_tol) {
-      double t_next = ta + static_cast<double>(n + 1) * h;
-      if (t_next > tb - end_tol) t_next = tb;
-      State xn = x;
-      rk.do_step(sys, xn, t, t_next - t);
-      const State x_old = x;
-      const double t_old = t;
-      if (!grid_between(t_next, tb, last, xn, [&](double g, State& xg) {
-            xg = x_old;
-            rk.do_step(sys, xg, t_old, g - t_old);
-          }))
-        return false;
-      x = xn;
-      t = t_next;
-      ++n;
-      if (!record_step(x, t)) return false;
-      if (over_budget(t)) return false;
-    }
-    return true;
+    return r.kind == IntervalOutcome::kDone;
   }
 
   const Scenario& sc_;

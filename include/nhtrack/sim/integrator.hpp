@@ -1,0 +1,104 @@
+// Integration of one smooth interval [ta, tb] with Boost.Odeint, shared by the simulator and
+// the integrator tests.
+//
+//   dopri5  adaptive Dormand-Prince 5(4), controlled dense-output stepper. The local error of
+//           component i is kept below atol + rtol (|x_i| + dt |dx_i/dt|) (odeint's default
+//           error checker). The last step is shortened so that it lands exactly on tb.
+//           States between step ends come from the method's dense output (4th order).
+//   rk4     classical Runge-Kutta with fixed step h from ta; the last step is shortened to
+//           land on tb. A state between step ends is an extra RK4 step of the remaining
+//           length from the previous step end (the main trajectory is unchanged).
+//
+// After every accepted step, observer(t_old, t_new, x_new, at) is called, where
+// at(t, out) gives the state at any t in [t_old, t_new]. Returning false stops.
+#pragma once
+
+#include <algorithm>
+#include <boost/numeric/odeint.hpp>
+#include <cmath>
+#include <exception>
+#include <string>
+
+#include "nhtrack/core/error.hpp"
+#include "nhtrack/sim/scenario.hpp"
+
+namespace nhtrack {
+
+struct IntervalOutcome {
+  enum Kind { kDone, kStopped, kFailed } kind = kDone;
+  std::string message;  // for kFailed
+  long steps = 0;
+};
+
+template <class StateT, class Sys, class Observer>
+IntervalOutcome integrate_interval(const IntegratorOptions& opt, Sys& sys, StateT& x, double ta,
+                                   double tb, long step_budget, Observer&& observer) {
+  namespace odeint = boost::numeric::odeint;
+  IntervalOutcome out;
+  auto system = [&sys](const StateT& s, StateT& ds, double t) { sys(s, ds, t); };
+  if (opt.kind == IntegratorKind::kDopri5) {
+    auto dense = odeint::make_dense_output(opt.atol, opt.rtol, odeint::runge_kutta_dopri5<StateT>());
+    const double end_tol = 1e-12 * std::max(1.0, std::abs(tb));
+    dense.initialize(x, ta, std::min(1e-3, tb - ta));
+    double t = ta;
+    try {
+      while (tb - t > end_tol) {
+        // never step across tb: shorten the proposed step so it lands on tb
+        if (t + 1.1 * dense.current_time_step() >= tb)
+          dense.initialize(dense.current_state(), t, tb - t);
+        const auto [t_old, t_new] = dense.do_step(system);
+        if (!(t_new > t_old)) {
+          out.kind = IntervalOutcome::kFailed;
+          out.message = "step size underflow at t = " + format_number(t_old) + " s";
+          return out;
+        }
+        t = t_new;
+        if (++out.steps > step_budget) {
+          out.kind = IntervalOutcome::kFailed;
+          out.message = "exceeded integrator.max_steps at t = " + format_number(t) + " s";
+          return out;
+        }
+        auto at = [&dense](double tg, StateT& xg) { dense.calc_state(tg, xg); };
+        if (!observer(t_old, t_new, dense.current_state(), at)) {
+          x = dense.current_state();
+          out.kind = IntervalOutcome::kStopped;
+          return out;
+        }
+      }
+    } catch (const std::exception& e) {
+      out.kind = IntervalOutcome::kFailed;
+      out.message = "integrator failed at t = " + format_number(t) + " s: " + e.what();
+      return out;
+    }
+    x = dense.current_state();
+    return out;
+  }
+  odeint::runge_kutta4<StateT> rk;
+  const double h = opt.step_s;
+  const double end_tol = 1e-9 * h;
+  double t = ta;
+  for (long n = 0; tb - t > end_tol; ++n) {
+    double t_next = ta + static_cast<double>(n + 1) * h;
+    if (t_next > tb - end_tol) t_next = tb;
+    const StateT x_old = x;
+    const double t_old = t;
+    rk.do_step(system, x, t, t_next - t);
+    t = t_next;
+    if (++out.steps > step_budget) {
+      out.kind = IntervalOutcome::kFailed;
+      out.message = "exceeded integrator.max_steps at t = " + format_number(t) + " s";
+      return out;
+    }
+    auto at = [&](double tg, StateT& xg) {
+      xg = x_old;
+      if (tg > t_old) rk.do_step(system, xg, t_old, tg - t_old);
+    };
+    if (!observer(t_old, t, x, at)) {
+      out.kind = IntervalOutcome::kStopped;
+      return out;
+    }
+  }
+  return out;
+}
+
+}  // namespace nhtrack
