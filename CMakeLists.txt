@@ -38,6 +38,8 @@ add_library(nhtrack
   src/sim/closed_loop.cpp
   src/sim/simulator.cpp
   src/sim/scenario.cpp
+  src/io/scenario_yaml.cpp
+  src/io/output.cpp
 )
 add_library(nhtrack::nhtrack ALIAS nhtrack)
 target_include_directories(nhtrack PUBLIC
@@ -46,7 +48,8 @@ target_include_directories(nhtrack PUBLIC
 target_link_libraries(nhtrack PUBLIC Eigen3::Eigen Boost::headers PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(nhtrack PRIVATE ${NHTRACK_WARNINGS})
 set_target_properties(nhtrack PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME nhtrack)
-target_compile_definitions(nhtrack PRIVATE NHTRACK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(nhtrack PRIVATE NHTRACK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  NHTRACK_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/nhtrack")
 
 if(NHTRACK_BUILD_CLI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
   find_package(CLI11 REQUIRED)

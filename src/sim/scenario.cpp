@@ -35,15 +35,18 @@ Reference ReferenceSpec::build() const {
   const double inf = std::numeric_limits<double>::infinity();
   switch (kind) {
     case ReferenceKind::kLine:
+      validate_primitive(line, "reference");
       return Reference({Piece{line, inf}});
     case ReferenceKind::kCircle:
+      validate_primitive(circle, "reference");
       return Reference({Piece{circle, inf}});
     case ReferenceKind::kGarage:
       return Reference::garage();
     case ReferenceKind::kParallelParking:
-      validate_primitive(parallel, "reference.parallel");
+      validate_primitive(parallel, "reference");
       return Reference::parallel_parking(parallel.a_m, parallel.b_m, parallel.c_rad_per_s);
     case ReferenceKind::kFixedPose:
+      validate_primitive(hold, "reference");
       return Reference({Piece{hold, inf}});
     case ReferenceKind::kPiecewise:
       return Reference(pieces, "reference");

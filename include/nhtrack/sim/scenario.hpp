@@ -51,8 +51,8 @@ const char* to_string(IntegratorKind k);
 
 struct IntegratorOptions {
   IntegratorKind kind = IntegratorKind::kDopri5;
-  double rtol = 1e-9;            // Dormand-Prince relative tolerance
-  double atol = 1e-9;            // Dormand-Prince absolute tolerance
+  double rtol = 1e-8;            // Dormand-Prince relative tolerance
+  double atol = 1e-8;            // Dormand-Prince absolute tolerance
   double step_s = 1e-3;          // RK4 fixed step
   long max_steps = 20'000'000;   // accepted-step budget
 };

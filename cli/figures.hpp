@@ -1,0 +1,39 @@
+// Figures rendered by gnuplot (found on PATH at run time), headless: pngcairo and svg.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace nhtrack::cli {
+
+// Path of gnuplot, or "" if it is not installed.
+std::string find_gnuplot();
+
+struct FigureRequest {
+  std::string title;
+  std::string trace_csv;   // data file (may be a staged temporary)
+  std::string png_out;
+  std::string svg_out;
+  int num_params = 2;
+  double true_mass_kg = 0.0;
+  double true_inertia_kg_m2 = 0.0;
+  // optional second run overlaid in every panel (e.g. the ideal model beside MuJoCo)
+  std::string overlay_csv;
+  std::string label = "robot";
+  std::string overlay_label;
+  int heading_stride = 200;  // rows between heading markers
+};
+
+// The paper's four panels: (a) x-y path, (b) errors, (c) wheel torques, (d) M_hat, I_hat.
+// Returns "" on success, or gnuplot's error text.
+std::string render_run_figure(const FigureRequest& req);
+
+struct CompareRun {
+  std::string label;
+  std::string trace_csv;
+};
+// Overlays x_e, y_e, theta_e and wheel torques of several runs.
+std::string render_compare_figure(const std::vector<CompareRun>& runs, const std::string& png_out,
+                                  const std::string& svg_out);
+
+}  // namespace nhtrack::cli

@@ -1,0 +1,372 @@
+// nhtrack: a thin command-line layer over the library.
+//
+// Exit codes: 0 success, 2 bad input (scenario, flag, file, directory), 3 numerical failure
+// (the run diverged; its partial trace and summary are kept), 1 internal error.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "figures.hpp"
+#include "nhtrack/core/error.hpp"
+#include "nhtrack/io/output.hpp"
+#include "nhtrack/io/scenario_io.hpp"
+#include "nhtrack/sim/simulator.hpp"
+
+namespace fs = std::filesystem;
+using namespace nhtrack;
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitInternal = 1;
+constexpr int kExitBadInput = 2;
+constexpr int kExitDiverged = 3;
+
+struct Subcommand {
+  const char* name;
+  const char* description;
+};
+
+const Subcommand kSubcommands[] = {
+    {"run", "simulate a scenario; write trace.csv, summary.json and the paper's figure"},
+    {"show", "print the effective scenario (defaults, then file, then --set) as YAML"},
+    {"list", "list the built-in scenarios, references and controllers"},
+    {"validate", "check a scenario file without running it"},
+    {"compare", "overlay the errors and torques of finished runs; print a Markdown table"},
+};
+
+std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
+  std::vector<Override> out;
+  for (const auto& s : sets) out.push_back(parse_override(s));
+  return out;
+}
+
+std::string first_comment_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("# ", 0) == 0) return line.substr(2);
+  return "";
+}
+
+std::string fmt(double v, int prec = 4) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+  return buf;
+}
+
+void print_summary(const Summary& s, std::ostream& os) {
+  os << "scenario " << s.scenario << ": " << to_string(s.status) << ", t_end = " << fmt(s.t_end, 6)
+     << " s, " << s.integrator.name << " " << s.integrator.steps << " steps, "
+     << s.integrator.rhs_evals << " rhs evals, " << fmt(s.wall_time_s * 1e3, 3) << " ms\n";
+  if (!s.message.empty()) os << "  " << s.message << "\n";
+  auto tri = [&](const char* label, const ErrorTriple& e) {
+    os << "  " << label << "x_e = " << fmt(e.x_e) << " m, y_e = " << fmt(e.y_e)
+       << " m, theta_e = " << fmt(e.theta_e) << " rad\n";
+  };
+  tri("final error:          ", s.final_error);
+  tri("max |error| last 5 s: ", s.max_abs_error_last_5s);
+  tri("rms error:            ", s.rms_error);
+  os << "  peak |tau_bar| = " << fmt(s.peak_abs_tau_bar(0)) << " N, " << fmt(s.peak_abs_tau_bar(1))
+     << " N m; peak |wheel torque| right " << fmt(s.peak_abs_wheel_torque.right_n_m) << ", left "
+     << fmt(s.peak_abs_wheel_torque.left_n_m) << " N m\n";
+  os << "  final M_hat = " << fmt(s.final_theta_hat(0)) << " kg, I_hat = "
+     << fmt(s.final_theta_hat(1)) << " kg m^2";
+  if (s.num_params == 4)
+    os << ", b_v_hat = " << fmt(s.final_theta_hat(2)) << ", b_w_hat = " << fmt(s.final_theta_hat(3));
+  os << "; tau_m_hat = (" << fmt(s.final_tau_m_hat(0)) << ", " << fmt(s.final_tau_m_hat(1)) << ", "
+     << fmt(s.final_tau_m_hat(2)) << ")\n";
+}
+
+// --- run -------------------------------------------------------------------------------
+struct RunArgs {
+  std::string scenario;
+  std::string out;
+  std::vector<std::string> sets;
+  bool no_figure = false;
+};
+
+int cmd_run(const RunArgs& a) {
+  const std::string path = resolve_scenario(a.scenario);
+  const auto ov = parse_overrides(a.sets);
+  const Scenario sc = load_scenario_file(path, ov);
+  const std::string out = a.out.empty() ? "out/" + sc.name : a.out;
+  AtomicFileSet files(out);  // checks the directory before any work
+
+  const SimResult res = simulate(sc);
+  const Summary& s = res.summary;
+  const int np = s.num_params;
+  files.write("summary.json", summary_json(s));
+  const std::string csv_tmp = files.temp_path("trace.csv");
+  {
+    std::ofstream f(csv_tmp, std::ios::binary);
+    f << trace_csv(res.trace, np);
+    if (!f) throw InvalidInput("--out", out, "cannot write trace.csv");
+  }
+  std::string figure_note;
+  if (a.no_figure) {
+    figure_note = "figure skipped (--no-figure)";
+  } else if (cli::find_gnuplot().empty()) {
+    figure_note =
+        "figure skipped: gnuplot not found on PATH (install it with `apt-get install "
+        "gnuplot-nox`)";
+  } else {
+    cli::FigureRequest fr;
+    fr.title = sc.name + " (" + to_string(s.status) + ")";
+    fr.trace_csv = csv_tmp;
+    fr.png_out = files.temp_path("figure.png");
+    fr.svg_out = files.temp_path("figure.svg");
+    fr.num_params = np;
+    fr.true_mass_kg = sc.robot.mass_kg;
+    fr.true_inertia_kg_m2 = sc.robot.yaw_inertia_kg_m2;
+    fr.heading_stride = std::max(1, static_cast<int>(std::lround(2.0 / sc.output_dt_s)));
+    const std::string err = cli::render_run_figure(fr);
+    if (!err.empty()) {
+      std::cerr << "nhtrack: warning: figure failed: " << err << "\n";
+      figure_note = "figure failed (see above)";
+    }
+  }
+  files.commit();
+  print_summary(s, std::cout);
+  std::cout << "  wrote " << out << "/{trace.csv, summary.json"
+            << (figure_note.empty() ? ", figure.png, figure.svg" : "") << "}\n";
+  if (!figure_note.empty()) std::cout << "  " << figure_note << "\n";
+  if (s.status == Status::kDiverged) {
+    std::cerr << "nhtrack: run diverged: " << s.message << "\n";
+    return kExitDiverged;
+  }
+  if (s.status != Status::kOk) {
+    std::cerr << "nhtrack: run stopped: " << s.message << "\n";
+    return kExitDiverged;
+  }
+  return kExitOk;
+}
+
+// --- show / validate / list ------------------------------------------------------------
+int cmd_show(const std::string& scenario, const std::vector<std::string>& sets) {
+  const auto ov = parse_overrides(sets);
+  const Scenario sc = load_scenario_file(resolve_scenario(scenario), ov);
+  std::cout << scenario_to_yaml(sc);
+  return kExitOk;
+}
+
+int cmd_validate(const std::string& file) {
+  if (!fs::exists(file))
+    throw InvalidInput("scenario", file, "cannot read file (missing or not a regular file)",
+                       SourceLocation{file, 0, 0});
+  const Scenario sc = load_scenario_file(file);
+  std::cout << file << ": ok (scenario '" << sc.name << "', reference " << to_string(sc.reference.kind)
+            << ", controller " << to_string(sc.velocity_controller.kind) << ", "
+            << fmt(sc.duration_s, 6) << " s)\n";
+  return kExitOk;
+}
+
+int cmd_list() {
+  const std::string dir = builtin_scenario_dir();
+  std::cout << "built-in scenarios" << (dir.empty() ? " (scenario directory not found)" : " (" + dir + ")")
+            << ":\n";
+  for (const auto& n : builtin_scenario_names()) {
+    const std::string d = dir.empty() ? "" : first_comment_line(dir + "/" + n + ".yaml");
+    std::printf("  %-12s %s\n", n.c_str(), d.c_str());
+  }
+  std::cout << "references (reference.type):\n"
+               "  line              straight line at constant speed (paper Case 1)\n"
+               "  circle            circle at constant speed, ccw or cw\n"
+               "  garage            back-into-garage parking (paper Case 2)\n"
+               "  parallel_parking  parallel parking with a, b, c (paper Case 3)\n"
+               "  fixed_pose        regulation to a fixed pose\n"
+               "  piecewise         pieces of line, arc, turn, hold, parallel, continuous in pose\n"
+               "velocity controllers (velocity_controller.type):\n"
+               "  paper             time-varying law (14a)-(14b) of the paper\n"
+               "  kanayama          Kanayama et al. (1990)\n"
+               "torque controllers (torque_controller.adaptive):\n"
+               "  true              adaptive computed torque (18)-(20) with internal model\n"
+               "  false             computed torque with fixed estimates, no disturbance model\n"
+               "integrators (integrator.method):\n"
+               "  dopri5            adaptive Dormand-Prince 5(4) with dense output (default)\n"
+               "  rk4               classical Runge-Kutta, fixed step\n";
+  return kExitOk;
+}
+
+// --- compare ---------------------------------------------------------------------------
+int cmd_compare(const std::vector<std::string>& dirs, const std::string& out_dir, bool no_figure) {
+  struct Loaded {
+    std::string dir, label;
+    nlohmann::json s;
+  };
+  std::vector<Loaded> runs;
+  for (const auto& d : dirs) {
+    const std::string sj = (fs::path(d) / "summary.json").string();
+    const std::string tc = (fs::path(d) / "trace.csv").string();
+    std::ifstream in(sj);
+    if (!in) throw InvalidInput("compare", d, "has no summary.json (is it a finished run directory?)");
+    if (!fs::exists(tc)) throw InvalidInput("compare", d, "has no trace.csv");
+    nlohmann::json j;
+    try {
+      in >> j;
+    } catch (const std::exception& e) {
+      throw InvalidInput("compare", sj, std::string("is not valid JSON: ") + e.what());
+    }
+    for (const char* k : {"scenario", "status", "final_error", "max_abs_error_last_5s", "rms_error",
+                          "peak_abs_wheel_torque", "final_theta_hat"})
+      if (!j.contains(k)) throw InvalidInput("compare", sj, std::string("lacks key ") + k);
+    runs.push_back({d, fs::path(d).lexically_normal().filename().string(), j});
+    if (runs.back().label.empty()) runs.back().label = d;
+  }
+  AtomicFileSet files(out_dir);
+  std::ostringstream md;
+  md << "| run | scenario | status | final abs(x_e) [m] | final abs(y_e) [m] | final abs(θ_e) [rad] | "
+        "max abs(error) last 5 s (x_e, y_e, θ_e) | rms (x_e, y_e, θ_e) | peak abs(τ) right, left "
+        "[N m] | final Θ̂ |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  auto abs3 = [](const nlohmann::json& e) {
+    return fmt(std::abs(e["x_e"].get<double>())) + ", " + fmt(std::abs(e["y_e"].get<double>())) +
+           ", " + fmt(std::abs(e["theta_e"].get<double>()));
+  };
+  for (const auto& r : runs) {
+    const auto& s = r.s;
+    std::string th;
+    for (const auto& v : s["final_theta_hat"]) th += (th.empty() ? "" : ", ") + fmt(v.get<double>());
+    md << "| " << r.label << " | " << s["scenario"].get<std::string>() << " | "
+       << s["status"].get<std::string>() << " | "
+       << fmt(std::abs(s["final_error"]["x_e"].get<double>())) << " | "
+       << fmt(std::abs(s["final_error"]["y_e"].get<double>())) << " | "
+       << fmt(std::abs(s["final_error"]["theta_e"].get<double>())) << " | "
+       << abs3(s["max_abs_error_last_5s"]) << " | " << abs3(s["rms_error"]) << " | "
+       << fmt(s["peak_abs_wheel_torque"]["right"].get<double>()) << ", "
+       << fmt(s["peak_abs_wheel_torque"]["left"].get<double>()) << " | " << th << " |\n";
+  }
+  files.write("compare.md", md.str());
+  std::string note;
+  if (no_figure) {
+    note = "figure skipped (--no-figure)";
+  } else if (cli::find_gnuplot().empty()) {
+    note = "figure skipped: gnuplot not found on PATH (install it with `apt-get install gnuplot-nox`)";
+  } else {
+    std::vector<cli::CompareRun> cr;
+    for (const auto& r : runs) cr.push_back({r.label, (fs::path(r.dir) / "trace.csv").string()});
+    const std::string err =
+        cli::render_compare_figure(cr, files.temp_path("compare.png"), files.temp_path("compare.svg"));
+    if (!err.empty()) std::cerr << "nhtrack: warning: figure failed: " << err << "\n";
+  }
+  files.commit();
+  std::cout << md.str();
+  std::cout << "\nwrote " << out_dir << "/{compare.md" << (note.empty() ? ", compare.png, compare.svg" : "")
+            << "}\n";
+  if (!note.empty()) std::cout << note << "\n";
+  return kExitOk;
+}
+
+// "did you mean" for an unknown option of a subcommand
+std::string suggest_option(const CLI::App* sub, const std::string& arg) {
+  std::vector<std::string> names;
+  for (const CLI::Option* o : sub->get_options()) {
+    for (const auto& l : o->get_lnames()) names.push_back("--" + l);
+    for (const auto& s : o->get_snames()) names.push_back("-" + s);
+  }
+  std::string key = arg.substr(0, arg.find('='));
+  return nearest(key, names);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"nhtrack: adaptive tracking control of nonholonomic mobile robots by computed torque"};
+  app.require_subcommand(1);
+  app.option_defaults()->always_capture_default();
+  app.set_help_all_flag("--help-all", "help for every subcommand");
+
+  RunArgs ra;
+  auto* run = app.add_subcommand("run", kSubcommands[0].description);
+  run->add_option("scenario", ra.scenario, "built-in name (line, garage, parallel, circle, regulation) or YAML path")
+      ->required();
+  run->add_option("--out", ra.out, "output directory")->default_str("out/<scenario name>");
+  run->add_option("--set", ra.sets, "override KEY=VALUE (dotted key, YAML value); repeatable");
+  run->add_flag("--no-figure", ra.no_figure, "skip the figure");
+
+  std::string show_scenario;
+  std::vector<std::string> show_sets;
+  auto* show = app.add_subcommand("show", kSubcommands[1].description);
+  show->add_option("scenario", show_scenario, "built-in name or YAML path")->required();
+  show->add_option("--set", show_sets, "override KEY=VALUE; repeatable");
+
+  auto* list = app.add_subcommand("list", kSubcommands[2].description);
+
+  std::string validate_file;
+  auto* validate = app.add_subcommand("validate", kSubcommands[3].description);
+  validate->add_option("file", validate_file, "scenario YAML file")->required();
+
+  std::vector<std::string> compare_dirs;
+  std::string compare_out = "out/compare";
+  bool compare_no_figure = false;
+  auto* compare = app.add_subcommand("compare", kSubcommands[4].description);
+  compare->add_option("dirs", compare_dirs, "run directories (each with trace.csv, summary.json)")
+      ->required()
+      ->expected(1, -1);
+  compare->add_option("--out", compare_out, "output directory for compare.md and the figure");
+  compare->add_flag("--no-figure", compare_no_figure, "skip the figure");
+
+  // unknown subcommand: suggest the nearest one
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const auto& s : kSubcommands) names.emplace_back(s.name);
+    const std::string a = argv[1];
+    if (std::find(names.begin(), names.end(), a) == names.end()) {
+      const std::string near = nearest(a, names);
+      std::cerr << "nhtrack: unknown command '" << a << "'"
+                << (near.empty() ? "" : "; did you mean '" + near + "'?") << "\n"
+                << "run 'nhtrack --help' for the list of commands\n";
+      return kExitBadInput;
+    }
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ExtrasError& e) {
+    const CLI::App* sub = app.get_subcommands().empty() ? &app : app.get_subcommands().front();
+    std::string msg = e.what();
+    for (int i = 2; i < argc; ++i) {
+      const std::string arg = argv[i];
+      if (arg.size() > 1 && arg[0] == '-') {
+        const std::string near = suggest_option(sub, arg);
+        bool known = false;
+        for (const CLI::Option* o : sub->get_options())
+          if (o->check_name(arg.substr(0, arg.find('=')))) known = true;
+        if (!known) {
+          msg = "unknown option '" + arg + "' for 'nhtrack " + sub->get_name() + "'";
+          if (!near.empty()) msg += "; did you mean '" + near + "'?";
+          break;
+        }
+      }
+    }
+    std::cerr << "nhtrack: " << msg << "\nrun 'nhtrack " << sub->get_name() << " --help' for its options\n";
+    return kExitBadInput;
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "nhtrack: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+
+  try {
+    if (*run) return cmd_run(ra);
+    if (*show) return cmd_show(show_scenario, show_sets);
+    if (*list) return cmd_list();
+    if (*validate) return cmd_validate(validate_file);
+    if (*compare) return cmd_compare(compare_dirs, compare_out, compare_no_figure);
+  } catch (const InvalidInput& e) {
+    std::cerr << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "nhtrack: internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+  return kExitInternal;
+}

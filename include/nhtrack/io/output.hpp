@@ -1,0 +1,48 @@
+// Run outputs: trace.csv and summary.json, written atomically.
+//
+// Files are first written to a temporary name in the destination directory and renamed into
+// place only when every file of the run has been written, so a failed run never leaves a
+// partial or overwritten output behind.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "nhtrack/sim/simulator.hpp"
+
+namespace nhtrack {
+
+// CSV header with units, e.g. "t_s,x_m,y_m,...". p = number of estimated parameters.
+std::string trace_csv_header(int num_params);
+std::string trace_csv(const std::vector<TraceRow>& rows, int num_params);
+
+// summary.json (schema in README.md).
+std::string summary_json(const Summary& s);
+
+// A set of files committed together: write() stages each file under a temporary name,
+// commit() renames them all into place, and the destructor removes whatever was not
+// committed.
+class AtomicFileSet {
+ public:
+  explicit AtomicFileSet(std::string dir);
+  ~AtomicFileSet();
+  AtomicFileSet(const AtomicFileSet&) = delete;
+  AtomicFileSet& operator=(const AtomicFileSet&) = delete;
+
+  // Throws InvalidInput if the directory cannot be created or written.
+  void write(const std::string& name, const std::string& content);
+  // Stages an already-written temporary file (e.g. a figure made by gnuplot).
+  std::string temp_path(const std::string& name);
+  void commit();
+  const std::string& dir() const { return dir_; }
+
+ private:
+  std::string dir_;
+  std::vector<std::pair<std::string, std::string>> staged_;  // temp, final
+  bool committed_ = false;
+};
+
+// Checks that `dir` exists or can be created and is writable. Throws InvalidInput otherwise.
+void ensure_writable_dir(const std::string& dir);
+
+}  // namespace nhtrack

@@ -1,0 +1,32 @@
+# Paper Case 1: straight line x_r = y_r = 10t/sqrt2, theta_r = pi/4, v_r = 10 m/s (Fig. 3).
+name: line
+duration_s: 30
+reference: {type: line, x0_m: 0, y0_m: 0, heading_rad: pi/4, speed_m_per_s: 10}
+initial_state: {x_m: 2, y_m: 0, theta_rad: pi, v_m_per_s: 0, w_rad_per_s: 0}
+velocity_controller:
+  type: paper
+  k0_per_s: 4
+  k1_per_s: 4
+  epsilon: 1/3
+  gamma: 0.5
+  t0_s: 0
+torque_controller:
+  adaptive: true
+  kp: [10, 8]
+  gamma: [1, 1]
+  p: [1, 1, 1]
+  e: [[0, 3, 0], [-3, 0, 0], [0, 0, 0]]
+  f: [[1, 0, 1], [0, 1, 1]]
+  theta_hat0: [0, 0]
+  tau_m_hat0: [0, 0, 0]
+robot:
+  mass_kg: 10
+  yaw_inertia_kg_m2: 5
+  wheel_radius_m: 0.1
+  half_track_m: 0.25
+disturbance:
+  enabled: true
+  amplitude: 1
+  frequency_rad_per_s: 3
+  offset: 10
+  transient_gain: 10

@@ -1,0 +1,136 @@
+#include "nhtrack/io/output.hpp"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "nhtrack/core/error.hpp"
+
+namespace nhtrack {
+namespace fs = std::filesystem;
+
+std::string trace_csv_header(int np) {
+  std::string h =
+      "t_s,x_m,y_m,theta_rad,x_r_m,y_r_m,theta_r_rad,v_r_m_per_s,w_r_rad_per_s,"
+      "x_e_m,y_e_m,theta_e_rad,v_m_per_s,w_rad_per_s,v_star_m_per_s,w_star_rad_per_s,"
+      "tau_bar_1_n,tau_bar_2_n_m,tau_right_n_m,tau_left_n_m,"
+      "M_hat_kg,I_hat_kg_m2";
+  if (np == 4) h += ",b_v_hat_n_s_per_m,b_w_hat_n_m_s";
+  h += ",tau_m_hat_0,tau_m_hat_1,tau_m_hat_2,tau_d_1_n,tau_d_2_n_m\n";
+  return h;
+}
+
+std::string trace_csv(const std::vector<TraceRow>& rows, int np) {
+  std::string out = trace_csv_header(np);
+  out.reserve(out.size() + rows.size() * 400);
+  auto put = [&out](double v) {
+    out += format_number(v);
+    out += ',';
+  };
+  for (const TraceRow& r : rows) {
+    put(r.t);
+    put(r.pose.x);
+    put(r.pose.y);
+    put(r.pose.theta);
+    put(r.ref.x);
+    put(r.ref.y);
+    put(r.ref.theta);
+    put(r.ref.v);
+    put(r.ref.w);
+    put(r.error.x_e);
+    put(r.error.y_e);
+    put(wrap_angle(r.error.theta_e));
+    put(r.x2.v);
+    put(r.x2.w);
+    put(r.cmd.v);
+    put(r.cmd.w);
+    put(r.tau_bar(0));
+    put(r.tau_bar(1));
+    put(r.wheels.right_n_m);
+    put(r.wheels.left_n_m);
+    for (int i = 0; i < np; ++i) put(r.theta_hat(i));
+    for (int i = 0; i < 3; ++i) put(r.tau_m_hat(i));
+    put(r.tau_d(0));
+    put(r.tau_d(1));
+    out.back() = '\n';
+  }
+  return out;
+}
+
+std::string summary_json(const Summary& s) {
+  using nlohmann::json;
+  auto triple = [](const ErrorTriple& e) {
+    return json{{"x_e", e.x_e}, {"y_e", e.y_e}, {"theta_e", e.theta_e}};
+  };
+  json j;
+  j["scenario"] = s.scenario;
+  j["status"] = to_string(s.status);
+  j["message"] = s.message;
+  j["t_end"] = s.t_end;
+  j["final_error"] = triple(s.final_error);
+  j["max_abs_error_last_5s"] = triple(s.max_abs_error_last_5s);
+  j["rms_error"] = triple(s.rms_error);
+  j["peak_abs_tau_bar"] = {s.peak_abs_tau_bar(0), s.peak_abs_tau_bar(1)};
+  j["peak_abs_wheel_torque"] = {{"right", s.peak_abs_wheel_torque.right_n_m},
+                                {"left", s.peak_abs_wheel_torque.left_n_m}};
+  json th = json::array();
+  for (int i = 0; i < s.num_params; ++i) th.push_back(s.final_theta_hat(i));
+  j["final_theta_hat"] = th;
+  j["final_tau_m_hat"] = {s.final_tau_m_hat(0), s.final_tau_m_hat(1), s.final_tau_m_hat(2)};
+  json st = json::array();
+  for (double v : s.final_state) st.push_back(v);
+  j["final_state"] = st;
+  j["integrator"] = {{"name", s.integrator.name},        {"rtol", s.integrator.rtol},
+                     {"atol", s.integrator.atol},        {"step_s", s.integrator.step_s},
+                     {"steps", s.integrator.steps},      {"rhs_evals", s.integrator.rhs_evals}};
+  j["wall_time_s"] = s.wall_time_s;
+  return j.dump(2) + "\n";
+}
+
+void ensure_writable_dir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw InvalidInput("--out", dir,
+                       "cannot create output directory" + (ec ? ": " + ec.message() : std::string()));
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw InvalidInput("--out", dir, "output directory is not writable");
+}
+
+AtomicFileSet::AtomicFileSet(std::string dir) : dir_(std::move(dir)) { ensure_writable_dir(dir_); }
+
+AtomicFileSet::~AtomicFileSet() {
+  if (committed_) return;
+  std::error_code ec;
+  for (const auto& [tmp, final_name] : staged_) fs::remove(tmp, ec);
+}
+
+std::string AtomicFileSet::temp_path(const std::string& name) {
+  const std::string tmp =
+      (fs::path(dir_) / ("." + name + ".tmp." + std::to_string(::getpid()))).string();
+  staged_.emplace_back(tmp, (fs::path(dir_) / name).string());
+  return tmp;
+}
+
+void AtomicFileSet::write(const std::string& name, const std::string& content) {
+  const std::string tmp = temp_path(name);
+  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+  out << content;
+  out.close();
+  if (!out) throw InvalidInput("--out", dir_, "cannot write " + name);
+}
+
+void AtomicFileSet::commit() {
+  for (const auto& [tmp, final_name] : staged_) {
+    std::error_code ec;
+    if (!fs::exists(tmp, ec)) continue;  // a staged name that was never produced
+    fs::rename(tmp, final_name, ec);
+    if (ec) throw InvalidInput("--out", dir_, "cannot rename into place: " + ec.message());
+  }
+  committed_ = true;
+}
+
+}  // namespace nhtrack
