@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(NHTRACK_TEST_DEFS NHTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(nhtrack_tests
+  test_model.cpp
+  test_reference.cpp
+  test_velocity_controller.cpp
+  test_adaptive_torque.cpp
+  test_simulator.cpp
+  test_scenario_io.cpp
+  test_peer.cpp
+)
+target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(nhtrack_tests PRIVATE ${NHTRACK_TEST_DEFS})
+target_compile_options(nhtrack_tests PRIVATE ${NHTRACK_WARNINGS})
+gtest_discover_tests(nhtrack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# counts operator new; must be its own executable
+add_executable(nhtrack_no_alloc_test test_no_alloc.cpp)
+target_link_libraries(nhtrack_no_alloc_test PRIVATE nhtrack::nhtrack GTest::gtest_main)
+target_compile_definitions(nhtrack_no_alloc_test PRIVATE ${NHTRACK_TEST_DEFS})
+gtest_discover_tests(nhtrack_no_alloc_test DISCOVERY_TIMEOUT 60)
+
+if(TARGET nhtrack_cli)
+  add_test(NAME cli_bad_input
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_bad_input PROPERTIES TIMEOUT 600)
+endif()

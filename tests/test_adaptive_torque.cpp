@@ -1,0 +1,248 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <functional>
+
+#include "nhtrack/control/adaptive_torque.hpp"
+#include "nhtrack/core/error.hpp"
+#include "nhtrack/disturbance/disturbance.hpp"
+#include "nhtrack/model/robot.hpp"
+#include "nhtrack/sim/simulator.hpp"
+#include "test_util.hpp"
+
+using namespace nhtrack;
+
+namespace {
+
+struct Case {
+  RobotParams robot;
+  AdaptiveTorqueParams params;
+  Velocity x2;
+  VelocityCommand cmd;
+  Vec4 theta_hat;
+  Vec3 tau_m_hat;
+  Vec3 tau_m;   // true internal-model state
+  Vec2 tau_l;   // true L2 part
+};
+
+Mat2 random_spd2(test::Rng& r) {
+  Mat2 a;
+  a << r.uniform(-1, 1), r.uniform(-1, 1), r.uniform(-1, 1), r.uniform(-1, 1);
+  return a * a.transpose() + 0.5 * Mat2::Identity();
+}
+
+Case random_case(test::Rng& r, bool friction) {
+  Case c;
+  c.robot.mass_kg = r.uniform(1, 30);
+  c.robot.yaw_inertia_kg_m2 = r.uniform(0.5, 10);
+  c.robot.friction_v_n_s_per_m = friction ? r.uniform(0, 3) : 0.0;
+  c.robot.friction_w_n_m_s = friction ? r.uniform(0, 3) : 0.0;
+  c.params.model_friction = friction;
+  c.params.kp = random_spd2(r);
+  Mat4 g;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) g(i, j) = r.uniform(-1, 1);
+  c.params.gamma = g * g.transpose() + 0.3 * Mat4::Identity();
+  const double pa = r.uniform(0.5, 3), pb = r.uniform(0.5, 3);
+  c.params.p = Vec3(pa, pa, pb).asDiagonal();
+  const double om = r.uniform(0.5, 5);
+  c.params.e << 0, om, 0, -om, 0, 0, 0, 0, -r.uniform(0, 1);  // PE + E^T P <= 0
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 3; ++j) c.params.f(i, j) = r.uniform(-1.5, 1.5);
+  c.x2 = {r.uniform(-3, 3), r.uniform(-2, 2)};
+  c.cmd = {r.uniform(-3, 3), r.uniform(-2, 2), r.uniform(-5, 5), r.uniform(-5, 5)};
+  const int np = friction ? 4 : 2;
+  c.theta_hat = Vec4::Zero();
+  for (int i = 0; i < np; ++i) c.theta_hat(i) = r.uniform(-20, 20);
+  c.tau_m_hat = Vec3(r.uniform(-10, 10), r.uniform(-10, 10), r.uniform(-10, 10));
+  c.tau_m = Vec3(r.uniform(-10, 10), r.uniform(-10, 10), r.uniform(-10, 10));
+  c.tau_l = Vec2(r.uniform(-5, 5), r.uniform(-5, 5));
+  return c;
+}
+
+// dV/dt computed from the closed-loop rates, minus the claimed closed form
+double lyapunov_residual(const Case& c, const TorqueOutput& out) {
+  const int np = c.params.num_params();
+  const Vec4 theta(c.robot.mass_kg, c.robot.yaw_inertia_kg_m2, c.robot.friction_v_n_s_per_m,
+                   c.robot.friction_w_n_m_s);
+  const Mat2 mbar = Vec2(c.robot.mass_kg, c.robot.yaw_inertia_kg_m2).asDiagonal();
+  const Vec2 e(c.x2.v - c.cmd.v, c.x2.w - c.cmd.w);
+  const Vec2 tau_d = c.tau_l + c.params.f * c.tau_m;
+  const Vec2 x2_dot = velocity_rate(c.robot, c.x2, out.tau_bar, tau_d);
+  const Vec2 e_dot = x2_dot - Vec2(c.cmd.v_dot, c.cmd.w_dot);
+  Vec4 th_err = c.theta_hat - theta;
+  th_err.tail(4 - np).setZero();
+  Mat4 g = Mat4::Zero();
+  g.topLeftCorner(np, np) = c.params.gamma.topLeftCorner(np, np);
+  const Vec3 tm_err = c.tau_m_hat - c.tau_m;
+  const Vec3 tau_m_dot = c.params.e * c.tau_m;
+  const double v_dot = e.dot(mbar * e_dot) + th_err.dot(g * out.theta_hat_dot) +
+                       tm_err.dot(c.params.p * (out.tau_m_hat_dot - tau_m_dot));
+  const Mat3 sym = c.params.p * c.params.e + c.params.e.transpose() * c.params.p;
+  const double claimed = -e.dot(c.params.kp * e) + e.dot(c.tau_l) + 0.5 * tm_err.dot(sym * tm_err);
+  return v_dot - claimed;
+}
+
+}  // namespace
+
+TEST(AdaptiveTorque, LyapunovIdentityIsExactAtRandomStates) {
+  test::Rng rng(20);
+  for (bool friction : {false, true}) {
+    for (int i = 0; i < 500; ++i) {
+      const Case c = random_case(rng, friction);
+      const AdaptiveTorqueController ctl(c.params);
+      TorqueOutput out;
+      ctl.compute(c.x2, c.cmd, c.theta_hat, c.tau_m_hat, out);
+      EXPECT_NEAR(lyapunov_residual(c, out), 0.0, 1e-9) << "friction " << friction << " i " << i;
+    }
+  }
+}
+
+// flipping a sign in (18), (19) or (20) must break the identity
+TEST(AdaptiveTorque, LyapunovIdentityCatchesEverySignFlip) {
+  using Mutant = std::function<void(const Case&, const AdaptiveTorqueController&, TorqueOutput&)>;
+  const std::vector<std::pair<const char*, Mutant>> mutants = {
+      {"(18) sign of Y Theta_hat",
+       [](const Case& c, const AdaptiveTorqueController& k, TorqueOutput& o) {
+         o.tau_bar -= 2 * k.regressor(c.x2, c.cmd) * c.theta_hat;
+       }},
+      {"(18) sign of F tau_m_hat",
+       [](const Case& c, const AdaptiveTorqueController&, TorqueOutput& o) {
+         o.tau_bar += 2 * c.params.f * c.tau_m_hat;
+       }},
+      {"(18) sign of K_p e",
+       [](const Case& c, const AdaptiveTorqueController&, TorqueOutput& o) {
+         o.tau_bar += 2 * c.params.kp * Vec2(c.x2.v - c.cmd.v, c.x2.w - c.cmd.w);
+       }},
+      {"(19) sign of the parameter rate",
+       [](const Case&, const AdaptiveTorqueController&, TorqueOutput& o) {
+         o.theta_hat_dot = -o.theta_hat_dot;
+       }},
+      {"(20) sign of P^-1 F^T e",
+       [](const Case& c, const AdaptiveTorqueController&, TorqueOutput& o) {
+         const Vec2 e(c.x2.v - c.cmd.v, c.x2.w - c.cmd.w);
+         o.tau_m_hat_dot -= 2 * c.params.p.inverse() * c.params.f.transpose() * e;
+       }},
+      {"(20) sign of E tau_m_hat",
+       [](const Case& c, const AdaptiveTorqueController&, TorqueOutput& o) {
+         o.tau_m_hat_dot -= 2 * c.params.e * c.tau_m_hat;
+       }},
+  };
+  test::Rng rng(21);
+  for (const auto& [name, mutate] : mutants) {
+    int caught = 0;
+    for (int i = 0; i < 50; ++i) {
+      const Case c = random_case(rng, i % 2 == 1);
+      const AdaptiveTorqueController ctl(c.params);
+      TorqueOutput out;
+      ctl.compute(c.x2, c.cmd, c.theta_hat, c.tau_m_hat, out);
+      mutate(c, ctl, out);
+      if (std::abs(lyapunov_residual(c, out)) > 1e-6) ++caught;
+    }
+    EXPECT_GE(caught, 45) << name;
+  }
+}
+
+// V is non-increasing on every smooth piece. Across a breakpoint x2* jumps with v_r, w_r, so
+// e and V jump; those grid intervals are skipped (and counted).
+TEST(AdaptiveTorque, LyapunovFunctionNeverIncreasesAlongARunWithoutTauL) {
+  for (const char* name : {"parallel", "circle", "garage"}) {
+    Scenario sc = test::builtin(name);
+    sc.disturbance.transient_gain = 0.0;  // tau_l = 0
+    sc.integrator.rtol = sc.integrator.atol = 1e-11;
+    const SimResult res = simulate(sc);
+    ASSERT_EQ(res.summary.status, Status::kOk);
+    const Disturbance dist{sc.disturbance};
+    const auto& tc = sc.torque_controller;
+    const Vec2 theta(sc.robot.mass_kg, sc.robot.yaw_inertia_kg_m2);
+    const Reference ref = sc.reference.build();
+    double prev = std::numeric_limits<double>::infinity();
+    double first = 0, t_prev = -1;
+    std::size_t skipped = 0;
+    for (const TraceRow& row : res.trace) {
+      const Vec2 e(row.x2.v - row.cmd.v, row.x2.w - row.cmd.w);
+      const Vec2 th = row.theta_hat.head<2>() - theta;
+      const Vec3 tm = row.tau_m_hat - dist.tau_m(row.t);
+      const double v = 0.5 * (sc.robot.mass_kg * e(0) * e(0) +
+                              sc.robot.yaw_inertia_kg_m2 * e(1) * e(1)) +
+                       0.5 * th.dot(tc.gamma.topLeftCorner<2, 2>() * th) +
+                       0.5 * tm.dot(tc.p * tm);
+      if (row.t == 0) first = v;
+      bool jump = false;
+      for (double b : ref.breakpoints()) jump = jump || (b > t_prev && b <= row.t + 1e-12);
+      if (jump) ++skipped;
+      else EXPECT_LE(v, prev + 1e-7 * first) << name << " t=" << row.t;
+      prev = v;
+      t_prev = row.t;
+    }
+    EXPECT_LT(prev, first) << name;
+    EXPECT_EQ(skipped, ref.breakpoints().size()) << name;
+  }
+}
+
+TEST(AdaptiveTorque, NonAdaptiveBaselineKeepsEstimatesAndIgnoresDisturbanceModel) {
+  AdaptiveTorqueParams p;
+  p.adaptive = false;
+  p.theta_hat0 = Vec4(8, 4, 0, 0);
+  const AdaptiveTorqueController ctl(p);
+  TorqueOutput out;
+  const VelocityCommand cmd{1.0, 0.5, 2.0, -1.0};
+  ctl.compute({0.5, 0.2}, cmd, p.theta_hat0, Vec3(1, 2, 3), out);
+  EXPECT_DOUBLE_EQ(out.tau_bar(0), 8 * 2.0 - 10 * (0.5 - 1.0));
+  EXPECT_DOUBLE_EQ(out.tau_bar(1), 4 * -1.0 - 8 * (0.2 - 0.5));
+  EXPECT_EQ(out.theta_hat_dot, Vec4::Zero());
+  EXPECT_EQ(out.tau_m_hat_dot, Vec3::Zero());
+}
+
+TEST(AdaptiveTorque, PaperExampleRegressorIsDiagonal) {
+  const AdaptiveTorqueController ctl(AdaptiveTorqueParams{});
+  const Mat24 y = ctl.regressor({1.0, 2.0}, {0, 0, 3.0, 4.0});
+  Mat24 want = Mat24::Zero();
+  want(0, 0) = 3.0;
+  want(1, 1) = 4.0;
+  EXPECT_EQ(y, want);
+}
+
+TEST(AdaptiveTorque, RejectsBadGainsWithExactMessages) {
+  AdaptiveTorqueParams p;
+  p.kp(1, 1) = -8;
+  try {
+    AdaptiveTorqueController c(p);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(),
+                 "torque_controller.kp: [[10, 0], [0, -8]]: must be positive definite (smallest "
+                 "eigenvalue -8)");
+  }
+  p = {};
+  p.e(2, 2) = 0.5;  // P E + E^T P has eigenvalue +1
+  try {
+    AdaptiveTorqueController c(p);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(),
+                 "torque_controller.e: [[0, 3, 0], [-3, 0, 0], [0, 0, 0.5]]: P E + E^T P must be "
+                 "negative semidefinite (largest eigenvalue 1)");
+  }
+  p = {};
+  p.gamma(0, 1) = 0.5;
+  EXPECT_THROW(AdaptiveTorqueController{p}, InvalidInput);  // not symmetric
+}
+
+TEST(Disturbance, PaperExampleAndInternalModel) {
+  const Disturbance d{DisturbanceParams{}};
+  for (double t : {0.0, 0.4, 1.7, 9.0}) {
+    const Vec2 td = d.tau_bar_d(t);
+    EXPECT_NEAR(td(0), 10 + std::sin(3 * t) + 10 * std::exp(-t) * std::sin(t), 1e-12);
+    EXPECT_NEAR(td(1), 10 + std::cos(3 * t) + 10 * std::exp(-t * t), 1e-12);
+    // d tau_m / dt = E tau_m
+    const double h = 1e-6;
+    const Vec3 rate = (d.tau_m(t + h) - d.tau_m(t - h)) / (2 * h);
+    EXPECT_LT((rate - d.p.internal_model_e() * d.tau_m(t)).norm(), 1e-7);
+    EXPECT_LT((td - d.tau_l(t) - DisturbanceParams::internal_model_f() * d.tau_m(t)).norm(), 1e-12);
+  }
+  EXPECT_EQ(d.tau_m(0.0), Vec3(0, 1, 10));
+  DisturbanceParams off;
+  off.enabled = false;
+  EXPECT_EQ(Disturbance{off}.tau_bar_d(1.0), Vec2::Zero());
+}

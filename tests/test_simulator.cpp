@@ -1,0 +1,213 @@
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <regex>
+
+#include "nhtrack/sim/integrator.hpp"
+#include "nhtrack/sim/simulator.hpp"
+#include "test_util.hpp"
+
+using namespace nhtrack;
+
+namespace {
+
+// x' = A x, A = [[-0.5, 2], [-2, -0.5]]: x(t) = e^{-t/2} R(-2t) x0
+using S2 = std::array<double, 2>;
+struct Linear {
+  long evals = 0;
+  void operator()(const S2& x, S2& dx, double) {
+    ++evals;
+    dx[0] = -0.5 * x[0] + 2.0 * x[1];
+    dx[1] = -2.0 * x[0] - 0.5 * x[1];
+  }
+};
+S2 exact(double t) {
+  const double k = std::exp(-0.5 * t);
+  return {k * std::cos(2 * t), -k * std::sin(2 * t)};
+}
+
+double linear_error(const IntegratorOptions& o, double t_end, double* worst_dense = nullptr) {
+  Linear sys;
+  S2 x = exact(0.0);
+  double worst = 0;
+  const auto r = integrate_interval(o, sys, x, 0.0, t_end, 1'000'000,
+                                    [&](double t0, double t1, const S2&, auto&& at) {
+                                      S2 mid;
+                                      const double tm = 0.5 * (t0 + t1);
+                                      at(tm, mid);
+                                      const S2 ex = exact(tm);
+                                      worst = std::max({worst, std::abs(mid[0] - ex[0]),
+                                                        std::abs(mid[1] - ex[1])});
+                                      return true;
+                                    });
+  EXPECT_EQ(r.kind, IntervalOutcome::kDone);
+  if (worst_dense) *worst_dense = worst;
+  const S2 ex = exact(t_end);
+  return std::max(std::abs(x[0] - ex[0]), std::abs(x[1] - ex[1]));
+}
+
+}  // namespace
+
+TEST(Integrators, Dopri5MatchesTheAnalyticSolution) {
+  IntegratorOptions o;
+  double dense = 0;
+  for (double tol : {1e-6, 1e-9, 1e-12}) {
+    o.rtol = o.atol = tol;
+    const double err = linear_error(o, 7.3, &dense);
+    EXPECT_LT(err, 20 * tol) << tol;
+    EXPECT_LT(dense, 200 * tol) << tol;
+  }
+}
+
+TEST(Integrators, Rk4MatchesTheAnalyticSolutionWithFourthOrder) {
+  IntegratorOptions o;
+  o.kind = IntegratorKind::kRk4;
+  o.step_s = 0.02;
+  const double e1 = linear_error(o, 7.3);
+  o.step_s = 0.01;
+  double dense = 0;
+  const double e2 = linear_error(o, 7.3, &dense);
+  EXPECT_LT(e2, 1e-7);
+  EXPECT_LT(dense, 1e-7);
+  EXPECT_GT(e1 / e2, 13.0);  // 2^4 = 16
+  EXPECT_LT(e1 / e2, 19.0);
+}
+
+TEST(Integrators, LandsExactlyOnTheIntervalEnd) {
+  for (IntegratorKind k : {IntegratorKind::kDopri5, IntegratorKind::kRk4}) {
+    IntegratorOptions o;
+    o.kind = k;
+    o.step_s = 0.003;
+    Linear sys;
+    S2 x = exact(0.0);
+    double last = 0;
+    integrate_interval(o, sys, x, 0.0, 1.2345, 1'000'000,
+                       [&](double, double t1, const S2&, auto&&) {
+                         EXPECT_LE(t1, 1.2345);
+                         last = t1;
+                         return true;
+                       });
+    EXPECT_NEAR(last, 1.2345, 1e-12);
+  }
+}
+
+TEST(Simulator, AllBuiltinScenariosRunToCompletion) {
+  for (const auto& name : builtin_scenario_names()) {
+    const SimResult r = simulate(test::builtin(name));
+    EXPECT_EQ(r.summary.status, Status::kOk) << name << ": " << r.summary.message;
+    EXPECT_DOUBLE_EQ(r.summary.t_end, test::builtin(name).duration_s) << name;
+    EXPECT_EQ(r.trace.size(), static_cast<std::size_t>(std::lround(r.summary.t_end / 0.01)) + 1);
+    EXPECT_GT(r.summary.integrator.steps, 100);
+    EXPECT_GE(r.summary.integrator.rhs_evals, 6 * r.summary.integrator.steps);
+  }
+}
+
+// stated bound: final states of dopri5 (default tolerance) and RK4 at 1 ms agree to 1e-5
+// absolute (relative for entries larger than 1)
+TEST(Simulator, AdaptiveAndRk4AgreeOnEveryScenario) {
+  for (const auto& name : builtin_scenario_names()) {
+    Scenario sc = test::builtin(name);
+    const SimResult a = simulate(sc, {false});
+    sc.integrator.kind = IntegratorKind::kRk4;
+    sc.integrator.step_s = 1e-3;
+    const SimResult b = simulate(sc, {false});
+    for (std::size_t i = 0; i < kStateSize; ++i)
+      EXPECT_NEAR(a.summary.final_state[i], b.summary.final_state[i],
+                  1e-5 * std::max(1.0, std::abs(a.summary.final_state[i])))
+          << name << " " << state_name(i);
+  }
+}
+
+TEST(Simulator, DefaultToleranceAgreesWithTightToleranceTo1e6) {
+  for (const auto& name : builtin_scenario_names()) {
+    Scenario sc = test::builtin(name);
+    const SimResult a = simulate(sc, {false});
+    sc.integrator.rtol = sc.integrator.atol = 1e-10;
+    const SimResult b = simulate(sc, {false});
+    for (std::size_t i = 0; i < kStateSize; ++i)
+      EXPECT_NEAR(a.summary.final_state[i], b.summary.final_state[i], 1e-6)
+          << name << " " << state_name(i);
+  }
+}
+
+TEST(Simulator, NoStepCrossesABreakpoint) {
+  // garage: v_r jumps at 5, 10, 14 s; the trace row at a breakpoint uses the later piece
+  const SimResult r = simulate(test::builtin("garage"));
+  for (const TraceRow& row : r.trace) {
+    if (std::abs(row.t - 5.0) < 1e-9) {
+      EXPECT_DOUBLE_EQ(row.ref.v, 0.0);
+      EXPECT_DOUBLE_EQ(row.ref.w, kPi / 10);
+    }
+    if (std::abs(row.t - 4.99) < 1e-9) {
+      EXPECT_DOUBLE_EQ(row.ref.v, 3.0);
+    }
+  }
+}
+
+TEST(Simulator, KinematicLineTrackingConverges) {
+  Scenario sc = test::builtin("line");
+  sc.plant_mode = PlantMode::kKinematic;
+  for (double vd : {0.0, 0.5}) {
+    sc.kinematic_disturbance.amplitude_v_m_per_s = vd;
+    sc.kinematic_disturbance.amplitude_w_rad_per_s = -vd;
+    const SimResult r = simulate(sc);
+    ASSERT_EQ(r.summary.status, Status::kOk);
+    EXPECT_LT(std::abs(r.summary.final_error.x_e), 1e-4);
+    EXPECT_LT(std::abs(r.summary.final_error.y_e), 1e-4);
+    EXPECT_LT(std::abs(r.summary.final_error.theta_e), 1e-4);
+    EXPECT_GT(r.summary.rms_error.x_e, 1e-2);  // it did start away from the line
+    // kinematic mode: velocities are the command plus v_d, no torques
+    const TraceRow& row = r.trace[100];
+    EXPECT_NEAR(row.x2.v, row.cmd.v + vd * std::exp(-row.t), 1e-12);
+    EXPECT_EQ(r.summary.peak_abs_tau_bar, Vec2::Zero());
+  }
+}
+
+TEST(Simulator, ReportsNonFiniteStateWithTimeAndQuantity) {
+  Scenario sc = test::builtin("line");
+  sc.integrator.kind = IntegratorKind::kRk4;
+  sc.integrator.step_s = 0.1;  // unstable for kp / M = 1000 1/s
+  sc.torque_controller.kp = Vec2(1e4, 1e4).asDiagonal();
+  const SimResult r = simulate(sc);
+  EXPECT_EQ(r.summary.status, Status::kDiverged);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_match(r.summary.message, m,
+                               std::regex(R"(non-finite (\S+) at t = ([0-9.e+-]+) s)")))
+      << r.summary.message;
+  const double t = std::stod(m[2].str());
+  EXPECT_GT(t, 0.0);
+  EXPECT_LT(t, 30.0);
+  EXPECT_DOUBLE_EQ(r.summary.t_end, t);
+  // the trace stops before the failure and holds only finite values
+  ASSERT_FALSE(r.trace.empty());
+  EXPECT_LT(r.trace.back().t, t);
+  EXPECT_TRUE(std::isfinite(r.trace.back().tau_bar(0)));
+}
+
+TEST(Simulator, StepBudgetIsReported) {
+  Scenario sc = test::builtin("circle");
+  sc.integrator.max_steps = 10;
+  const SimResult r = simulate(sc, {false});
+  EXPECT_EQ(r.summary.status, Status::kStepLimit);
+  EXPECT_NE(r.summary.message.find("max_steps"), std::string::npos) << r.summary.message;
+}
+
+TEST(Simulator, PeaksIncludeAcceptedStepsNotJustTheGrid) {
+  const SimResult r = simulate(test::builtin("garage"));
+  double grid_peak = 0;
+  for (const TraceRow& row : r.trace) grid_peak = std::max(grid_peak, std::abs(row.wheels.right_n_m));
+  EXPECT_GE(r.summary.peak_abs_wheel_torque.right_n_m, grid_peak);
+}
+
+TEST(Simulator, SummaryStatisticsMatchTheTrace) {
+  const SimResult r = simulate(test::builtin("circle"));
+  double sq = 0, last5 = 0;
+  for (const TraceRow& row : r.trace) {
+    sq += row.error.y_e * row.error.y_e;
+    if (row.t >= 25.0 - 1e-9) last5 = std::max(last5, std::abs(row.error.y_e));
+  }
+  EXPECT_NEAR(r.summary.rms_error.y_e, std::sqrt(sq / static_cast<double>(r.trace.size())), 1e-12);
+  EXPECT_DOUBLE_EQ(r.summary.max_abs_error_last_5s.y_e, last5);
+  EXPECT_DOUBLE_EQ(r.summary.final_error.y_e, r.trace.back().error.y_e);
+}

@@ -1,0 +1,33 @@
+// Shared helpers for the tests: seeded random states and scenario loading.
+#pragma once
+
+#include <random>
+#include <string>
+
+#include "nhtrack/io/scenario_io.hpp"
+#include "nhtrack/reference/reference.hpp"
+
+namespace nhtrack::test {
+
+inline std::string scenario_path(const std::string& name) {
+  return std::string(NHTRACK_SOURCE_DIR) + "/scenarios/" + name + ".yaml";
+}
+
+inline Scenario builtin(const std::string& name) { return load_scenario_file(scenario_path(name)); }
+
+struct Rng {
+  std::mt19937_64 gen;
+  explicit Rng(unsigned long seed) : gen(seed) {}
+  double uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(gen); }
+};
+
+// pose after time h moving with constant (v, w) from q (exact unicycle solution)
+inline Pose unicycle(const Pose& q, double v, double w, double h) {
+  if (std::abs(w) < 1e-14)
+    return {q.x + v * h * std::cos(q.theta), q.y + v * h * std::sin(q.theta), q.theta};
+  const double th = q.theta + w * h;
+  return {q.x + v / w * (std::sin(th) - std::sin(q.theta)),
+          q.y - v / w * (std::cos(th) - std::cos(q.theta)), th};
+}
+
+}  // namespace nhtrack::test
