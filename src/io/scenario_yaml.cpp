@@ -630,7 +630,17 @@ YAML::Node parse_yaml(const std::string& text, const std::string& source) {
   } catch (const YAML::Exception& e) {
     SourceLocation l{source, e.mark.is_null() ? 0 : e.mark.line + 1,
                      e.mark.is_null() ? 0 : e.mark.column + 1};
-    throw InvalidInput("(yaml)", "(syntax)", "malformed YAML: " + e.msg, l);
+    // the offending source line is the value
+    std::string line_text = "(end of file)";
+    std::istringstream in(text);
+    std::string line;
+    for (int i = 0; std::getline(in, line); ++i) {
+      if (i == l.line - 1 || (l.line == 0 && i == 0)) {
+        line_text = line;
+        break;
+      }
+    }
+    throw InvalidInput("(document)", line_text, "malformed YAML: " + e.msg, l);
   }
 }
 
