@@ -16,6 +16,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 include(GNUInstallDirs)
+if(NHTRACK_BUILD_TESTS)
+  enable_testing()
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
@@ -51,7 +54,7 @@ set_target_properties(nhtrack PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAM
 target_compile_definitions(nhtrack PRIVATE NHTRACK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   NHTRACK_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/nhtrack")
 
-if(NHTRACK_BUILD_CLI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
+if(NHTRACK_BUILD_CLI)
   find_package(CLI11 REQUIRED)
   add_executable(nhtrack_cli cli/main.cpp cli/figures.cpp)
   set_target_properties(nhtrack_cli PROPERTIES OUTPUT_NAME nhtrack)
@@ -60,12 +63,11 @@ if(NHTRACK_BUILD_CLI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
   install(TARGETS nhtrack_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
-if(NHTRACK_BUILD_EXAMPLES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt)
+if(NHTRACK_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
 
-if(NHTRACK_BUILD_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
-  enable_testing()
+if(NHTRACK_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 

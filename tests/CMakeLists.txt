@@ -28,3 +28,7 @@ if(TARGET nhtrack_cli)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli_bad_input PROPERTIES TIMEOUT 600)
 endif()
+
+add_test(NAME install_find_package
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_find_package PROPERTIES TIMEOUT 900)

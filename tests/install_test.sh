@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs the built project into a temporary prefix and builds examples/ against it with
+# find_package(nhtrack), then runs the first example.
+# usage: install_test.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+build=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cmake --install "$build" --prefix "$tmp/prefix" > "$tmp/install.log"
+test -f "$tmp/prefix/lib/cmake/nhtrack/nhtrackConfig.cmake"
+test -f "$tmp/prefix/include/nhtrack/sim/simulator.hpp"
+test -f "$tmp/prefix/share/nhtrack/scenarios/parallel.yaml"
+cmake -S "$src/examples" -B "$tmp/ex" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DCMAKE_BUILD_TYPE=Release > "$tmp/cfg.log"
+cmake --build "$tmp/ex" -j2 > "$tmp/build.log"
+"$tmp/ex/01_track_line"
+NHTRACK_SCENARIO_DIR="$tmp/prefix/share/nhtrack/scenarios" "$tmp/ex/02_kanayama_circle"
+echo "installed package works with find_package(nhtrack)"
