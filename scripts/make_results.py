@@ -1,0 +1,153 @@
+"""Writes docs/results.md from the run directories made by make_results.sh (stdout)."""
+import json
+import math
+import sys
+
+out = sys.argv[1]
+S = ["line", "garage", "parallel", "circle", "regulation"]
+
+
+def load(name):
+    with open(f"{out}/{name}/summary.json") as f:
+        return json.load(f)
+
+
+def g(x, p=3):
+    return f"{x:.{p}g}"
+
+
+def err3(e):
+    return f"{g(abs(e['x_e']))}, {g(abs(e['y_e']))}, {g(abs(e['theta_e']))}"
+
+
+def dist(e):
+    return math.hypot(e["x_e"], e["y_e"])
+
+
+r = {s: load(s) for s in S}
+print("""# Results
+
+All numbers and figures on this page are produced by
+
+```sh
+bash scripts/make_results.sh
+```
+
+That script runs the built `nhtrack` on the five built-in scenarios and on the variants listed
+below. Every run uses the paper's settings: M = 10 kg, I = 5 kg m², ε = 1/3, γ = 0.5, Γ = I₂,
+P = I₃ and the paper's disturbance. The estimates start at zero, because the paper gives no
+initial values. The integrator is dopri5 at rtol = atol = 1e-8. Errors are robot-frame
+(x_e [m], y_e [m], θ_e [rad]), and θ_e is wrapped.
+
+The final states agree to about 1e-9 with an independent SciPy (DOP853) implementation of the
+same equations (`bench/peer/`, checked by the test `Peer.FinalStatesAgreeWithScipyTo1e6`).
+
+## The five scenarios
+""")
+print("| scenario | duration [s] | final abs(x_e, y_e, θ_e) | max abs error, last 5 s | RMS error | peak abs(τ̄) [N, N m] | peak abs(τ_r), abs(τ_l) [N m] | final M̂ [kg], Î [kg m²] | final τ̂_m | steps | rhs evals |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
+for s in S:
+    x = r[s]
+    print(f"| {s} | {g(x['t_end'])} | {err3(x['final_error'])} | {err3(x['max_abs_error_last_5s'])} | "
+          f"{err3(x['rms_error'])} | {g(x['peak_abs_tau_bar'][0])}, {g(x['peak_abs_tau_bar'][1])} | "
+          f"{g(x['peak_abs_wheel_torque']['right'])}, {g(x['peak_abs_wheel_torque']['left'])} | "
+          f"{g(x['final_theta_hat'][0])}, {g(x['final_theta_hat'][1])} | "
+          f"{', '.join(g(v) for v in x['final_tau_m_hat'])} | {x['integrator']['steps']} | {x['integrator']['rhs_evals']} |")
+print()
+for s in S:
+    print(f"![{s}](figures/{s}.png)\n")
+
+par, reg = r["parallel"], r["regulation"]
+print(f"""## Where the behaviour differs from the paper's claims
+
+**Line and garage converge; parallel parking and regulation do not within their durations.**
+The line ends within {g(dist(r['line']['final_error']))} m of its reference and the garage
+within {g(dist(r['garage']['final_error']))} m. Parallel parking ends at a distance of
+{g(dist(par['final_error']))} m from the parked pose after {g(par['t_end'])} s, with
+y_e = {g(par['final_error']['y_e'])} m and θ_e = {g(par['final_error']['theta_e'])} rad.
+Regulation ends {g(dist(reg['final_error']))} m from the origin after {g(reg['t_end'])} s. The
+paper shows parallel parking (its Fig. 5) with only "a small tracking error". With zero initial
+estimates we do not reproduce that. The error left at the end is mostly lateral (y_e). The
+independent SciPy implementation gives the same final states, so this is the behaviour of the
+equations, not of an integrator.
+
+**Regulation converges slowly: polynomially, not exponentially.** This is what smooth
+time-varying feedback does (NOTES item 16). The distance from the target, √(x_e² + y_e²) [m],
+at increasing horizons:
+
+| horizon [s] | kinematic layer alone (TPVC) | full adaptive loop |
+|---|---|---|""")
+for d in (30, 100, 300, 1000):
+    k, y = load(f"regulation-kinematic-{d}"), load(f"regulation-dynamic-{d}")
+    print(f"| {d} | {g(dist(k['final_error']))} | {g(dist(y['final_error']))} |")
+print("""
+Parallel parking ends in this regulation phase once the reference stops at t = π/(2c) ≈ 15.7 s.
+That is why it inherits the slow convergence.
+
+**The Lyapunov function jumps at breakpoints.** Between breakpoints V never increases when
+τ_l = 0 (tested). At the breakpoints of garage and parallel parking, v_r and w_r jump, so x₂*
+and V jump too. Theorem 2 assumes uniformly continuous v_r and w_r; these two cases violate that
+assumption, as the paper itself notes for Case 3.
+
+**The estimates do not converge to the true M = 10 kg and I = 5 kg m².** The update law is a
+gradient law with no persistent excitation. The final values (table above) range from
+""" + f"{g(min(r[s]['final_theta_hat'][0] for s in S))} to {g(max(r[s]['final_theta_hat'][0] for s in S))} kg for M̂, and from "
+      f"{g(min(r[s]['final_theta_hat'][1] for s in S))} to {g(max(r[s]['final_theta_hat'][1] for s in S))} kg m² for Î." + """
+Tracking does not need correct estimates: only e → 0 is guaranteed.
+
+**Case 1 asks for a lot of torque.** The line runs at 10 m/s, and the peak wheel torques above
+are those of the start-up transient from (2, 0, π). No real robot of this size would deliver
+them.
+
+## How strongly the results depend on the initial estimates
+
+The paper gives no Θ̂(0) or τ̂_m(0) (NOTES item 15). We compare three starts:
+
+- zero (the default);
+- the true values, Θ̂(0) = (10, 5) and τ̂_m(0) = τ_m(0) = (0, 1, 10);
+- twice the true mass and inertia, with τ̂_m(0) = 0.
+
+| scenario | Θ̂(0) | final abs(x_e, y_e, θ_e) | max abs error, last 5 s | peak abs(τ_r), abs(τ_l) [N m] | final M̂, Î |
+|---|---|---|---|---|---|""")
+for s in S:
+    for tag, label in (("", "0, τ̂_m(0) = 0"), ("-init-true", "true, τ̂_m(0) = τ_m(0)"), ("-init-double", "2 × true")):
+        x = load(s + tag)
+        print(f"| {s} | {label} | {err3(x['final_error'])} | {err3(x['max_abs_error_last_5s'])} | "
+              f"{g(x['peak_abs_wheel_torque']['right'])}, {g(x['peak_abs_wheel_torque']['left'])} | "
+              f"{g(x['final_theta_hat'][0])}, {g(x['final_theta_hat'][1])} |")
+pt = load("parallel-init-true")
+print(f"""
+Case 3 depends the most on these values. With the true initial values, parallel parking ends
+{g(dist(pt['final_error']))} m from the parked pose instead of {g(dist(par['final_error']))} m.
+
+![parallel: zero start, true start, non-adaptive with true values](figures/parallel_compare.png)
+
+## Adaptive against non-adaptive, and the kinematic layer alone
+
+The non-adaptive baselines run computed torque with Θ̂ held fixed and no disturbance model,
+τ̄ = YΘ̂ − K_p e. The TPVC column is the kinematic loop alone, with (v, w) = x₂* exactly.
+
+| scenario | adaptive, Θ̂(0) = 0 | fixed Θ̂ = true | fixed Θ̂ = 0 (pure K_p) | TPVC (kinematic only) |
+|---|---|---|---|---|""")
+for s in S:
+    cells = [err3(load(s + t)["max_abs_error_last_5s"]) for t in ("", "-fixed-true", "-fixed-zero", "-kinematic")]
+    print(f"| {s} | " + " | ".join(cells) + " |")
+print("""
+The entries are the max abs(x_e, y_e, θ_e) over the last 5 s. Without the internal model, the
+constant part of the disturbance (10 N and 10 N m) leaves a steady velocity error of about
+τ_d/K_p, and the pose error follows from it.
+
+## Another velocity controller under the same torque layer
+
+Kanayama et al. (1990), with k_x = 10 1/s, k_y = 64 1/m² and k_θ = 16 1/m, against the paper's
+law. The entries are the max abs(x_e, y_e, θ_e) over the last 5 s.
+
+| scenario | paper's law | Kanayama |
+|---|---|---|""")
+for s in ("line", "circle", "regulation"):
+    print(f"| {s} | {err3(load(s)['max_abs_error_last_5s'])} | {err3(load(s + '-kanayama')['max_abs_error_last_5s'])} |")
+print("""
+Kanayama's law needs v_r ≠ 0. On regulation (v_r = w_r = 0) its w* reduces to w_r = 0 and it
+cannot steer onto the target; that is the restriction of the earlier literature that the paper
+removes.
+""")
