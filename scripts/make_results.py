@@ -146,8 +146,10 @@ law. The entries are the max abs(x_e, y_e, θ_e) over the last 5 s.
 |---|---|---|""")
 for s in ("line", "circle", "regulation"):
     print(f"| {s} | {err3(load(s)['max_abs_error_last_5s'])} | {err3(load(s + '-kanayama')['max_abs_error_last_5s'])} |")
-print("""
-Kanayama's law needs v_r ≠ 0. On regulation (v_r = w_r = 0) its w* reduces to w_r = 0 and it
-cannot steer onto the target; that is the restriction of the earlier literature that the paper
-removes.
+kr = load("regulation-kanayama")
+print(f"""
+Kanayama's law needs v_r ≠ 0. On regulation (v_r = w_r = 0) its w* reduces to w_r = 0, so it
+cannot steer onto the target: the final heading error is {g(abs(kr['final_error']['theta_e']))} rad.
+What turning there is comes from the yaw disturbance before the internal model cancels it. This
+is the restriction of the earlier literature that the paper's law removes.
 """)
