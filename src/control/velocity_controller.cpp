@@ -16,9 +16,8 @@ struct ErrorT {
 
 template <class T>
 ErrorT<T> error_t(T x, T y, T th, T xr, T yr, T thr) {
-  using std::cos;
-  using std::sin;
-  const T c = cos(th), s = sin(th);
+  T s, c;
+  sincos_of(th, s, c);
   const T dx = xr - x, dy = yr - y;
   return {c * dx + s * dy, -s * dx + c * dy, thr - th};
 }
@@ -33,17 +32,17 @@ inline Dual q1_at_origin(Dual x0, Dual x1, Dual x2) {
 template <class T>
 void paper_law(const PaperControllerParams& p, T t, const ErrorT<T>& e, T vr, T wr, T& v, T& w,
                PaperInternals* in) {
-  using std::cos;
-  using std::sin;
   using std::sqrt;
   const double eps = p.epsilon, k0 = p.k0_per_s, k1 = p.k1_per_s;
   // (11)
   const T x0 = e.theta_e, x1 = e.y_e, x2 = -e.x_e;
   // (13)
   const T lambda = x0 * x0 + x1 * x1 + x2 * x2;
-  const T h = 1.0 + p.gamma * cos(t - p.t0_s);
-  const T hdot = -p.gamma * sin(t - p.t0_s);
-  const T sin_x0 = sin(x0);
+  T sin_t, cos_t, sin_x0, cos_x0;
+  sincos_of(t - p.t0_s, sin_t, cos_t);
+  sincos_of(x0, sin_x0, cos_x0);
+  const T h = 1.0 + p.gamma * cos_t;
+  const T hdot = -p.gamma * sin_t;
   T s, q1, q2;  // q1 = x1 x0 / s, q2 = x1 (x1 v_r sin x0 - k0 x2^2) / s
   if (value_of(lambda) > 0.0) {
     s = sqrt(lambda);
@@ -55,12 +54,13 @@ void paper_law(const PaperControllerParams& p, T t, const ErrorT<T>& e, T vr, T 
     q1 = q1_at_origin(x0, x1, x2);
     q2 = T(0.0);
   }
-  const T d = 1.0 + s;
-  const T xbar0 = x0 + eps * h * x1 / d;
+  const T inv_d = 1.0 / (1.0 + s);
+  const T eh = eps * h;
+  const T xbar0 = x0 + eh * x1 * inv_d;
   // (14b) with NOTES item 4
-  const T alpha = 1.0 - eps * h * x2 / d - eps * h * q1 / (d * d);
-  const T beta = eps * ((hdot * x1 + h * wr * x2 + h * vr * sin_x0) / d - h * q2 / (d * d));
-  v = -k0 * x2 + vr * cos(x0);
+  const T alpha = 1.0 - eh * inv_d * (x2 + q1 * inv_d);
+  const T beta = eps * inv_d * ((hdot * x1 + h * (wr * x2 + vr * sin_x0)) - h * q2 * inv_d);
+  v = -k0 * x2 + vr * cos_x0;
   w = wr + beta / alpha + k1 * xbar0;
   if (in) {
     *in = {value_of(x0),    value_of(x1),    value_of(x2),     value_of(lambda),
@@ -71,26 +71,25 @@ void paper_law(const PaperControllerParams& p, T t, const ErrorT<T>& e, T vr, T 
 template <class T>
 void kanayama_law(const KanayamaControllerParams& p, const ErrorT<T>& e, T vr, T wr, T& v,
                   T& w) {
-  using std::cos;
-  using std::sin;
-  v = vr * cos(e.theta_e) + p.kx_per_s * e.x_e;
-  w = wr + vr * (p.ky_per_m2 * e.y_e + p.ktheta_per_m * sin(e.theta_e));
+  T s, c;
+  sincos_of(e.theta_e, s, c);
+  v = vr * c + p.kx_per_s * e.x_e;
+  w = wr + vr * (p.ky_per_m2 * e.y_e + p.ktheta_per_m * s);
 }
 
 // seed the duals with the true motion (7a), the reference motion (8) and dt/dt = 1
 struct Seeded {
-  Dual t, x, y, th, xr, yr, thr, vr, wr;
+  Dual t, vr, wr;
+  ErrorT<Dual> e;
 };
 inline Seeded seed(double t, const Pose& q, const Velocity& x2, const ReferenceSample& r) {
-  return {Dual(t, 1.0),
-          Dual(q.x, x2.v * std::cos(q.theta)),
-          Dual(q.y, x2.v * std::sin(q.theta)),
-          Dual(q.theta, x2.w),
-          Dual(r.x, r.v * std::cos(r.theta)),
-          Dual(r.y, r.v * std::sin(r.theta)),
-          Dual(r.theta, r.w),
-          Dual(r.v, r.v_dot),
-          Dual(r.w, r.w_dot)};
+  double s, c, sr, cr;
+  sincos_of(q.theta, s, c);
+  sincos_of(r.theta, sr, cr);
+  const Dual ds(s, c * x2.w), dc(c, -s * x2.w);
+  const Dual dx(r.x - q.x, r.v * cr - x2.v * c), dy(r.y - q.y, r.v * sr - x2.v * s);
+  return {Dual(t, 1.0), Dual(r.v, r.v_dot), Dual(r.w, r.w_dot),
+          ErrorT<Dual>{dc * dx + ds * dy, dc * dy - ds * dx, Dual(r.theta - q.theta, r.w - x2.w)}};
 }
 
 void check(bool ok, const char* prefix, const char* name, double v, const char* rule) {
@@ -128,9 +127,8 @@ PaperVelocityController::PaperVelocityController(const PaperControllerParams& p)
 void PaperVelocityController::compute(double t, const Pose& q, const Velocity& x2,
                                       const ReferenceSample& r, VelocityCommand& out) const {
   const Seeded d = seed(t, q, x2, r);
-  const auto e = error_t(d.x, d.y, d.th, d.xr, d.yr, d.thr);
   Dual v, w;
-  paper_law(p_, d.t, e, d.vr, d.wr, v, w, nullptr);
+  paper_law(p_, d.t, d.e, d.vr, d.wr, v, w, nullptr);
   out = {v.val, w.val, v.der, w.der};
 }
 
@@ -168,9 +166,8 @@ KanayamaVelocityController::KanayamaVelocityController(const KanayamaControllerP
 void KanayamaVelocityController::compute(double, const Pose& q, const Velocity& x2,
                                          const ReferenceSample& r, VelocityCommand& out) const {
   const Seeded d = seed(0.0, q, x2, r);
-  const auto e = error_t(d.x, d.y, d.th, d.xr, d.yr, d.thr);
   Dual v, w;
-  kanayama_law(p_, e, d.vr, d.wr, v, w);
+  kanayama_law(p_, d.e, d.vr, d.wr, v, w);
   out = {v.val, w.val, v.der, w.der};
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "nhtrack/core/dual.hpp"
 #include "nhtrack/core/error.hpp"
 
 namespace nhtrack {
@@ -44,8 +45,12 @@ Vec2 Disturbance::tau_l(double t) const {
 
 Vec2 Disturbance::tau_bar_d(double t) const {
   if (!p.enabled) return Vec2::Zero();
-  const Vec3 m = tau_m(t);
-  return tau_l(t) + Vec2(m(0) + m(2), m(1) + m(2));
+  // tau_l + F tau_m, with F = [[1, 0, 1], [0, 1, 1]]
+  double sw, cw, s1, c1;
+  sincos_of(p.frequency_rad_per_s * t, sw, cw);
+  sincos_of(t, s1, c1);
+  return {p.transient_gain * std::exp(-t) * s1 + p.amplitude * sw + p.offset,
+          p.transient_gain * std::exp(-t * t) + p.amplitude * cw + p.offset};
 }
 
 void VelocityDisturbanceParams::validate(const char* prefix) const {

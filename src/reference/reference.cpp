@@ -22,13 +22,12 @@ Overload(F...) -> Overload<F...>;
 template <class T>
 void parallel_eval(const ParallelPrimitive& p, T tau, T& x, T& y, T& theta, T& v, T& w) {
   using std::atan;
-  using std::cos;
-  using std::sin;
   using std::sqrt;
   const double a = p.a_m, b = p.b_m, c = p.c_rad_per_s;
   const T phi = c * tau + kPi / 4.0;
-  const T sp = sin(phi), cp = cos(phi);
-  const T s2 = sin(2.0 * phi), c2 = cos(2.0 * phi);
+  T sp, cp;
+  sincos_of(phi, sp, cp);
+  const T s2 = 2.0 * sp * cp, c2 = cp * cp - sp * sp;  // double angle
   x = 2.0 * a * cp;
   y = b * s2;
   theta = kPi - atan(b * c2 / (a * sp));
@@ -58,7 +57,8 @@ ReferenceSample sample_primitive(const Primitive& p, double tau) {
   return std::visit(
       Overload{
           [tau](const LinePrimitive& l) {
-            const double c = std::cos(l.heading_rad), s = std::sin(l.heading_rad);
+            double s, c;
+            sincos_of(l.heading_rad, s, c);
             const double d = l.speed_m_per_s * tau;
             return ReferenceSample{l.x0_m + d * c, l.y0_m + d * s, l.heading_rad,
                                    l.speed_m_per_s, 0.0, 0.0, 0.0};
@@ -67,8 +67,10 @@ ReferenceSample sample_primitive(const Primitive& p, double tau) {
             const double w = (a.ccw ? 1.0 : -1.0) * a.speed_m_per_s / a.radius_m;
             const double th = a.theta0_rad + w * tau;
             const double sgn = a.ccw ? 1.0 : -1.0;
-            return ReferenceSample{a.center_x_m + sgn * a.radius_m * std::sin(th),
-                                   a.center_y_m - sgn * a.radius_m * std::cos(th),
+            double s, c;
+            sincos_of(th, s, c);
+            return ReferenceSample{a.center_x_m + sgn * a.radius_m * s,
+                                   a.center_y_m - sgn * a.radius_m * c,
                                    th,
                                    a.speed_m_per_s,
                                    w,

@@ -62,8 +62,9 @@ void ClosedLoop::evaluate(const State& s, double t, Observation& o) const {
   o.tau_d = disturbance_.tau_bar_d(t);
 }
 
-void ClosedLoop::rhs(const State& s, State& ds, double t) const {
-  Observation o;
+void ClosedLoop::rhs(const State& s, State& ds, double t, Observation* obs) const {
+  Observation local;
+  Observation& o = obs ? *obs : local;
   evaluate(s, t, o);
   const Pose dq = pose_rate({s[0], s[1], s[2]}, o.x2);
   ds[0] = dq.x;

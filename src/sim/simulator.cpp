@@ -97,9 +97,9 @@ class Run {
     return std::min(static_cast<double>(i) * sc_.output_dt_s, sc_.duration_s);
   }
 
-  // observes (s, t); false (and status set) if something is non-finite
-  bool check(const State& s, double t, Observation& o) {
-    o = loop_.observe(s, t);
+  // observes (s, t) unless o already holds it; false (and status set) if non-finite
+  bool check(const State& s, double t, Observation& o, bool observed = false) {
+    if (!observed) o = loop_.observe(s, t);
     if (const char* bad = non_finite(s, o)) {
       status_ = Status::kDiverged;
       message_ = std::string("non-finite ") + bad + " at t = " + format_number(t) + " s";
@@ -122,7 +122,10 @@ class Run {
 
   bool record_step(const State& s, double t) {
     Observation o;
-    if (!check(s, t, o)) return false;
+    // fsal: the stepper's last evaluation may have been at this step end
+    const bool hit = cache_valid_ && cache_t_ == t && cache_s_ == s;
+    if (hit) o = cache_obs_;
+    if (!check(s, t, o, hit)) return false;
     acc_.add_peak(o);
     last_obs_ = o;
     last_state_ = s;
@@ -161,7 +164,10 @@ class Run {
   bool segment(State& x, double ta, double tb, bool last) {
     auto sys = [this](const State& s, State& ds, double t) {
       ++rhs_evals_;
-      loop_.rhs(s, ds, t);
+      loop_.rhs(s, ds, t, &cache_obs_);
+      cache_t_ = t;
+      cache_s_ = s;
+      cache_valid_ = true;
     };
     const long budget = sc_.integrator.max_steps - steps_;
     const IntervalOutcome r = integrate_interval(
@@ -192,6 +198,11 @@ class Run {
   double t_last_ = 0.0;
   Observation last_obs_;
   State last_state_{};
+  // the stepper's most recent evaluation, reused for the step-end observation
+  Observation cache_obs_;
+  State cache_s_{};
+  double cache_t_ = 0.0;
+  bool cache_valid_ = false;
 };
 
 }  // namespace

@@ -46,6 +46,15 @@ inline Dual sqrt(Dual a) {
 }
 inline Dual atan(Dual a) { return {std::atan(a.val), a.der / (1.0 + a.val * a.val)}; }
 
+// sin and cos of one argument, sharing the work (one glibc sincos call)
+inline void sincos_of(double a, double& s, double& c) { ::sincos(a, &s, &c); }
+inline void sincos_of(Dual a, Dual& s, Dual& c) {
+  double sv, cv;
+  ::sincos(a.val, &sv, &cv);
+  s = {sv, cv * a.der};
+  c = {cv, -sv * a.der};
+}
+
 inline double value_of(double a) { return a; }
 inline double value_of(Dual a) { return a.val; }
 

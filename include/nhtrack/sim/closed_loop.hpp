@@ -49,8 +49,8 @@ class ClosedLoop {
   void set_piece(std::size_t k) { piece_ = k; }
   std::size_t piece() const { return piece_; }
 
-  // ODE right-hand side. Allocates nothing.
-  void rhs(const State& s, State& ds, double t) const;
+  // ODE right-hand side. Allocates nothing. If obs is given, it receives what was computed.
+  void rhs(const State& s, State& ds, double t, Observation* obs = nullptr) const;
   Observation observe(const State& s, double t) const;
 
   const Reference& reference() const { return reference_; }
