@@ -24,8 +24,10 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 
-set(NHTRACK_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# -Wno-restrict: GCC 12 false positives on std::string concatenation (GCC bug 105329)
+set(NHTRACK_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wno-restrict)
 if(NHTRACK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -42,13 +44,14 @@ add_library(nhtrack
   src/sim/simulator.cpp
   src/sim/scenario.cpp
   src/io/scenario_yaml.cpp
+  src/sim/sweep.cpp
   src/io/output.cpp
 )
 add_library(nhtrack::nhtrack ALIAS nhtrack)
 target_include_directories(nhtrack PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(nhtrack PUBLIC Eigen3::Eigen Boost::headers PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(nhtrack PUBLIC Eigen3::Eigen Boost::headers Threads::Threads PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(nhtrack PRIVATE ${NHTRACK_WARNINGS})
 set_target_properties(nhtrack PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME nhtrack)
 target_compile_definitions(nhtrack PRIVATE NHTRACK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

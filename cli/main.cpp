@@ -17,6 +17,8 @@
 #include "nhtrack/io/output.hpp"
 #include "nhtrack/io/scenario_io.hpp"
 #include "nhtrack/sim/simulator.hpp"
+#include "nhtrack/sim/sweep.hpp"
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 using namespace nhtrack;
@@ -39,6 +41,8 @@ const Subcommand kSubcommands[] = {
     {"list", "list the built-in scenarios, references and controllers"},
     {"validate", "check a scenario file without running it"},
     {"compare", "overlay the errors and torques of finished runs; print a Markdown table"},
+    {"sweep", "run many variants of a scenario on all cores; write runs.csv and sweep.json"},
+    {"merge", "combine sweep shards into the result of the unsharded sweep"},
 };
 
 std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
@@ -262,6 +266,98 @@ int cmd_compare(const std::vector<std::string>& dirs, const std::string& out_dir
   return kExitOk;
 }
 
+// --- sweep / merge -----------------------------------------------------------------------
+struct SweepArgs {
+  std::string scenario;
+  long runs = 0;
+  std::uint64_t seed = 0;
+  bool seed_given = false;
+  std::vector<std::string> vary;
+  std::vector<std::string> sets;
+  int threads = 0;
+  std::string shard = "1/1";
+  std::string out;
+};
+
+int cmd_sweep(const SweepArgs& a) {
+  const auto ov = parse_overrides(a.sets);
+  const Scenario base = load_scenario_file(resolve_scenario(a.scenario), ov);
+  std::vector<VarySpec> specs;
+  for (const auto& v : a.vary) specs.push_back(parse_vary(v, base));
+  SweepOptions opt;
+  opt.seed = a.seed;
+  opt.threads = a.threads;
+  {
+    const auto slash = a.shard.find('/');
+    int k = 0, m = 0;
+    bool ok = slash != std::string::npos;
+    if (ok) {
+      try {
+        std::size_t p1 = 0, p2 = 0;
+        k = std::stoi(a.shard.substr(0, slash), &p1);
+        m = std::stoi(a.shard.substr(slash + 1), &p2);
+        ok = p1 == slash && p2 == a.shard.size() - slash - 1;
+      } catch (const std::exception&) {
+        ok = false;
+      }
+    }
+    if (!ok || m < 1 || k < 1 || k > m)
+      throw InvalidInput("--shard", a.shard, "must be K/M with 1 <= K <= M (e.g. 2/8)");
+    opt.shard_index = k;
+    opt.shard_count = m;
+  }
+  long g = 1;
+  bool all_grid = !specs.empty();
+  for (const auto& s : specs) {
+    if (s.kind == VarySpec::Kind::kGrid) g *= static_cast<long>(s.values.size());
+    else all_grid = false;
+  }
+  opt.runs = a.runs > 0 ? a.runs : (all_grid ? g : 0);
+  if (opt.runs <= 0)
+    throw InvalidInput("--runs", std::to_string(a.runs),
+                       "must be > 0 (it may be omitted only when every --vary is a grid)");
+  if (!all_grid && !a.seed_given)
+    throw InvalidInput("--seed", "(missing)", "is required when a --vary draws random values");
+  if (a.threads < 0) throw InvalidInput("--threads", std::to_string(a.threads), "must be >= 0 (0 = all cores)");
+  const std::string out = a.out.empty() ? "out/sweep-" + base.name : a.out;
+  AtomicFileSet files(out);
+  const bool tty = ::isatty(2) != 0;
+  long last_shown = -1;
+  auto progress = [&](long done, long total) {
+    const int width = 40;
+    const int fill = total > 0 ? static_cast<int>(width * done / total) : width;
+    if (!tty && done != total && done - last_shown < std::max(1L, total / 10)) return;
+    last_shown = done;
+    std::fprintf(stderr, "%s[%s%s] %ld/%ld runs%s", tty ? "\r" : "", std::string(fill, '=').c_str(),
+                 std::string(width - fill, ' ').c_str(), done, total, tty ? "" : "\n");
+    std::fflush(stderr);
+  };
+  const SweepResult r = run_sweep(base, specs, opt, progress);
+  if (tty) std::fprintf(stderr, "\n");
+  files.write("runs.csv", sweep_runs_csv(specs, r.rows));
+  const std::string sj = sweep_json(base, specs, opt, r);
+  files.write("sweep.json", sj);
+  files.commit();
+  long failed = 0;
+  for (const auto& row : r.rows) failed += row.status != "ok";
+  std::cout << "sweep " << base.name << ": " << r.rows.size() << " runs (shard " << a.shard << "), "
+            << failed << " failed, " << fmt(r.wall_time_s, 4) << " s on " << r.threads
+            << " threads, " << fmt(static_cast<double>(r.rows.size()) / r.wall_time_s, 4)
+            << " runs/s\n  wrote " << out << "/{runs.csv, sweep.json}\n";
+  return kExitOk;
+}
+
+int cmd_merge(const std::vector<std::string>& dirs, const std::string& out) {
+  std::string csv, js;
+  merge_sweeps(dirs, csv, js);
+  AtomicFileSet files(out);
+  files.write("runs.csv", csv);
+  files.write("sweep.json", js);
+  files.commit();
+  std::cout << "merged " << dirs.size() << " shard(s) into " << out << "/{runs.csv, sweep.json}\n";
+  return kExitOk;
+}
+
 // "did you mean" for an unknown option of a subcommand
 std::string suggest_option(const CLI::App* sub, const std::string& arg) {
   std::vector<std::string> names;
@@ -310,6 +406,25 @@ int main(int argc, char** argv) {
       ->expected(1, -1);
   compare->add_option("--out", compare_out, "output directory for compare.md and the figure");
   compare->add_flag("--no-figure", compare_no_figure, "skip the figure");
+
+  SweepArgs sa;
+  auto* sweep = app.add_subcommand("sweep", kSubcommands[5].description);
+  sweep->add_option("scenario", sa.scenario, "built-in name or YAML path")->required();
+  sweep->add_option("--runs", sa.runs, "number of runs N (default: the grid size when every --vary is a grid)");
+  sweep->add_option("--seed", sa.seed, "seed S; run i draws from splitmix64(S, i)")
+      ->each([&](const std::string&) { sa.seed_given = true; });
+  sweep->add_option("--vary", sa.vary,
+                    "KEY=uniform(LO,HI) | KEY=rel(F or F%) | KEY=normal(MEAN,SD) | KEY=grid(V1,...); repeatable");
+  sweep->add_option("--set", sa.sets, "override KEY=VALUE for every run; repeatable");
+  sweep->add_option("--threads", sa.threads, "worker threads (0 = all cores)");
+  sweep->add_option("--shard", sa.shard, "run only shard K of M (K/M)");
+  sweep->add_option("--out", sa.out, "output directory")->default_str("out/sweep-<scenario name>");
+
+  std::vector<std::string> merge_dirs;
+  std::string merge_out = "out/merged";
+  auto* merge = app.add_subcommand("merge", kSubcommands[6].description);
+  merge->add_option("dirs", merge_dirs, "shard output directories")->required()->expected(1, -1);
+  merge->add_option("--out", merge_out, "output directory");
 
   // unknown subcommand: suggest the nearest one
   if (argc > 1 && argv[1][0] != '-') {
@@ -361,6 +476,8 @@ int main(int argc, char** argv) {
     if (*list) return cmd_list();
     if (*validate) return cmd_validate(validate_file);
     if (*compare) return cmd_compare(compare_dirs, compare_out, compare_no_figure);
+    if (*sweep) return cmd_sweep(sa);
+    if (*merge) return cmd_merge(merge_dirs, merge_out);
   } catch (const InvalidInput& e) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;

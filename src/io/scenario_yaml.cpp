@@ -595,15 +595,7 @@ YAML::Node nest(const std::string& key, const YAML::Node& value) {
   throw InvalidInput(e.field(), e.value(), e.rule(), SourceLocation{fallback, 0, 0});
 }
 
-Scenario load(const YAML::Node& root, const std::string& source, std::span<const Override> ov,
-              const std::string& default_name) {
-  Scenario sc;
-  sc.name = default_name;
-  LocationMap where;
-  {
-    Reader r(source, false, where);
-    read_scenario(r, root, sc, true);
-  }
+void apply_layer(Scenario& sc, std::span<const Override> ov, LocationMap& where) {
   for (const Override& o : ov) {
     const std::string src = "--set " + o.key + "=" + o.value;
     YAML::Node value;
@@ -615,6 +607,18 @@ Scenario load(const YAML::Node& root, const std::string& source, std::span<const
     Reader r(src, true, where);
     read_scenario(r, nest(o.key, value), sc, false);
   }
+}
+
+Scenario load(const YAML::Node& root, const std::string& source, std::span<const Override> ov,
+              const std::string& default_name) {
+  Scenario sc;
+  sc.name = default_name;
+  LocationMap where;
+  {
+    Reader r(source, false, where);
+    read_scenario(r, root, sc, true);
+  }
+  apply_layer(sc, ov, where);
   try {
     sc.validate();
   } catch (const InvalidInput& e) {
@@ -645,6 +649,41 @@ YAML::Node parse_yaml(const std::string& text, const std::string& source) {
 }
 
 }  // namespace
+
+void apply_overrides(Scenario& sc, std::span<const Override> overrides) {
+  LocationMap where;
+  apply_layer(sc, overrides, where);
+  try {
+    sc.validate();
+  } catch (const InvalidInput& e) {
+    relocate(e, where, "");
+  }
+}
+
+double scenario_number(const Scenario& sc, const std::string& key) {
+  const YAML::Node root = YAML::Load(scenario_to_yaml(sc));
+  YAML::Node cur = root;
+  std::string path;
+  std::stringstream ss(key);
+  std::string part;
+  while (std::getline(ss, part, '.')) {
+    path += (path.empty() ? "" : ".") + part;
+    if (!cur.IsMap() || !cur[part]) {
+      std::vector<std::string> keys;
+      if (cur.IsMap())
+        for (auto it = cur.begin(); it != cur.end(); ++it) keys.push_back(it->first.Scalar());
+      std::string rule = "unknown key";
+      const std::string near = nearest(part, keys);
+      if (!near.empty()) rule += " (did you mean '" + near + "'?)";
+      throw InvalidInput(path, part, rule);
+    }
+    cur = cur[part];
+  }
+  double v = 0.0;
+  if (!cur.IsScalar() || !parse_number(cur.Scalar(), v))
+    throw InvalidInput(key, node_text(cur), "is not a numeric field (only scalar numbers can be varied)");
+  return v;
+}
 
 Override parse_override(const std::string& text) {
   const auto eq = text.find('=');

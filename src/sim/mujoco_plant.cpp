@@ -2,6 +2,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -10,8 +11,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "nhtrack/core/error.hpp"
 
@@ -71,9 +70,9 @@ int find_id(const mjModel* m, mjtObj type, int count, const std::string& name, c
             const char* kind, const std::string& path) {
   const int id = mj_name2id(m, type, name.c_str());
   if (id < 0)
-    throw InvalidInput(field, name,
-                       "no " + std::string(kind) + " named '" + name + "' in " + path +
-                           names_of(m, type, count));
+    throw InvalidInput(
+        field, name,
+        "no " + std::string(kind) + " named '" + name + "' in " + path + names_of(m, type, count));
   return id;
 }
 
@@ -98,11 +97,11 @@ double pitch_of(const mjtNum* q) {
 }
 
 struct WheelInfo {
-  double i_axis = 0.0;    // about the hinge axis, incl. armature [kg m^2]
-  double radius = 0.0;    // [m]
-  Vec3 centre;            // geom centre in the chassis frame [m]
-  Vec3 axis;              // hinge axis in the chassis frame (unit)
-  double limit = 0.0;     // joint torque limit [N m]
+  double i_axis = 0.0;  // about the hinge axis, incl. armature [kg m^2]
+  double radius = 0.0;  // [m]
+  Vec3 centre;          // geom centre in the chassis frame [m]
+  Vec3 axis;            // hinge axis in the chassis frame (unit)
+  double limit = 0.0;   // joint torque limit [N m]
   double ctrl_per_torque = 1.0;
   int dof = -1;
 };
@@ -114,13 +113,13 @@ WheelInfo inspect_wheel(const mjModel* m, const mjData* d, int chassis, int act,
   if (m->actuator_dyntype[act] != mjDYN_NONE || m->actuator_gaintype[act] != mjGAIN_FIXED ||
       m->actuator_biastype[act] != mjBIAS_NONE)
     fail("must be a plain torque actuator (<motor>: no dynamics, fixed gain, no bias)");
-  if (m->actuator_trntype[act] != mjTRN_JOINT)
-    fail("must drive a joint (transmission type joint)");
+  if (m->actuator_trntype[act] != mjTRN_JOINT) fail("must drive a joint (transmission type joint)");
   const int j = m->actuator_trnid[2 * act];
   if (j < 0 || m->jnt_type[j] != mjJNT_HINGE) fail("must drive a hinge joint (the wheel axle)");
   const int b = m->jnt_bodyid[j];
   const char* body_name = mj_id2name(m, mjOBJ_BODY, b);
-  const std::string body = body_name ? body_name : "#" + std::to_string(b);
+  std::string body = body_name ? body_name : "";
+  if (body.empty()) body.append("#").append(std::to_string(b));
   if (b == chassis || !in_subtree(m, b, chassis))
     fail("its joint must move a wheel body inside the chassis subtree (body '" + body + "')");
 
@@ -312,7 +311,8 @@ void MujocoPlant::reset(double x_m, double y_m, double theta_rad, double v_m_per
   const char* fields[5] = {"plant.reset.x", "plant.reset.y", "plant.reset.theta", "plant.reset.v",
                            "plant.reset.w"};
   for (int i = 0; i < 5; ++i)
-    if (!std::isfinite(in[i])) throw InvalidInput(fields[i], format_number(in[i]), "must be finite");
+    if (!std::isfinite(in[i]))
+      throw InvalidInput(fields[i], format_number(in[i]), "must be finite");
 
   const mjModel* m = model_;
   mjData* d = data_;
@@ -347,8 +347,9 @@ double MujocoPlant::time_s() const { return data_->time; }
 
 void MujocoPlant::step(const WheelTorques& tau, const Vec2& tau_bar_d) {
   if (broken_)
-    throw std::logic_error("MujocoPlant::step: an earlier MuJoCo error left the state invalid; "
-                           "call reset() first");
+    throw std::logic_error(
+        "MujocoPlant::step: an earlier MuJoCo error left the state invalid; "
+        "call reset() first");
   const mjModel* m = model_;
   mjData* d = data_;
   d->ctrl[act_[0]] = tau.right_n_m * ctrl_per_torque_[0];
@@ -400,7 +401,7 @@ Pose MujocoPlant::pose() const {
 Velocity MujocoPlant::velocity() const {
   const mjtNum* u = data_->qvel + qvel_adr_;
   mjtNum r[9];
-  mju_quat2Mat(r, data_->qpos + qpos_adr_ + 3);  // body -> world, row-major
+  mju_quat2Mat(r, data_->qpos + qpos_adr_ + 3);              // body -> world, row-major
   const double v = r[0] * u[0] + r[3] * u[1] + r[6] * u[2];  // body x . world velocity
   const double w = r[6] * u[3] + r[7] * u[4] + r[8] * u[5];  // world z of the local rate
   return {v, w};

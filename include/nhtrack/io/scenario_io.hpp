@@ -33,6 +33,13 @@ Scenario load_scenario_file(const std::string& path, std::span<const Override> o
 Scenario load_scenario_text(const std::string& text, const std::string& source,
                             std::span<const Override> overrides = {});
 
+// Applies overrides to an already loaded scenario, then validates it.
+void apply_overrides(Scenario& sc, std::span<const Override> overrides);
+
+// The current value of a numeric field, by dotted key (e.g. robot.mass_kg). Throws
+// InvalidInput for an unknown key (with a suggestion) or a field that is not a number.
+double scenario_number(const Scenario& sc, const std::string& key);
+
 // The effective scenario as YAML; loading the output gives the same scenario.
 std::string scenario_to_yaml(const Scenario& sc);
 

@@ -62,7 +62,7 @@ struct MujocoNames {
 // Reduced-model parameters computed from the loaded model (see the header comment).
 struct MujocoEffectiveParams {
   double mass_kg = 0.0;            // M_eff = total mass + sum over driven wheels I_axis / r^2
-  double yaw_inertia_kg_m2 = 0.0;  // I_eff about the chassis origin incl. the wheels' I_axis R^2/r^2
+  double yaw_inertia_kg_m2 = 0.0;  // I_eff about the chassis origin, incl. I_axis R^2 / r^2
   double total_mass_kg = 0.0;      // plain total mass of the chassis subtree
   double wheel_radius_m = 0.0;     // r, from the wheel collision geoms
   double half_track_m = 0.0;       // R, half the distance between the wheel centres
@@ -128,19 +128,19 @@ class MujocoPlant {
 
   mjModel_* model_ = nullptr;
   mjData_* data_ = nullptr;
-  int chassis_ = -1;         // body id
-  int qpos_adr_ = -1;        // free joint qpos address (x y z qw qx qy qz)
-  int qvel_adr_ = -1;        // free joint dof address (world lin, local ang)
-  int act_[2] = {-1, -1};    // actuator ids (right, left)
+  int chassis_ = -1;       // body id
+  int qpos_adr_ = -1;      // free joint qpos address (x y z qw qx qy qz)
+  int qvel_adr_ = -1;      // free joint dof address (world lin, local ang)
+  int act_[2] = {-1, -1};  // actuator ids (right, left)
   int wheel_dof_[2] = {-1, -1};
   double ctrl_per_torque_[2] = {1.0, 1.0};  // 1 / (gear * gain)
-  double roll_rate_[2] = {0.0, 0.0};    // phidot = roll_rate_ v + yaw_rate_ w
+  double roll_rate_[2] = {0.0, 0.0};        // phidot = roll_rate_ v + yaw_rate_ w
   double yaw_rate_[2] = {0.0, 0.0};
   MujocoEffectiveParams params_{};
-  double theta_ = 0.0;       // unwrapped heading
-  double last_yaw_ = 0.0;    // yaw in (-pi, pi] at the last update
+  double theta_ = 0.0;     // unwrapped heading
+  double last_yaw_ = 0.0;  // yaw in (-pi, pi] at the last update
   double max_tilt_rad_ = 0.0;
-  bool broken_ = false;      // a MuJoCo error interrupted mj_step
+  bool broken_ = false;  // a MuJoCo error interrupted mj_step
 };
 
 }  // namespace nhtrack

@@ -1,0 +1,86 @@
+// Parameter sweeps: many runs of one scenario with some fields drawn per run, on all cores,
+// keeping only each run's summary.
+//
+// A vary spec is `KEY=DIST`, where KEY is a dotted numeric field of the scenario
+// (e.g. robot.mass_kg) and DIST is one of
+//   uniform(LO, HI)   LO + (HI - LO) U,  U ~ U[0, 1)
+//   rel(F)            base (1 + F (2U - 1)), i.e. uniform within +/- F of the base value;
+//                     F may be written as a percentage: rel(50%)
+//   normal(MEAN, SD)  MEAN + SD Z (Box-Muller)
+//   grid(V1, V2, ...) listed values. With several grid specs, run i takes the combination
+//                     i mod G (mixed radix over the grid specs in order, first spec fastest),
+//                     G = product of the grid sizes.
+//
+// Determinism: run i draws from a generator seeded with splitmix64(seed, i), in spec order, so
+// a run's values and results do not depend on the thread count or on sharding.
+// Sharding: shard K of M (1 <= K <= M) runs the indices i with i mod M == K - 1. merge_sweeps()
+// combines the shards into the result of the unsharded sweep.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "nhtrack/io/scenario_io.hpp"
+#include "nhtrack/sim/simulator.hpp"
+
+namespace nhtrack {
+
+struct VarySpec {
+  enum class Kind { kUniform, kRelative, kNormal, kGrid } kind = Kind::kUniform;
+  std::string key;
+  std::string text;  // as given
+  double a = 0.0, b = 0.0;
+  std::vector<double> values;  // grid
+  double base = 0.0;           // the scenario's value (for rel)
+};
+
+// Parses "KEY=DIST" against a scenario (the key must name a numeric field). Throws
+// InvalidInput with field "--vary" for a malformed spec, an unknown key or bad bounds.
+VarySpec parse_vary(const std::string& text, const Scenario& base);
+
+struct SweepOptions {
+  long runs = 0;          // N (required unless every spec is a grid; then defaults to G)
+  std::uint64_t seed = 0;
+  int threads = 0;        // 0 = all cores
+  int shard_index = 1;    // K
+  int shard_count = 1;    // M
+};
+
+// One run's drawn values and summary metrics (what goes into runs.csv).
+struct SweepRow {
+  long run = 0;
+  std::uint64_t seed = 0;
+  std::vector<double> values;  // in spec order
+  std::string status;          // ok, diverged, step_limit, invalid_input
+  std::string message;
+  Summary summary;
+};
+
+struct SweepResult {
+  std::vector<SweepRow> rows;  // sorted by run index
+  double wall_time_s = 0.0;
+  int threads = 1;
+};
+
+// Runs the sweep; progress(done, total) is called from the calling thread about every 100 ms.
+SweepResult run_sweep(const Scenario& base, const std::vector<VarySpec>& specs,
+                      const SweepOptions& opt,
+                      const std::function<void(long, long)>& progress = {});
+
+std::uint64_t run_seed(std::uint64_t seed, long run);
+
+std::string sweep_runs_csv(const std::vector<VarySpec>& specs, const std::vector<SweepRow>& rows);
+// sweep.json: percentiles (p50, p90, p99, max) of the final error, peak torque and RMS error,
+// failures with their seeds, throughput_runs_per_s.
+std::string sweep_json(const Scenario& base, const std::vector<VarySpec>& specs,
+                       const SweepOptions& opt, const SweepResult& r);
+
+// Merges shard directories (each with runs.csv and sweep.json). Writes the combined runs.csv
+// and sweep.json text, identical to the unsharded sweep's except for the timing fields.
+// Throws InvalidInput if the shards do not belong together or one is missing or repeated.
+void merge_sweeps(const std::vector<std::string>& dirs, std::string& runs_csv,
+                  std::string& sweep_json_text);
+
+}  // namespace nhtrack

@@ -1,0 +1,448 @@
+#include "nhtrack/sim/sweep.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "nhtrack/core/error.hpp"
+
+namespace nhtrack {
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t");
+  return s.substr(b, e - b + 1);
+}
+
+[[noreturn]] void bad_vary(const std::string& text, const std::string& rule) {
+  throw InvalidInput("--vary", text, rule);
+}
+
+double number_arg(const std::string& spec, const std::string& arg, bool allow_percent = false) {
+  std::string a = trim(arg);
+  double scale = 1.0;
+  if (allow_percent && !a.empty() && a.back() == '%') {
+    a.pop_back();
+    scale = 0.01;
+  }
+  char* end = nullptr;
+  const double v = std::strtod(a.c_str(), &end);
+  if (a.empty() || !end || *end != '\0' || !std::isfinite(v))
+    bad_vary(spec, "argument '" + trim(arg) + "' is not a finite number");
+  return v * scale;
+}
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+// small deterministic generator (splitmix64 stream), uniform in [0, 1)
+struct Draw {
+  std::uint64_t state;
+  double uniform() {
+    state = splitmix64(state);
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  }
+  double normal() {
+    const double u1 = 1.0 - uniform(), u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+  }
+};
+
+long grid_size(const std::vector<VarySpec>& specs) {
+  long g = 1;
+  for (const auto& s : specs)
+    if (s.kind == VarySpec::Kind::kGrid) g *= static_cast<long>(s.values.size());
+  return g;
+}
+
+
+std::vector<double> draw_values(const std::vector<VarySpec>& specs, std::uint64_t seed, long run) {
+  Draw d{seed};
+  std::vector<double> out;
+  out.reserve(specs.size());
+  long rest = run % grid_size(specs);
+  for (const auto& s : specs) {
+    switch (s.kind) {
+      case VarySpec::Kind::kUniform:
+        out.push_back(s.a + (s.b - s.a) * d.uniform());
+        break;
+      case VarySpec::Kind::kRelative:
+        out.push_back(s.base * (1.0 + s.a * (2.0 * d.uniform() - 1.0)));
+        break;
+      case VarySpec::Kind::kNormal:
+        out.push_back(s.a + s.b * d.normal());
+        break;
+      case VarySpec::Kind::kGrid: {
+        const long n = static_cast<long>(s.values.size());
+        out.push_back(s.values[static_cast<std::size_t>(rest % n)]);
+        rest /= n;
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+// metrics that go into runs.csv and whose percentiles go into sweep.json
+struct Metric {
+  const char* name;
+  double (*get)(const Summary&);
+};
+const Metric kMetrics[] = {
+    {"final_abs_x_e_m", [](const Summary& s) { return std::abs(s.final_error.x_e); }},
+    {"final_abs_y_e_m", [](const Summary& s) { return std::abs(s.final_error.y_e); }},
+    {"final_abs_theta_e_rad", [](const Summary& s) { return std::abs(s.final_error.theta_e); }},
+    {"final_position_error_m",
+     [](const Summary& s) { return std::hypot(s.final_error.x_e, s.final_error.y_e); }},
+    {"max_abs_y_e_last_5s_m", [](const Summary& s) { return s.max_abs_error_last_5s.y_e; }},
+    {"rms_x_e_m", [](const Summary& s) { return s.rms_error.x_e; }},
+    {"rms_y_e_m", [](const Summary& s) { return s.rms_error.y_e; }},
+    {"rms_theta_e_rad", [](const Summary& s) { return s.rms_error.theta_e; }},
+    {"peak_abs_tau_bar_1_n", [](const Summary& s) { return s.peak_abs_tau_bar(0); }},
+    {"peak_abs_tau_bar_2_n_m", [](const Summary& s) { return s.peak_abs_tau_bar(1); }},
+    {"peak_abs_wheel_torque_n_m",
+     [](const Summary& s) {
+       return std::max(s.peak_abs_wheel_torque.right_n_m, s.peak_abs_wheel_torque.left_n_m);
+     }},
+    {"final_M_hat_kg", [](const Summary& s) { return s.final_theta_hat(0); }},
+    {"final_I_hat_kg_m2", [](const Summary& s) { return s.final_theta_hat(1); }},
+};
+constexpr std::size_t kNumMetrics = sizeof(kMetrics) / sizeof(kMetrics[0]);
+
+std::string csv_escape(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return o + "\"";
+}
+
+// nearest-rank percentile of sorted values
+double percentile(const std::vector<double>& sorted, double p) {
+  if (sorted.empty()) return 0.0;
+  const double rank = std::ceil(p / 100.0 * static_cast<double>(sorted.size()));
+  const std::size_t i = static_cast<std::size_t>(std::max(1.0, rank)) - 1;
+  return sorted[std::min(i, sorted.size() - 1)];
+}
+
+struct Failure {
+  long run;
+  std::uint64_t seed;
+  std::string status, message;
+};
+
+// the common part of sweep.json, from metric columns of the ok runs and the failures
+nlohmann::json stats_json(const std::vector<std::vector<double>>& columns, long total,
+                          const std::vector<Failure>& failures) {
+  nlohmann::json j;
+  j["runs"] = total;
+  j["ok_runs"] = total - static_cast<long>(failures.size());
+  nlohmann::json pc;
+  for (std::size_t m = 0; m < kNumMetrics; ++m) {
+    std::vector<double> v = columns[m];
+    std::sort(v.begin(), v.end());
+    pc[kMetrics[m].name] = {{"p50", percentile(v, 50)},
+                            {"p90", percentile(v, 90)},
+                            {"p99", percentile(v, 99)},
+                            {"max", v.empty() ? 0.0 : v.back()}};
+  }
+  j["percentiles"] = pc;
+  nlohmann::json f = nlohmann::json::array();
+  for (const auto& x : failures)
+    f.push_back({{"run", x.run}, {"seed", x.seed}, {"status", x.status}, {"message", x.message}});
+  j["failures"] = f;
+  return j;
+}
+
+nlohmann::json header_json(const std::string& scenario, std::uint64_t seed, long runs,
+                           const std::vector<std::string>& varies) {
+  return {{"scenario", scenario}, {"seed", seed}, {"runs_requested", runs}, {"vary", varies}};
+}
+
+}  // namespace
+
+std::uint64_t run_seed(std::uint64_t seed, long run) {
+  return splitmix64(seed ^ splitmix64(static_cast<std::uint64_t>(run) + 0x632BE59BD9B4E019ull));
+}
+
+VarySpec parse_vary(const std::string& text, const Scenario& base) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    bad_vary(text, "must have the form KEY=DIST, e.g. robot.mass_kg=rel(50%)");
+  VarySpec s;
+  s.text = text;
+  s.key = trim(text.substr(0, eq));
+  const std::string dist = trim(text.substr(eq + 1));
+  const auto open = dist.find('(');
+  if (open == std::string::npos || dist.back() != ')')
+    bad_vary(text, "distribution must be uniform(LO, HI), rel(F), normal(MEAN, SD) or grid(V1, ...)");
+  const std::string name = trim(dist.substr(0, open));
+  std::vector<std::string> args;
+  {
+    std::stringstream ss(dist.substr(open + 1, dist.size() - open - 2));
+    std::string a;
+    while (std::getline(ss, a, ',')) args.push_back(a);
+  }
+  try {
+    s.base = scenario_number(base, s.key);
+  } catch (const InvalidInput& e) {
+    bad_vary(text, "key " + e.field() + ": " + e.rule());
+  }
+  auto need = [&](std::size_t n) {
+    if (args.size() != n)
+      bad_vary(text, name + " takes " + std::to_string(n) + " argument" + (n > 1 ? "s" : "") +
+                         " (got " + std::to_string(args.size()) + ")");
+  };
+  if (name == "uniform") {
+    need(2);
+    s.kind = VarySpec::Kind::kUniform;
+    s.a = number_arg(text, args[0]);
+    s.b = number_arg(text, args[1]);
+    if (!(s.a < s.b)) bad_vary(text, "uniform(LO, HI) needs LO < HI");
+  } else if (name == "rel") {
+    need(1);
+    s.kind = VarySpec::Kind::kRelative;
+    s.a = number_arg(text, args[0], true);
+    if (!(s.a > 0.0)) bad_vary(text, "rel(F) needs F > 0");
+  } else if (name == "normal") {
+    need(2);
+    s.kind = VarySpec::Kind::kNormal;
+    s.a = number_arg(text, args[0]);
+    s.b = number_arg(text, args[1]);
+    if (!(s.b > 0.0)) bad_vary(text, "normal(MEAN, SD) needs SD > 0");
+  } else if (name == "grid") {
+    if (args.empty()) bad_vary(text, "grid(...) needs at least one value");
+    s.kind = VarySpec::Kind::kGrid;
+    for (const auto& a : args) s.values.push_back(number_arg(text, a));
+  } else {
+    std::string rule = "unknown distribution '" + name + "'";
+    const std::vector<std::string> names = {"uniform", "rel", "normal", "grid"};
+    const std::string near = nearest(name, names);
+    if (!near.empty()) rule += " (did you mean '" + near + "'?)";
+    bad_vary(text, rule + "; use uniform(LO, HI), rel(F), normal(MEAN, SD) or grid(V1, ...)");
+  }
+  return s;
+}
+
+SweepResult run_sweep(const Scenario& base, const std::vector<VarySpec>& specs,
+                      const SweepOptions& opt, const std::function<void(long, long)>& progress) {
+  const long total = opt.runs;
+  // this shard's run indices
+  std::vector<long> mine;
+  for (long i = opt.shard_index - 1; i < total; i += opt.shard_count) mine.push_back(i);
+  SweepResult res;
+  res.rows.resize(mine.size());
+  int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(1, mine.size()))));
+  res.threads = threads;
+  std::atomic<std::size_t> next{0};
+  std::atomic<long> done{0};
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&]() {
+    for (;;) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= mine.size()) return;
+      SweepRow& row = res.rows[k];
+      row.run = mine[k];
+      row.seed = run_seed(opt.seed, row.run);
+      row.values = draw_values(specs, row.seed, row.run);
+      try {
+        Scenario sc = base;
+        std::vector<Override> ov;
+        for (std::size_t j = 0; j < specs.size(); ++j)
+          ov.push_back({specs[j].key, format_number(row.values[j])});
+        apply_overrides(sc, ov);
+        row.summary = simulate(sc, {false}).summary;
+        row.status = to_string(row.summary.status);
+        row.message = row.summary.message;
+      } catch (const InvalidInput& e) {
+        row.status = "invalid_input";
+        row.message = e.what();
+        row.summary = Summary{};
+      }
+      ++done;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
+  if (progress) {
+    while (done.load() < static_cast<long>(mine.size())) {
+      progress(done.load(), static_cast<long>(mine.size()));
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    progress(done.load(), static_cast<long>(mine.size()));
+  }
+  for (auto& t : pool) t.join();
+  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+std::string sweep_runs_csv(const std::vector<VarySpec>& specs, const std::vector<SweepRow>& rows) {
+  std::string out = "run,seed";
+  for (const auto& s : specs) out += "," + s.key;
+  out += ",status";
+  for (const auto& m : kMetrics) out += std::string(",") + m.name;
+  out += ",message\n";
+  for (const auto& r : rows) {
+    out += std::to_string(r.run) + "," + std::to_string(r.seed);
+    for (double v : r.values) out += "," + format_number(v);
+    out += "," + r.status;
+    for (const auto& m : kMetrics) out += "," + format_number(m.get(r.summary));
+    out += "," + csv_escape(r.message) + "\n";
+  }
+  return out;
+}
+
+std::string sweep_json(const Scenario& base, const std::vector<VarySpec>& specs,
+                       const SweepOptions& opt, const SweepResult& r) {
+  std::vector<std::vector<double>> columns(kNumMetrics);
+  std::vector<Failure> failures;
+  for (const auto& row : r.rows) {
+    if (row.status != "ok") {
+      failures.push_back({row.run, row.seed, row.status, row.message});
+      continue;
+    }
+    // through the csv text, so that merged shards give bit-identical statistics
+    for (std::size_t m = 0; m < kNumMetrics; ++m)
+      columns[m].push_back(std::stod(format_number(kMetrics[m].get(row.summary))));
+  }
+  std::vector<std::string> varies;
+  for (const auto& s : specs) varies.push_back(s.text);
+  nlohmann::json j = header_json(base.name, opt.seed, opt.runs, varies);
+  j.update(stats_json(columns, static_cast<long>(r.rows.size()), failures));
+  j["shard"] = std::to_string(opt.shard_index) + "/" + std::to_string(opt.shard_count);
+  j["threads"] = r.threads;
+  j["wall_time_s"] = r.wall_time_s;
+  j["throughput_runs_per_s"] =
+      r.wall_time_s > 0 ? static_cast<double>(r.rows.size()) / r.wall_time_s : 0.0;
+  return j.dump(2) + "\n";
+}
+
+void merge_sweeps(const std::vector<std::string>& dirs, std::string& runs_csv,
+                  std::string& sweep_json_text) {
+  namespace fs = std::filesystem;
+  if (dirs.empty()) throw InvalidInput("merge", "", "needs at least one shard directory");
+  struct Shard {
+    nlohmann::json j;
+    std::string header;
+    std::vector<std::pair<long, std::string>> lines;
+  };
+  std::vector<Shard> shards;
+  for (const auto& d : dirs) {
+    Shard s;
+    std::ifstream js((fs::path(d) / "sweep.json").string());
+    if (!js) throw InvalidInput("merge", d, "has no sweep.json (is it a sweep output directory?)");
+    try {
+      js >> s.j;
+    } catch (const std::exception& e) {
+      throw InvalidInput("merge", d + "/sweep.json", std::string("is not valid JSON: ") + e.what());
+    }
+    std::ifstream cs((fs::path(d) / "runs.csv").string());
+    if (!cs) throw InvalidInput("merge", d, "has no runs.csv");
+    std::getline(cs, s.header);
+    std::string line;
+    while (std::getline(cs, line))
+      if (!line.empty()) s.lines.emplace_back(std::stol(line.substr(0, line.find(','))), line);
+    shards.push_back(std::move(s));
+  }
+  const auto& first = shards.front().j;
+  const std::string m_text = first.value("shard", "1/1");
+  const int m = std::stoi(m_text.substr(m_text.find('/') + 1));
+  std::vector<int> seen(static_cast<std::size_t>(m) + 1, 0);
+  for (std::size_t i = 0; i < shards.size(); ++i) {
+    const auto& j = shards[i].j;
+    for (const char* k : {"scenario", "seed", "runs_requested", "vary"})
+      if (j[k] != first[k])
+        throw InvalidInput("merge", dirs[i], std::string("differs from ") + dirs[0] + " in '" + k +
+                                                 "'; shards must come from the same sweep");
+    if (shards[i].header != shards[0].header)
+      throw InvalidInput("merge", dirs[i], "runs.csv columns differ from " + dirs[0]);
+    const std::string sh = j.value("shard", "1/1");
+    const int k = std::stoi(sh.substr(0, sh.find('/')));
+    const int mm = std::stoi(sh.substr(sh.find('/') + 1));
+    if (mm != m) throw InvalidInput("merge", dirs[i], "is shard " + sh + " but " + dirs[0] + " is of " + std::to_string(m));
+    if (k < 1 || k > m || seen[static_cast<std::size_t>(k)]++)
+      throw InvalidInput("merge", dirs[i], "repeats shard " + sh);
+  }
+  for (int k = 1; k <= m; ++k)
+    if (!seen[static_cast<std::size_t>(k)])
+      throw InvalidInput("merge", std::to_string(k) + "/" + std::to_string(m), "shard is missing");
+  // rows in run order
+  std::vector<std::pair<long, std::string>> all;
+  for (auto& s : shards)
+    for (auto& l : s.lines) all.push_back(std::move(l));
+  std::sort(all.begin(), all.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  runs_csv = shards[0].header + "\n";
+  for (const auto& l : all) runs_csv += l.second + "\n";
+  // statistics from the csv columns
+  std::vector<std::string> cols;
+  {
+    std::stringstream ss(shards[0].header);
+    std::string c;
+    while (std::getline(ss, c, ',')) cols.push_back(c);
+  }
+  auto col_of = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(cols.begin(), cols.end(), name) - cols.begin());
+  };
+  const std::size_t status_col = col_of("status"), seed_col = col_of("seed");
+  std::vector<std::vector<double>> columns(kNumMetrics);
+  std::vector<Failure> failures;
+  for (const auto& [run, line] : all) {
+    // split; the message (last column) may be quoted
+    std::vector<std::string> f;
+    std::string cur;
+    bool q = false;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      const char c = line[i];
+      if (q) {
+        if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
+        else if (c == '"') q = false;
+        else cur += c;
+      } else if (c == '"') {
+        q = true;
+      } else if (c == ',') {
+        f.push_back(cur);
+        cur.clear();
+      } else {
+        cur += c;
+      }
+    }
+    f.push_back(cur);
+    if (f.size() != cols.size()) throw InvalidInput("merge", line.substr(0, 40), "malformed runs.csv row");
+    if (f[status_col] != "ok") {
+      failures.push_back({run, std::stoull(f[seed_col]), f[status_col], f.back()});
+      continue;
+    }
+    for (std::size_t k = 0; k < kNumMetrics; ++k) columns[k].push_back(std::stod(f[col_of(kMetrics[k].name)]));
+  }
+  nlohmann::json j = header_json(first["scenario"], first["seed"], first["runs_requested"],
+                                 first["vary"]);
+  j.update(stats_json(columns, static_cast<long>(all.size()), failures));
+  j["shard"] = "1/1";
+  double wall = 0, thr = 0;
+  int threads = 0;
+  for (const auto& s : shards) {
+    wall = std::max(wall, s.j.value("wall_time_s", 0.0));
+    thr += s.j.value("throughput_runs_per_s", 0.0);
+    threads += s.j.value("threads", 0);
+  }
+  j["threads"] = threads;
+  j["wall_time_s"] = wall;
+  j["throughput_runs_per_s"] = thr;
+  sweep_json_text = j.dump(2) + "\n";
+}
+
+}  // namespace nhtrack
