@@ -2,3 +2,6 @@ find_package(benchmark REQUIRED)
 add_executable(nhtrack_bench bench_main.cpp)
 target_link_libraries(nhtrack_bench PRIVATE nhtrack::nhtrack benchmark::benchmark)
 target_compile_definitions(nhtrack_bench PRIVATE NHTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(nhtrack_solve_time solve_time.cpp)
+target_link_libraries(nhtrack_solve_time PRIVATE nhtrack::nhtrack)
