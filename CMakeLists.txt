@@ -45,9 +45,16 @@ add_library(nhtrack
   src/sim/scenario.cpp
   src/io/scenario_yaml.cpp
   src/sim/sweep.cpp
+  src/sim/sampled.cpp
   src/io/output.cpp
 )
 add_library(nhtrack::nhtrack ALIAS nhtrack)
+if(NHTRACK_WITH_MUJOCO)
+  find_package(mujoco REQUIRED)
+  target_sources(nhtrack PRIVATE src/sim/mujoco_plant.cpp)
+  target_link_libraries(nhtrack PRIVATE mujoco::mujoco)
+  target_compile_definitions(nhtrack PRIVATE NHTRACK_HAVE_MUJOCO=1)
+endif()
 target_include_directories(nhtrack PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -84,6 +91,7 @@ install(TARGETS nhtrack EXPORT nhtrackTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/nhtrack DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/nhtrack/scenarios)
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/nhtrack/models)
 install(EXPORT nhtrackTargets NAMESPACE nhtrack:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/nhtrack)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/nhtrackConfig.cmake.in

@@ -33,3 +33,11 @@ endif()
 add_test(NAME install_find_package
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_find_package PROPERTIES TIMEOUT 900)
+
+if(NHTRACK_WITH_MUJOCO)
+  add_executable(nhtrack_mujoco_tests test_mujoco_plant.cpp)
+  target_link_libraries(nhtrack_mujoco_tests PRIVATE nhtrack::nhtrack mujoco::mujoco GTest::gtest_main)
+  target_compile_definitions(nhtrack_mujoco_tests PRIVATE ${NHTRACK_TEST_DEFS})
+  target_compile_options(nhtrack_mujoco_tests PRIVATE ${NHTRACK_WARNINGS})
+  gtest_discover_tests(nhtrack_mujoco_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()

@@ -87,6 +87,14 @@ std::string summary_json(const Summary& s) {
                      {"atol", s.integrator.atol},        {"step_s", s.integrator.step_s},
                      {"steps", s.integrator.steps},      {"rhs_evals", s.integrator.rhs_evals}};
   j["wall_time_s"] = s.wall_time_s;
+  j["control_rate_hz"] = s.control_rate_hz;
+  j["saturated_fraction"] = s.saturated_fraction;
+  j["plant"] = {{"type", s.plant.type},
+                {"model", s.plant.model},
+                {"effective_mass_kg", s.plant.effective_mass_kg},
+                {"effective_yaw_inertia_kg_m2", s.plant.effective_yaw_inertia_kg_m2},
+                {"total_mass_kg", s.plant.total_mass_kg},
+                {"max_tilt_rad", s.plant.max_tilt_rad}};
   return j.dump(2) + "\n";
 }
 

@@ -536,7 +536,46 @@ void read_integrator(Reader& r, const YAML::Node& n, const std::string& f, Integ
 const std::vector<std::string> kTopKeys = {
     "name",          "plant_mode",         "duration_s",      "output_dt_s",
     "robot",         "reference",          "velocity_controller", "torque_controller",
-    "disturbance",   "kinematic_disturbance", "initial_state", "integrator"};
+    "disturbance",   "kinematic_disturbance", "initial_state", "integrator",
+    "control",       "actuator_limits",    "plant"};
+
+void read_control(Reader& r, const YAML::Node& n, const std::string& f, ControlOptions& c) {
+  r.map(n, f, {"rate_hz"}, [&](const std::string&, const YAML::Node& v, const std::string& path) {
+    if (v.IsScalar() && v.Scalar() == "continuous") {
+      r.note(path, v);
+      c.rate_hz = 0.0;
+    } else {
+      c.rate_hz = r.number(v, path);
+    }
+  });
+}
+
+void read_limits(Reader& r, const YAML::Node& n, const std::string& f, ActuatorLimits& a) {
+  r.map(n, f, {"wheel_torque_n_m", "freeze_adaptation_when_saturated"},
+        [&](const std::string& k, const YAML::Node& v, const std::string& path) {
+          if (k == "freeze_adaptation_when_saturated") {
+            a.freeze_adaptation_when_saturated = r.boolean(v, path);
+          } else if (v.IsScalar() && v.Scalar() == "unlimited") {
+            r.note(path, v);
+            a.wheel_torque_n_m = std::numeric_limits<double>::infinity();
+          } else {
+            a.wheel_torque_n_m = r.number(v, path);
+          }
+        });
+}
+
+void read_plant(Reader& r, const YAML::Node& n, const std::string& f, PlantSpec& p) {
+  r.map(n, f, {"type", "model", "chassis_body", "right_actuator", "left_actuator"},
+        [&](const std::string& k, const YAML::Node& v, const std::string& path) {
+          if (k == "type")
+            p.kind = r.choice(v, path, {"ideal", "mujoco"}) == "ideal" ? PlantKind::kIdeal
+                                                                       : PlantKind::kMujoco;
+          else if (k == "model") p.model = r.text(v, path);
+          else if (k == "chassis_body") p.chassis_body = r.text(v, path);
+          else if (k == "right_actuator") p.right_actuator = r.text(v, path);
+          else p.left_actuator = r.text(v, path);
+        });
+}
 
 void read_scenario(Reader& r, const YAML::Node& n, Scenario& sc, bool is_file) {
   if (is_file) {
@@ -562,6 +601,9 @@ void read_scenario(Reader& r, const YAML::Node& n, Scenario& sc, bool is_file) {
     else if (k == "kinematic_disturbance")
       read_kinematic_disturbance(r, v, path, sc.kinematic_disturbance);
     else if (k == "initial_state") read_initial_state(r, v, path, sc.initial_state, is_file);
+    else if (k == "control") read_control(r, v, path, sc.control);
+    else if (k == "actuator_limits") read_limits(r, v, path, sc.actuator_limits);
+    else if (k == "plant") read_plant(r, v, path, sc.plant);
     else read_integrator(r, v, path, sc.integrator);
   });
 }
@@ -866,6 +908,26 @@ std::string scenario_to_yaml(const Scenario& sc) {
   emit_num(em, "atol", io.atol);
   emit_num(em, "step_s", io.step_s);
   em << YAML::Key << "max_steps" << YAML::Value << io.max_steps;
+  em << YAML::EndMap;
+
+  em << YAML::Key << "control" << YAML::Value << YAML::BeginMap << YAML::Key << "rate_hz"
+     << YAML::Value
+     << (sc.control.rate_hz > 0.0 ? format_number(sc.control.rate_hz) : std::string("continuous"))
+     << YAML::EndMap;
+  em << YAML::Key << "actuator_limits" << YAML::Value << YAML::BeginMap;
+  em << YAML::Key << "wheel_torque_n_m" << YAML::Value
+     << (std::isfinite(sc.actuator_limits.wheel_torque_n_m)
+             ? format_number(sc.actuator_limits.wheel_torque_n_m)
+             : std::string("unlimited"));
+  em << YAML::Key << "freeze_adaptation_when_saturated" << YAML::Value
+     << sc.actuator_limits.freeze_adaptation_when_saturated;
+  em << YAML::EndMap;
+  em << YAML::Key << "plant" << YAML::Value << YAML::BeginMap;
+  em << YAML::Key << "type" << YAML::Value << to_string(sc.plant.kind);
+  em << YAML::Key << "model" << YAML::Value << sc.plant.model;
+  em << YAML::Key << "chassis_body" << YAML::Value << sc.plant.chassis_body;
+  em << YAML::Key << "right_actuator" << YAML::Value << sc.plant.right_actuator;
+  em << YAML::Key << "left_actuator" << YAML::Value << sc.plant.left_actuator;
   em << YAML::EndMap;
 
   em << YAML::EndMap;

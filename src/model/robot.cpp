@@ -1,5 +1,6 @@
 #include "nhtrack/model/robot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -45,6 +46,15 @@ Vec2 generalized_from_wheel_torques(const RobotParams& p, const WheelTorques& ta
   const double inv_r = 1.0 / p.wheel_radius_m;
   return {(tau.right_n_m + tau.left_n_m) * inv_r,
           p.half_track_m * (tau.right_n_m - tau.left_n_m) * inv_r};
+}
+
+bool saturate_wheels(const RobotParams& p, double limit, Vec2& tau_bar, WheelTorques& wheels) {
+  wheels = wheel_torques_from_generalized(p, tau_bar);
+  if (!(std::abs(wheels.right_n_m) > limit || std::abs(wheels.left_n_m) > limit)) return false;
+  wheels.right_n_m = std::clamp(wheels.right_n_m, -limit, limit);
+  wheels.left_n_m = std::clamp(wheels.left_n_m, -limit, limit);
+  tau_bar = generalized_from_wheel_torques(p, wheels);
+  return true;
 }
 
 Vec2 velocity_rate(const RobotParams& p, const Velocity& x2, const Vec2& tau_bar,

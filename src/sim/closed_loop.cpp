@@ -58,7 +58,13 @@ void ClosedLoop::evaluate(const State& s, double t, Observation& o) const {
   const Vec4 theta_hat(s[5], s[6], s[7], s[8]);
   const Vec3 tau_m_hat(s[9], s[10], s[11]);
   torque_.compute(o.x2, o.cmd, theta_hat, tau_m_hat, o.torque);
-  o.wheels = wheel_torques_from_generalized(sc_.robot, o.torque.tau_bar);
+  o.saturated = saturate_wheels(sc_.robot, sc_.actuator_limits.wheel_torque_n_m,
+                                o.torque.tau_bar, o.wheels);
+  if (o.saturated && sc_.actuator_limits.freeze_adaptation_when_saturated) {
+    // no wind-up: the estimates wait while the actuators cannot follow
+    o.torque.theta_hat_dot.setZero();
+    o.torque.tau_m_hat_dot.setZero();
+  }
   o.tau_d = disturbance_.tau_bar_d(t);
 }
 

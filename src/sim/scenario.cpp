@@ -29,6 +29,7 @@ const char* to_string(VelocityControllerKind k) {
   return k == VelocityControllerKind::kPaper ? "paper" : "kanayama";
 }
 const char* to_string(PlantMode m) { return m == PlantMode::kDynamic ? "dynamic" : "kinematic"; }
+const char* to_string(PlantKind k) { return k == PlantKind::kIdeal ? "ideal" : "mujoco"; }
 const char* to_string(IntegratorKind k) { return k == IntegratorKind::kDopri5 ? "dopri5" : "rk4"; }
 
 Reference ReferenceSpec::build() const {
@@ -91,6 +92,25 @@ void Scenario::validate() const {
   } else {
     positive("integrator.step_s", integrator.step_s);
   }
+  const double rate = control.rate_hz;
+  if (!(rate == 0.0 || (std::isfinite(rate) && rate >= 10.0 && rate <= 10000.0)))
+    throw InvalidInput("control.rate_hz", format_number(rate),
+                       "must be continuous or between 10 and 10000 Hz");
+  const double lim = actuator_limits.wheel_torque_n_m;
+  if (std::isnan(lim) || lim <= 0.0)
+    throw InvalidInput("actuator_limits.wheel_torque_n_m", format_number(lim),
+                       "must be > 0 (or unlimited)");
+  if (plant.kind == PlantKind::kMujoco) {
+    if (rate == 0.0)
+      throw InvalidInput("control.rate_hz", "continuous",
+                         "plant.type mujoco runs a sampled-data loop: set control.rate_hz "
+                         "(10 to 10000 Hz)");
+    if (plant_mode == PlantMode::kKinematic)
+      throw InvalidInput("plant_mode", "kinematic", "the mujoco plant needs plant_mode dynamic");
+  }
+  if (plant_mode == PlantMode::kKinematic && rate > 0.0)
+    throw InvalidInput("control.rate_hz", format_number(rate),
+                       "sampled-data control needs plant_mode dynamic");
   if (integrator.max_steps <= 0)
     throw InvalidInput("integrator.max_steps", std::to_string(integrator.max_steps), "must be > 0");
 }

@@ -9,6 +9,9 @@
 #include "summary_accumulator.hpp"
 
 namespace nhtrack {
+namespace detail {
+SimResult simulate_sampled(const Scenario& sc, const SimOptions& opt);  // sampled.cpp
+}
 
 namespace {
 
@@ -88,6 +91,10 @@ class Run {
     s.integrator.steps = steps_;
     s.integrator.rhs_evals = rhs_evals_;
     s.wall_time_s = std::chrono::duration<double>(t_stop - t_start).count();
+    s.plant.type = "ideal";
+    s.plant.effective_mass_kg = sc_.robot.mass_kg;
+    s.plant.effective_yaw_inertia_kg_m2 = sc_.robot.yaw_inertia_kg_m2;
+    s.plant.total_mass_kg = sc_.robot.mass_kg;
     res.trace = std::move(trace_);
     return res;
   }
@@ -208,6 +215,7 @@ class Run {
 }  // namespace
 
 SimResult simulate(const Scenario& sc, const SimOptions& opt) {
+  if (sc.control.rate_hz > 0.0) return detail::simulate_sampled(sc, opt);
   Run run(sc, opt);
   return run.go();
 }

@@ -14,6 +14,8 @@ class SummaryAccumulator {
       : name_(sc.name), last5_from_(sc.duration_s - 5.0), num_params_(num_params) {}
 
   void add_peak(const Observation& o) {
+    ++evaluations_;
+    saturated_ += o.saturated ? 1 : 0;
     peak_tau_(0) = std::max(peak_tau_(0), std::abs(o.torque.tau_bar(0)));
     peak_tau_(1) = std::max(peak_tau_(1), std::abs(o.torque.tau_bar(1)));
     peak_wheel_.right_n_m = std::max(peak_wheel_.right_n_m, std::abs(o.wheels.right_n_m));
@@ -48,6 +50,8 @@ class SummaryAccumulator {
     s.final_theta_hat = Vec4(x[5], x[6], x[7], x[8]);
     s.final_tau_m_hat = Vec3(x[9], x[10], x[11]);
     s.final_state = x;
+    s.saturated_fraction =
+        evaluations_ > 0 ? static_cast<double>(saturated_) / static_cast<double>(evaluations_) : 0.0;
   }
 
  private:
@@ -59,6 +63,8 @@ class SummaryAccumulator {
   ErrorTriple sum_sq_;
   ErrorTriple last5_;
   long n_ = 0;
+  long evaluations_ = 0;
+  long saturated_ = 0;
 };
 
 }  // namespace nhtrack

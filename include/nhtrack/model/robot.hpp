@@ -44,6 +44,11 @@ WheelTorques wheel_torques_from_generalized(const RobotParams& p, const Vec2& ta
 // (22) inverse: wheel torques -> generalized input.
 Vec2 generalized_from_wheel_torques(const RobotParams& p, const WheelTorques& tau);
 
+// Clamps each wheel torque to [-limit, limit] [N m]. Returns true if either was clamped; then
+// tau_bar is replaced by the generalized input of the clamped torques. wheels receives the
+// (possibly clamped) wheel torques.
+bool saturate_wheels(const RobotParams& p, double limit_n_m, Vec2& tau_bar, WheelTorques& wheels);
+
 // (7a): pose rate for velocities x2.
 inline Pose pose_rate(const Pose& q, const Velocity& x2) {
   return {x2.v * std::cos(q.theta), x2.v * std::sin(q.theta), x2.w};

@@ -37,8 +37,9 @@ struct Observation {
   Velocity x2;           // true (dynamic) or x2* + v_d (kinematic)
   VelocityCommand cmd;   // x2* and its rate
   TorqueOutput torque;   // zero in kinematic mode
-  WheelTorques wheels;   // (22)
+  WheelTorques wheels;   // (22), after the actuator limits
   Vec2 tau_d = Vec2::Zero();
+  bool saturated = false;  // a wheel torque was clamped
 };
 
 class ClosedLoop {

@@ -5,6 +5,7 @@
 // disturbance). The io layer loads them in layers: defaults, then a YAML file, then overrides.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,36 @@ struct IntegratorOptions {
   long max_steps = 20'000'000;   // accepted-step budget
 };
 
+// Which plant the controller drives.
+//   ideal:  the reduced model (6) integrated as an ODE (the paper's setting);
+//   mujoco: a MuJoCo 2.2 model (MJCF) with wheels, contacts and casters; always sampled-data.
+enum class PlantKind { kIdeal, kMujoco };
+const char* to_string(PlantKind k);
+
+struct PlantSpec {
+  PlantKind kind = PlantKind::kIdeal;
+  std::string model = "shipped";  // MJCF path, or "shipped" for models/diffdrive.xml
+  std::string chassis_body = "chassis";
+  std::string right_actuator = "right_motor";
+  std::string left_actuator = "left_motor";
+};
+
+// rate_hz = 0: continuous control, as in the paper. Otherwise a sampled-data loop at rate_hz
+// (10 Hz to 10 kHz): sample the state, compute tau_bar, hold it for one period (zero-order
+// hold), and advance the estimates by one forward-Euler step of (19), (20) over the period.
+struct ControlOptions {
+  double rate_hz = 0.0;
+};
+
+// Symmetric limit on each wheel torque, |tau_r|, |tau_l| <= limit [N m] (+inf = none). When a
+// wheel saturates, both are clamped and, with freeze_adaptation_when_saturated, the estimator
+// rates (19), (20) are set to zero for that instant/sample so the estimates do not wind up on
+// an error the controller cannot act on. The MuJoCo model's own actuator limits also apply.
+struct ActuatorLimits {
+  double wheel_torque_n_m = std::numeric_limits<double>::infinity();
+  bool freeze_adaptation_when_saturated = true;
+};
+
 struct InitialState {
   double x_m = 0.0, y_m = 0.0, theta_rad = 0.0, v_m_per_s = 0.0, w_rad_per_s = 0.0;
 };
@@ -74,6 +105,9 @@ struct Scenario {
   double duration_s = 30.0;
   IntegratorOptions integrator;
   double output_dt_s = 0.01;
+  ControlOptions control;
+  ActuatorLimits actuator_limits;
+  PlantSpec plant;
 
   // Throws InvalidInput for the first invalid field.
   void validate() const;

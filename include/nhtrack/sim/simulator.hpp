@@ -50,6 +50,16 @@ struct IntegratorStats {
   long rhs_evals = 0;  // right-hand-side evaluations by the integrator
 };
 
+// What the run learned about the plant it drove.
+struct PlantInfo {
+  std::string type = "ideal";  // ideal | mujoco
+  std::string model;           // MJCF path (mujoco)
+  double effective_mass_kg = 0.0;          // M of the reduced model the plant behaves like
+  double effective_yaw_inertia_kg_m2 = 0.0;
+  double total_mass_kg = 0.0;
+  double max_tilt_rad = 0.0;               // mujoco: max |roll|, |pitch| of the chassis
+};
+
 struct Summary {
   std::string scenario;
   Status status = Status::kOk;
@@ -66,6 +76,11 @@ struct Summary {
   State final_state{};
   IntegratorStats integrator;
   double wall_time_s = 0.0;      // the simulation alone
+  double control_rate_hz = 0.0;  // 0 = continuous
+  // fraction of control evaluations with a clamped wheel torque (accepted steps and grid points
+  // in continuous mode, samples in sampled-data mode)
+  double saturated_fraction = 0.0;
+  PlantInfo plant;
 };
 
 struct SimOptions {
@@ -77,6 +92,14 @@ struct SimResult {
   std::vector<TraceRow> trace;
 };
 
+// Continuous control (the paper's setting) unless sc.control.rate_hz > 0, which runs the
+// sampled-data loop on the scenario's plant (ideal model or MuJoCo).
 SimResult simulate(const Scenario& sc, const SimOptions& opt = {});
+
+// The MJCF file a plant spec names ("shipped" = models/diffdrive.xml, searched in
+// $NHTRACK_MODEL_DIR, the source tree and the install prefix). Throws InvalidInput if absent.
+std::string resolve_model_path(const PlantSpec& p);
+// Whether this build includes the MuJoCo plant.
+bool have_mujoco();
 
 }  // namespace nhtrack
