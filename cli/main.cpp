@@ -88,18 +88,45 @@ void print_summary(const Summary& s, std::ostream& os) {
      << fmt(s.final_tau_m_hat(2)) << ")\n";
 }
 
+// --plant ideal | mujoco | mujoco:PATH.xml, as overrides after the --set ones
+std::vector<Override> plant_overrides(const std::string& plant) {
+  if (plant.empty()) return {};
+  if (plant == "ideal") return {{"plant.type", "ideal"}};
+  if (plant == "mujoco") return {{"plant.type", "mujoco"}};
+  if (plant.rfind("mujoco:", 0) == 0 && plant.size() > 7)
+    return {{"plant.type", "mujoco"}, {"plant.model", plant.substr(7)}};
+  throw InvalidInput("--plant", plant, "must be ideal, mujoco or mujoco:PATH.xml");
+}
+
+// loads with --set and --plant; a mujoco plant without a control rate gets 1000 Hz, said aloud
+Scenario load_with_plant(const std::string& scenario, const std::vector<std::string>& sets,
+                         const std::string& plant) {
+  auto ov = parse_overrides(sets);
+  const auto po = plant_overrides(plant);
+  ov.insert(ov.end(), po.begin(), po.end());
+  const std::string path = resolve_scenario(scenario);
+  try {
+    return load_scenario_file(path, ov);
+  } catch (const InvalidInput& e) {
+    if (po.empty() || e.field() != "control.rate_hz" || e.value() != "continuous") throw;
+  }
+  std::cerr << "nhtrack: --plant " << plant
+            << ": the scenario sets no control.rate_hz; using 1000 Hz\n";
+  ov.push_back({"control.rate_hz", "1000"});
+  return load_scenario_file(path, ov);
+}
+
 // --- run -------------------------------------------------------------------------------
 struct RunArgs {
   std::string scenario;
   std::string out;
   std::vector<std::string> sets;
+  std::string plant;
   bool no_figure = false;
 };
 
 int cmd_run(const RunArgs& a) {
-  const std::string path = resolve_scenario(a.scenario);
-  const auto ov = parse_overrides(a.sets);
-  const Scenario sc = load_scenario_file(path, ov);
+  const Scenario sc = load_with_plant(a.scenario, a.sets, a.plant);
   const std::string out = a.out.empty() ? "out/" + sc.name : a.out;
   AtomicFileSet files(out);  // checks the directory before any work
 
@@ -107,6 +134,19 @@ int cmd_run(const RunArgs& a) {
   const Summary& s = res.summary;
   const int np = s.num_params;
   files.write("summary.json", summary_json(s));
+  // physics runs are shown beside the ideal model under the same controller and rate
+  std::string ideal_csv;
+  if (sc.plant.kind == PlantKind::kMujoco) {
+    Scenario ideal = sc;
+    ideal.plant.kind = PlantKind::kIdeal;
+    ideal.actuator_limits.wheel_torque_n_m = s.plant.torque_limit_n_m;  // the model's limits too
+    const SimResult ir = simulate(ideal);
+    files.write("summary_ideal.json", summary_json(ir.summary));
+    ideal_csv = files.temp_path("trace_ideal.csv");
+    std::ofstream f(ideal_csv, std::ios::binary);
+    f << trace_csv(ir.trace, np);
+    if (!f) throw InvalidInput("--out", out, "cannot write trace_ideal.csv");
+  }
   const std::string csv_tmp = files.temp_path("trace.csv");
   {
     std::ofstream f(csv_tmp, std::ios::binary);
@@ -130,6 +170,13 @@ int cmd_run(const RunArgs& a) {
     fr.true_mass_kg = sc.robot.mass_kg;
     fr.true_inertia_kg_m2 = sc.robot.yaw_inertia_kg_m2;
     fr.heading_stride = std::max(1, static_cast<int>(std::lround(2.0 / sc.output_dt_s)));
+    if (!ideal_csv.empty()) {
+      fr.overlay_csv = ideal_csv;
+      fr.label = "MuJoCo";
+      fr.overlay_label = "ideal model";
+      fr.title = sc.name + " on MuJoCo at " + fmt(sc.control.rate_hz, 5) + " Hz vs the ideal model (" +
+                 to_string(s.status) + ")";
+    }
     const std::string err = cli::render_run_figure(fr);
     if (!err.empty()) {
       std::cerr << "nhtrack: warning: figure failed: " << err << "\n";
@@ -138,7 +185,15 @@ int cmd_run(const RunArgs& a) {
   }
   files.commit();
   print_summary(s, std::cout);
+  if (s.control_rate_hz > 0 || s.saturated_fraction > 0)
+    std::cout << "  control " << (s.control_rate_hz > 0 ? fmt(s.control_rate_hz, 6) + " Hz" : "continuous")
+              << ", saturated " << fmt(100 * s.saturated_fraction, 3) << " % of the time\n";
+  if (s.plant.type == "mujoco")
+    std::cout << "  plant " << s.plant.model << ": effective M = " << fmt(s.plant.effective_mass_kg)
+              << " kg, I = " << fmt(s.plant.effective_yaw_inertia_kg_m2) << " kg m^2, max tilt "
+              << fmt(s.plant.max_tilt_rad) << " rad\n";
   std::cout << "  wrote " << out << "/{trace.csv, summary.json"
+            << (ideal_csv.empty() ? "" : ", trace_ideal.csv, summary_ideal.json")
             << (figure_note.empty() ? ", figure.png, figure.svg" : "") << "}\n";
   if (!figure_note.empty()) std::cout << "  " << figure_note << "\n";
   if (s.status == Status::kDiverged) {
@@ -153,9 +208,9 @@ int cmd_run(const RunArgs& a) {
 }
 
 // --- show / validate / list ------------------------------------------------------------
-int cmd_show(const std::string& scenario, const std::vector<std::string>& sets) {
-  const auto ov = parse_overrides(sets);
-  const Scenario sc = load_scenario_file(resolve_scenario(scenario), ov);
+int cmd_show(const std::string& scenario, const std::vector<std::string>& sets,
+             const std::string& plant) {
+  const Scenario sc = load_with_plant(scenario, sets, plant);
   std::cout << scenario_to_yaml(sc);
   return kExitOk;
 }
@@ -277,11 +332,11 @@ struct SweepArgs {
   int threads = 0;
   std::string shard = "1/1";
   std::string out;
+  std::string plant;
 };
 
 int cmd_sweep(const SweepArgs& a) {
-  const auto ov = parse_overrides(a.sets);
-  const Scenario base = load_scenario_file(resolve_scenario(a.scenario), ov);
+  const Scenario base = load_with_plant(a.scenario, a.sets, a.plant);
   std::vector<VarySpec> specs;
   for (const auto& v : a.vary) specs.push_back(parse_vary(v, base));
   SweepOptions opt;
@@ -383,6 +438,8 @@ int main(int argc, char** argv) {
       ->required();
   run->add_option("--out", ra.out, "output directory")->default_str("out/<scenario name>");
   run->add_option("--set", ra.sets, "override KEY=VALUE (dotted key, YAML value); repeatable");
+  run->add_option("--plant", ra.plant, "ideal, mujoco (shipped models/diffdrive.xml) or mujoco:PATH.xml")
+      ->default_str("the scenario's plant.type");
   run->add_flag("--no-figure", ra.no_figure, "skip the figure");
 
   std::string show_scenario;
@@ -390,6 +447,8 @@ int main(int argc, char** argv) {
   auto* show = app.add_subcommand("show", kSubcommands[1].description);
   show->add_option("scenario", show_scenario, "built-in name or YAML path")->required();
   show->add_option("--set", show_sets, "override KEY=VALUE; repeatable");
+  std::string show_plant;
+  show->add_option("--plant", show_plant, "ideal, mujoco or mujoco:PATH.xml");
 
   auto* list = app.add_subcommand("list", kSubcommands[2].description);
 
@@ -417,6 +476,7 @@ int main(int argc, char** argv) {
                     "KEY=uniform(LO,HI) | KEY=rel(F or F%) | KEY=normal(MEAN,SD) | KEY=grid(V1,...); repeatable");
   sweep->add_option("--set", sa.sets, "override KEY=VALUE for every run; repeatable");
   sweep->add_option("--threads", sa.threads, "worker threads (0 = all cores)");
+  sweep->add_option("--plant", sa.plant, "ideal, mujoco or mujoco:PATH.xml");
   sweep->add_option("--shard", sa.shard, "run only shard K of M (K/M)");
   sweep->add_option("--out", sa.out, "output directory")->default_str("out/sweep-<scenario name>");
 
@@ -472,7 +532,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*run) return cmd_run(ra);
-    if (*show) return cmd_show(show_scenario, show_sets);
+    if (*show) return cmd_show(show_scenario, show_sets, show_plant);
     if (*list) return cmd_list();
     if (*validate) return cmd_validate(validate_file);
     if (*compare) return cmd_compare(compare_dirs, compare_out, compare_no_figure);

@@ -12,6 +12,7 @@ add_executable(nhtrack_tests
   test_scenario_io.cpp
   test_peer.cpp
   test_sweep.cpp
+  test_sampled.cpp
 )
 target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(nhtrack_tests PRIVATE ${NHTRACK_TEST_DEFS})
@@ -35,7 +36,7 @@ add_test(NAME install_find_package
 set_tests_properties(install_find_package PROPERTIES TIMEOUT 900)
 
 if(NHTRACK_WITH_MUJOCO)
-  add_executable(nhtrack_mujoco_tests test_mujoco_plant.cpp)
+  add_executable(nhtrack_mujoco_tests test_mujoco_plant.cpp test_mujoco_loop.cpp)
   target_link_libraries(nhtrack_mujoco_tests PRIVATE nhtrack::nhtrack mujoco::mujoco GTest::gtest_main)
   target_compile_definitions(nhtrack_mujoco_tests PRIVATE ${NHTRACK_TEST_DEFS})
   target_compile_options(nhtrack_mujoco_tests PRIVATE ${NHTRACK_WARNINGS})

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -19,7 +20,7 @@ std::string trace_csv_header(int np) {
       "tau_bar_1_n,tau_bar_2_n_m,tau_right_n_m,tau_left_n_m,"
       "M_hat_kg,I_hat_kg_m2";
   if (np == 4) h += ",b_v_hat_n_s_per_m,b_w_hat_n_m_s";
-  h += ",tau_m_hat_0,tau_m_hat_1,tau_m_hat_2,tau_d_1_n,tau_d_2_n_m\n";
+  h += ",tau_m_hat_0,tau_m_hat_1,tau_m_hat_2,tau_d_1_n,tau_d_2_n_m,saturated\n";
   return h;
 }
 
@@ -55,7 +56,7 @@ std::string trace_csv(const std::vector<TraceRow>& rows, int np) {
     for (int i = 0; i < 3; ++i) put(r.tau_m_hat(i));
     put(r.tau_d(0));
     put(r.tau_d(1));
-    out.back() = '\n';
+    out += r.saturated ? "1\n" : "0\n";
   }
   return out;
 }
@@ -94,7 +95,10 @@ std::string summary_json(const Summary& s) {
                 {"effective_mass_kg", s.plant.effective_mass_kg},
                 {"effective_yaw_inertia_kg_m2", s.plant.effective_yaw_inertia_kg_m2},
                 {"total_mass_kg", s.plant.total_mass_kg},
-                {"max_tilt_rad", s.plant.max_tilt_rad}};
+                {"max_tilt_rad", s.plant.max_tilt_rad},
+                {"torque_limit_n_m", std::isfinite(s.plant.torque_limit_n_m)
+                                         ? nlohmann::json(s.plant.torque_limit_n_m)
+                                         : nlohmann::json("unlimited")}};
   return j.dump(2) + "\n";
 }
 

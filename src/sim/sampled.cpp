@@ -259,6 +259,7 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
         row.theta_hat = theta_hat;
         row.tau_m_hat = tau_m_hat;
         row.tau_d = o.tau_d;
+        row.saturated = o.saturated;
         res.trace.push_back(row);
       }
       while (next_grid <= t + 1e-9 * dt_out) next_grid = static_cast<double>(++grid_i) * dt_out;
@@ -295,6 +296,7 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
   s.wall_time_s = std::chrono::duration<double>(t_stop - t_start).count();
   s.control_rate_hz = rate;
   s.plant = plant.info();
+  s.plant.torque_limit_n_m = limit;
   return res;
 }
 

@@ -29,6 +29,7 @@ TraceRow make_row(const ClosedLoop& loop, const State& s, double t, const Observ
   r.theta_hat = Vec4(s[5], s[6], s[7], s[8]);
   r.tau_m_hat = Vec3(s[9], s[10], s[11]);
   r.tau_d = o.tau_d;
+  r.saturated = o.saturated;
   (void)loop;
   return r;
 }
@@ -95,6 +96,7 @@ class Run {
     s.plant.effective_mass_kg = sc_.robot.mass_kg;
     s.plant.effective_yaw_inertia_kg_m2 = sc_.robot.yaw_inertia_kg_m2;
     s.plant.total_mass_kg = sc_.robot.mass_kg;
+    s.plant.torque_limit_n_m = sc_.actuator_limits.wheel_torque_n_m;
     res.trace = std::move(trace_);
     return res;
   }

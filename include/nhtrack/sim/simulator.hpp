@@ -37,6 +37,7 @@ struct TraceRow {
   Vec4 theta_hat = Vec4::Zero();
   Vec3 tau_m_hat = Vec3::Zero();
   Vec2 tau_d = Vec2::Zero();
+  bool saturated = false;  // a wheel torque was clamped at this instant
 };
 
 struct ErrorTriple {
@@ -58,6 +59,7 @@ struct PlantInfo {
   double effective_yaw_inertia_kg_m2 = 0.0;
   double total_mass_kg = 0.0;
   double max_tilt_rad = 0.0;               // mujoco: max |roll|, |pitch| of the chassis
+  double torque_limit_n_m = 0.0;           // wheel torque limit applied (scenario and model)
 };
 
 struct Summary {

@@ -1,0 +1,115 @@
+// The controller on MuJoCo: convergence on scaled paper cases, user models, broken models.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "nhtrack/core/error.hpp"
+#include "nhtrack/io/scenario_io.hpp"
+#include "nhtrack/sim/simulator.hpp"
+#include "test_util.hpp"
+
+using namespace nhtrack;
+namespace fs = std::filesystem;
+
+namespace {
+// the paper's disturbance scaled by 1/10 to fit the model's +/-3 N m wheels
+Scenario on_mujoco(const std::string& name, std::vector<Override> more = {}) {
+  std::vector<Override> ov = {{"plant.type", "mujoco"},          {"control.rate_hz", "1000"},
+                              {"disturbance.amplitude", "0.1"},  {"disturbance.offset", "1"},
+                              {"disturbance.transient_gain", "1"}};
+  ov.insert(ov.end(), more.begin(), more.end());
+  return load_scenario_file(test::scenario_path(name), ov);
+}
+}  // namespace
+
+// stated bound: within 0.1 m and 0.1 rad over the last 5 s
+TEST(MujocoLoop, LineAt1MetrePerSecondConverges) {
+  const Summary s = simulate(on_mujoco("line", {{"reference.speed_m_per_s", "1"}}), {false}).summary;
+  ASSERT_EQ(s.status, Status::kOk) << s.message;
+  EXPECT_LT(s.max_abs_error_last_5s.x_e, 0.1);
+  EXPECT_LT(s.max_abs_error_last_5s.y_e, 0.1);
+  EXPECT_LT(s.max_abs_error_last_5s.theta_e, 0.1);
+  EXPECT_EQ(s.plant.type, "mujoco");
+  EXPECT_NEAR(s.plant.effective_mass_kg, 10.5, 1e-6);
+  EXPECT_LT(s.plant.max_tilt_rad, 0.05);
+}
+
+TEST(MujocoLoop, CircleConverges) {
+  const Summary s = simulate(on_mujoco("circle"), {false}).summary;
+  ASSERT_EQ(s.status, Status::kOk) << s.message;
+  EXPECT_LT(s.max_abs_error_last_5s.x_e, 0.1);
+  EXPECT_LT(s.max_abs_error_last_5s.y_e, 0.1);
+  EXPECT_LT(s.max_abs_error_last_5s.theta_e, 0.1);
+  EXPECT_LE(s.peak_abs_wheel_torque.right_n_m, 3.0 + 1e-9);  // the model's actuator limit
+}
+
+TEST(MujocoLoop, UserModelWithOtherNamesLoadsThroughTheScenario) {
+  std::ifstream in(std::string(NHTRACK_SOURCE_DIR) + "/models/diffdrive.xml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string xml = ss.str();
+  xml = std::regex_replace(xml, std::regex("\"chassis\""), "\"base\"");
+  xml = std::regex_replace(xml, std::regex("\"right_motor\""), "\"rwheel_act\"");
+  xml = std::regex_replace(xml, std::regex("\"left_motor\""), "\"lwheel_act\"");
+  const fs::path dir = fs::temp_directory_path() / ("nhtrack_mjcf_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "renamed.xml").string();
+  std::ofstream(path) << xml;
+  const Scenario sc = on_mujoco("circle", {{"plant.model", path},
+                                           {"plant.chassis_body", "base"},
+                                           {"plant.right_actuator", "rwheel_act"},
+                                           {"plant.left_actuator", "lwheel_act"},
+                                           {"duration_s", "2"}});
+  const Summary s = simulate(sc, {false}).summary;
+  EXPECT_EQ(s.status, Status::kOk);
+  EXPECT_EQ(s.plant.model, path);
+  // the shipped names are not in it
+  Scenario wrong = sc;
+  wrong.plant.chassis_body = "chassis";
+  try {
+    simulate(wrong);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_EQ(e.field(), "plant.chassis_body");
+    EXPECT_NE(std::string(e.what()).find("no body named 'chassis'"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(MujocoLoop, BrokenModelGivesAClearError) {
+  const fs::path dir = fs::temp_directory_path() / ("nhtrack_bad_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "broken.xml").string();
+  std::ofstream(path) << "<mujoco><worldbody><body name='chassis'></worldbody></mujoco>";
+  try {
+    simulate(on_mujoco("circle", {{"plant.model", path}}));
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_EQ(e.field(), "plant.model");
+    EXPECT_NE(std::string(e.what()).find("MuJoCo could not load the model: "), std::string::npos)
+        << e.what();
+  }
+  try {
+    load_scenario_file(test::scenario_path("circle"),
+                       std::vector<Override>{{"plant.type", "mujoco"},
+                                             {"control.rate_hz", "1000"},
+                                             {"plant.model", "/nonexistent.xml"}});
+    simulate(on_mujoco("circle", {{"plant.model", "/nonexistent.xml"}}));
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(), "plant.model: /nonexistent.xml: no such MJCF file");
+  }
+  fs::remove_all(dir);
+}
+
+TEST(MujocoLoop, WheelGeometryMustMatchTheScenario) {
+  try {
+    simulate(on_mujoco("circle", {{"robot.wheel_radius_m", "0.12"}}));
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_EQ(e.field(), "robot.wheel_radius_m");
+  }
+}
