@@ -5,3 +5,7 @@ target_compile_definitions(nhtrack_bench PRIVATE NHTRACK_SOURCE_DIR="${PROJECT_S
 
 add_executable(nhtrack_solve_time solve_time.cpp)
 target_link_libraries(nhtrack_solve_time PRIVATE nhtrack::nhtrack)
+
+add_executable(nhtrack_work_precision work_precision.cpp)
+target_link_libraries(nhtrack_work_precision PRIVATE nhtrack::nhtrack)
+target_compile_definitions(nhtrack_work_precision PRIVATE NHTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -73,21 +73,31 @@ void BM_TorqueLawAndEstimatorRates(benchmark::State& st) {
   }
 }
 
-// one control update as a robot runs it: reference sample, velocity law with its exact rate,
-// torque law, estimator rates and the wheel map
+// one controller update: the velocity law with its exact rate, the torque law, the estimator
+// rates and the wheel map (the reference sample is an input, as from a planner)
 void BM_ControllerUpdate(benchmark::State& st) {
   Instant in;
   VelocityCommand cmd;
   TorqueOutput out;
   double t = in.t;
   for (auto _ : st) {
-    const ReferenceSample r = in.loop.reference().sample(t, 0);
-    compute(in.loop.velocity_controller(), t, {in.s[0], in.s[1], in.s[2]}, {in.s[3], in.s[4]}, r,
-            cmd);
+    compute(in.loop.velocity_controller(), t, {in.s[0], in.s[1], in.s[2]}, {in.s[3], in.s[4]},
+            in.ref, cmd);
     in.loop.torque_controller().compute({in.s[3], in.s[4]}, cmd, Vec4(in.s[5], in.s[6], 0, 0),
                                         Vec3(in.s[9], in.s[10], in.s[11]), out);
     const WheelTorques w = wheel_torques_from_generalized(in.loop.scenario().robot, out.tau_bar);
     benchmark::DoNotOptimize(w);
+    t += 1e-9;
+  }
+}
+
+// the parallel-parking reference sample with its exact rates (dual numbers)
+void BM_ReferenceSample_Parallel(benchmark::State& st) {
+  Instant in;
+  double t = in.t;
+  for (auto _ : st) {
+    const ReferenceSample r = in.loop.reference().sample(t, 0);
+    benchmark::DoNotOptimize(r);
     t += 1e-9;
   }
 }
@@ -118,12 +128,26 @@ void BM_Scenario(benchmark::State& st, const std::string& name, bool rk4, bool t
       benchmark::Counter(sc.duration_s, benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// the MuJoCo closed loop at 1 kHz physics and control: simulated seconds per wall second
+void BM_MujocoClosedLoop(benchmark::State& st, const std::string& name) {
+  std::vector<Override> ov = {{"plant.type", "mujoco"}, {"control.rate_hz", "1000"}};
+  const Scenario sc = load_scenario_file(
+      std::string(NHTRACK_SOURCE_DIR) + "/scenarios/" + name + ".yaml", ov);
+  for (auto _ : st) {
+    const SimResult r = simulate(sc, {false});
+    benchmark::DoNotOptimize(r.summary.final_state);
+  }
+  st.counters["real_time_factor"] =
+      benchmark::Counter(sc.duration_s, benchmark::Counter::kIsIterationInvariantRate);
+}
+
 }  // namespace
 
 BENCHMARK(BM_VelocityLawWithRate_Paper)->Apply([](auto* b) { stats(b); });
 BENCHMARK(BM_VelocityLawWithRate_Kanayama)->Apply([](auto* b) { stats(b); });
 BENCHMARK(BM_TorqueLawAndEstimatorRates)->Apply([](auto* b) { stats(b); });
 BENCHMARK(BM_ControllerUpdate)->Apply([](auto* b) { stats(b); });
+BENCHMARK(BM_ReferenceSample_Parallel)->Apply([](auto* b) { stats(b); });
 BENCHMARK(BM_ClosedLoopRhs)->Apply([](auto* b) { stats(b); });
 
 int main(int argc, char** argv) {
@@ -137,6 +161,16 @@ int main(int argc, char** argv) {
       stats(benchmark::RegisterBenchmark(label.c_str(), BM_Scenario, name, rk4, trace))
           ->Unit(benchmark::kMillisecond);
     }
+  }
+  if (have_mujoco()) {
+    for (const char* name : {"circle", "parallel"})
+      benchmark::RegisterBenchmark((std::string("BM_MujocoClosedLoop/") + name).c_str(),
+                                   BM_MujocoClosedLoop, name)
+          ->MinWarmUpTime(0.05)
+          ->Repetitions(5)
+          ->ReportAggregatesOnly(true)
+          ->ComputeStatistics("max", max_of)
+          ->Unit(benchmark::kMillisecond);
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
