@@ -89,8 +89,13 @@ The paper's cases need more than this robot can give.
 - Case 2 drives at 3 m/s and turns at π/10 rad/s.
 
 The actuators saturate for much of each run, and several runs do not converge.
-
-## Scaled variants that fit the model's limits
+""")
+for n in ["line", "garage", "parallel", "circle", "regulation"]:
+    x = load(n + "-paper")
+    if x and x["plant"]["max_tilt_rad"] > 0.1:
+        print(f"In `{n}` the chassis tilts by up to {g(x['plant']['max_tilt_rad'])} rad. The wheels spin and "
+              "the robot rears up or tips over, a regime the reduced model (6) does not describe.\n")
+print(f"""## Scaled variants that fit the model's limits
 
 The scaled variants change only these settings:
 
