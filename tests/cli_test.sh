@@ -2,7 +2,7 @@
 # End-to-end tests of the nhtrack command: exit codes, exact messages, no partial output.
 # usage: cli_test.sh NHTRACK_BINARY SOURCE_DIR
 set -u
-bin=$1
+bin=$(realpath "$1")
 src=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -117,6 +117,33 @@ grep -q '^| good | circle | ok |' cmp.out || fail "compare table lacks the first
 grep -q '^| fixed | circle | ok |' cmp.out || fail "compare table lacks the second run"
 [ -s cmp/compare.png ] || fail "compare figure missing"
 expect 2 "compare: nothere: has no summary.json (is it a finished run directory?)" -- "$bin" compare good nothere
+
+# --- sweep and merge ----------------------------------------------------------------
+expect 2 "--vary: robot.mas_kg=rel(50%): key robot.mas_kg: unknown key (did you mean 'mass_kg'?)" -- "$bin" sweep circle --runs 2 --seed 1 --vary 'robot.mas_kg=rel(50%)' --out sw0
+expect 2 "--seed: (missing): is required when a --vary draws random values" -- "$bin" sweep circle --runs 2 --vary 'robot.mass_kg=rel(50%)' --out sw0
+expect 2 "--shard: 3/2: must be K/M with 1 <= K <= M (e.g. 2/8)" -- "$bin" sweep circle --runs 2 --seed 1 --shard 3/2 --vary 'robot.mass_kg=rel(50%)' --out sw0
+[ -e sw0 ] && fail "a bad sweep created its output directory"
+sw="$bin sweep circle --set duration_s=2 --runs 9 --seed 3 --vary robot.mass_kg=rel(50%) --vary velocity_controller.k1_per_s=grid(2,4)"
+$sw --threads 2 --out swall > /dev/null 2>&1 || fail "sweep failed"
+$sw --threads 1 --shard 1/2 --out swa > /dev/null 2>&1 || fail "shard 1 failed"
+$sw --threads 1 --shard 2/2 --out swb > /dev/null 2>&1 || fail "shard 2 failed"
+"$bin" merge swb swa --out swm > /dev/null || fail "merge failed"
+cmp -s swall/runs.csv swm/runs.csv || fail "merged runs.csv differs from the unsharded one"
+[ "$(wc -l < swall/runs.csv)" = 10 ] || fail "runs.csv rows"
+grep -q '"throughput_runs_per_s"' swall/sweep.json || fail "sweep.json lacks throughput"
+expect 2 "merge: 2/2: shard is missing" -- "$bin" merge swa --out swm2
+
+# --- plants ----------------------------------------------------------------------------
+expect 2 "--plant: gazebo: must be ideal, mujoco or mujoco:PATH.xml" -- "$bin" run circle --plant gazebo
+printf '<mujoco><worldbody><body name="chassis"></worldbody></mujoco>\n' > broken.xml
+"$bin" run circle --plant mujoco:broken.xml --set control.rate_hz=1000 --out mjbad > /dev/null 2> mjbad.err
+[ $? = 2 ] || fail "broken MJCF exit code"
+grep -q '^plant.model: broken.xml: MuJoCo could not load the model: ' mjbad.err || fail "broken MJCF message: $(cat mjbad.err)"
+[ -e mjbad ] && fail "broken MJCF left output"
+"$bin" run circle --plant mujoco --set duration_s=2 --out mj > mj.out 2> mj.err || fail "mujoco run failed: $(cat mj.err)"
+grep -q 'using 1000 Hz' mj.err || fail "no note about the default rate"
+[ -s mj/trace_ideal.csv ] && [ -s mj/figure.png ] || fail "mujoco run lacks the ideal overlay or figure"
+grep -q '"type": "mujoco"' mj/summary.json || fail "summary lacks the plant"
 
 if [ "$fails" -gt 0 ]; then
   echo "$fails failure(s)"

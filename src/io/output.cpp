@@ -103,12 +103,15 @@ std::string summary_json(const Summary& s) {
 }
 
 void ensure_writable_dir(const std::string& dir) {
+  // checks without creating anything: the directory, or its nearest existing ancestor, must be a
+  // writable directory
   std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir))
-    throw InvalidInput("--out", dir,
-                       "cannot create output directory" + (ec ? ": " + ec.message() : std::string()));
-  if (::access(dir.c_str(), W_OK) != 0)
+  fs::path p = fs::absolute(dir, ec);
+  while (!p.empty() && !fs::exists(p, ec) && p.has_parent_path() && p.parent_path() != p)
+    p = p.parent_path();
+  if (!fs::is_directory(p, ec))
+    throw InvalidInput("--out", dir, "cannot create output directory: Not a directory");
+  if (::access(p.c_str(), W_OK) != 0)
     throw InvalidInput("--out", dir, "output directory is not writable");
 }
 
@@ -121,6 +124,12 @@ AtomicFileSet::~AtomicFileSet() {
 }
 
 std::string AtomicFileSet::temp_path(const std::string& name) {
+  // the directory is created only once there is something to put in it
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec || !fs::is_directory(dir_))
+    throw InvalidInput("--out", dir_,
+                       "cannot create output directory" + (ec ? ": " + ec.message() : std::string()));
   const std::string tmp =
       (fs::path(dir_) / ("." + name + ".tmp." + std::to_string(::getpid()))).string();
   staged_.emplace_back(tmp, (fs::path(dir_) / name).string());

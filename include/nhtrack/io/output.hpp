@@ -29,7 +29,7 @@ class AtomicFileSet {
   AtomicFileSet(const AtomicFileSet&) = delete;
   AtomicFileSet& operator=(const AtomicFileSet&) = delete;
 
-  // Throws InvalidInput if the directory cannot be created or written.
+  // Creates the directory on first use. Throws InvalidInput if it cannot be created or written.
   void write(const std::string& name, const std::string& content);
   // Stages an already-written temporary file (e.g. a figure made by gnuplot).
   std::string temp_path(const std::string& name);
@@ -42,7 +42,8 @@ class AtomicFileSet {
   bool committed_ = false;
 };
 
-// Checks that `dir` exists or can be created and is writable. Throws InvalidInput otherwise.
+// Checks, without creating anything, that `dir` exists or could be created (its nearest
+// existing ancestor is a writable directory). Throws InvalidInput otherwise.
 void ensure_writable_dir(const std::string& dir);
 
 }  // namespace nhtrack
