@@ -89,14 +89,23 @@ equations, written without looking at this code. It uses `solve_ivp` with DOP853
 breakpoints. Both sides solve each scenario at the same tolerances, alternating, 5 rounds, in one
 invocation. The tables give the medians.
 """)
-print(open(f"{out}/compare.md").read().split("\n", 1)[1])
-print("""
-**Agreement.** The final states agree to about 1e-7 at rtol = 1e-8 and 1e-9 at rtol = 1e-10,
-well inside the 1e-6 the issue asks for. At each tolerance both are about equally close to the
-1e-12 reference, so the timings compare equal accuracy.
+cmp_text = open(f"{out}/compare.md").read()
+print(cmp_text.split("\n", 1)[1])
+ratios, diffs = [], {}
+for line in cmp_text.splitlines():
+    c = [x.strip() for x in line.split("|")]
+    if len(c) > 8 and c[1].startswith("1e-"):
+        ratios.append(float(c[4]))
+        diffs.setdefault(c[1], []).append(float(c[7]))
+print(f"""
+**Agreement.** The largest difference between the two final states is
+{max(diffs['1e-08']):.1e} at rtol = 1e-8 and {max(diffs['1e-10']):.1e} at rtol = 1e-10. That is
+inside the 1e-6 the issue asks for. At each tolerance both are about equally close to the 1e-12
+reference, so the timings compare equal accuracy.
 
-**Target: at least 100× faster than the peer. Not met.** The measured ratio is in the table
-above, about 15–30×.
+**Target: at least 100× faster than the peer. Not met.** The measured ratio ranges from
+{min(ratios):.1f}× to {max(ratios):.1f}×.""")
+print("""
 - The peer's DOP853 uses 2–3× fewer evaluations than dopri5.
 - Each SciPy evaluation is about 20–30× more expensive than ours: roughly 5–10 µs of
   interpreted Python against 0.25 µs.

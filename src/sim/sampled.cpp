@@ -66,8 +66,8 @@ class IdealPlant {
   }
   Pose pose() const { return {x_[0], x_[1], x_[2]}; }
   Velocity velocity() const { return {x_[3], x_[4]}; }
-  // false (with message) if the integrator failed
-  bool advance(double t0, double t1, const Vec2& tau_bar, const WheelTorques&, std::string& err) {
+  // kStepLimit (with message) if the integrator failed
+  Status advance(double t0, double t1, const Vec2& tau_bar, const WheelTorques&, std::string& err) {
     auto sys = [&](const std::array<double, 5>& s, std::array<double, 5>& ds, double t) {
       ++rhs_evals_;
       const Vec2 a = velocity_rate(sc_.robot, {s[3], s[4]}, tau_bar, dist_.tau_bar_d(t));
@@ -78,7 +78,7 @@ class IdealPlant {
                                       [](double, double, const auto&, auto&&) { return true; });
     steps_ += r.steps;
     err = r.message;
-    return r.kind == IntervalOutcome::kDone;
+    return r.kind == IntervalOutcome::kDone ? Status::kOk : Status::kStepLimit;
   }
   PlantInfo info() const {
     PlantInfo p;
@@ -131,7 +131,7 @@ class MujocoAdapter {
   }
   Pose pose() const { return plant_.pose(); }
   Velocity velocity() const { return plant_.velocity(); }
-  bool advance(double t0, double t1, const Vec2&, const WheelTorques& wheels, std::string& err) {
+  Status advance(double t0, double t1, const Vec2&, const WheelTorques& wheels, std::string& err) {
     const double dt = plant_.timestep_s();
     long n = substeps_;
     if (t1 - t0 < (static_cast<double>(substeps_) - 0.5) * dt)  // a shorter final sample
@@ -143,14 +143,14 @@ class MujocoAdapter {
       }
     } catch (const std::exception& e) {
       err = std::string("MuJoCo failed at t = ") + format_number(t0) + " s: " + e.what();
-      return false;
+      return Status::kDiverged;
     }
     if (plant_.diverged()) {
       err = "MuJoCo reported an unstable simulation (bad qpos/qvel/qacc) at t = " +
             format_number(t1) + " s";
-      return false;
+      return Status::kDiverged;
     }
-    return true;
+    return Status::kOk;
   }
   PlantInfo info() const {
     const MujocoEffectiveParams e = plant_.effective_params();
@@ -179,22 +179,6 @@ class MujocoAdapter {
   long steps_ = 0;
 };
 #endif
-
-const char* non_finite_sample(const Pose& q, const Velocity& x2, const Vec4& th, const Vec3& tm,
-                              const Observation& o) {
-  if (!std::isfinite(q.x)) return "x";
-  if (!std::isfinite(q.y)) return "y";
-  if (!std::isfinite(q.theta)) return "theta";
-  if (!std::isfinite(x2.v)) return "v";
-  if (!std::isfinite(x2.w)) return "w";
-  for (int i = 0; i < 4; ++i)
-    if (!std::isfinite(th(i))) return state_name(5 + static_cast<std::size_t>(i));
-  for (int i = 0; i < 3; ++i)
-    if (!std::isfinite(tm(i))) return state_name(9 + static_cast<std::size_t>(i));
-  if (!std::isfinite(o.cmd.v_dot) || !std::isfinite(o.cmd.w_dot)) return "x2_star_dot";
-  if (!std::isfinite(o.torque.tau_bar(0)) || !std::isfinite(o.torque.tau_bar(1))) return "tau_bar";
-  return nullptr;
-}
 
 template <class Plant>
 SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double plant_limit) {
@@ -235,33 +219,18 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
       o.torque.tau_m_hat_dot.setZero();
     }
     o.tau_d = dist.tau_bar_d(t);
-    if (const char* bad = non_finite_sample(q, x2, theta_hat, tau_m_hat, o)) {
+    const State st = {q.x,          q.y,          q.theta,      x2.v,
+                      x2.w,         theta_hat(0), theta_hat(1), theta_hat(2),
+                      theta_hat(3), tau_m_hat(0), tau_m_hat(1), tau_m_hat(2)};
+    if (const char* bad = non_finite(st, o)) {
       s.status = Status::kDiverged;
       s.message = std::string("non-finite ") + bad + " at t = " + format_number(t) + " s";
       break;
     }
-    State st{};
-    st = {q.x, q.y, q.theta, x2.v, x2.w, theta_hat(0), theta_hat(1), theta_hat(2), theta_hat(3),
-          tau_m_hat(0), tau_m_hat(1), tau_m_hat(2)};
     acc.add_peak(o);
     if (t >= next_grid - 1e-9 * dt_out || k == n) {
       acc.add_grid(t, o);
-      if (opt.record_trace) {
-        TraceRow row;
-        row.t = t;
-        row.pose = q;
-        row.ref = o.ref;
-        row.error = o.error;
-        row.x2 = x2;
-        row.cmd = o.cmd;
-        row.tau_bar = o.torque.tau_bar;
-        row.wheels = o.wheels;
-        row.theta_hat = theta_hat;
-        row.tau_m_hat = tau_m_hat;
-        row.tau_d = o.tau_d;
-        row.saturated = o.saturated;
-        res.trace.push_back(row);
-      }
+      if (opt.record_trace) res.trace.push_back(make_row(t, st, o));
       while (next_grid <= t + 1e-9 * dt_out) next_grid = static_cast<double>(++grid_i) * dt_out;
     }
     last = o;
@@ -274,8 +243,8 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
     theta_hat += h * o.torque.theta_hat_dot;
     tau_m_hat += h * o.torque.tau_m_hat_dot;
     std::string err;
-    if (!plant.advance(t, t1, o.torque.tau_bar, o.wheels, err)) {
-      s.status = err.find("unstable") != std::string::npos ? Status::kDiverged : Status::kStepLimit;
+    if (const Status st1 = plant.advance(t, t1, o.torque.tau_bar, o.wheels, err); st1 != Status::kOk) {
+      s.status = st1;
       s.message = err;
       break;
     }

@@ -15,38 +15,6 @@ SimResult simulate_sampled(const Scenario& sc, const SimOptions& opt);  // sampl
 
 namespace {
 
-// fills row from the loop's view of state s at time t
-TraceRow make_row(const ClosedLoop& loop, const State& s, double t, const Observation& o) {
-  TraceRow r;
-  r.t = t;
-  r.pose = {s[0], s[1], s[2]};
-  r.ref = o.ref;
-  r.error = o.error;
-  r.x2 = o.x2;
-  r.cmd = o.cmd;
-  r.tau_bar = o.torque.tau_bar;
-  r.wheels = o.wheels;
-  r.theta_hat = Vec4(s[5], s[6], s[7], s[8]);
-  r.tau_m_hat = Vec3(s[9], s[10], s[11]);
-  r.tau_d = o.tau_d;
-  r.saturated = o.saturated;
-  (void)loop;
-  return r;
-}
-
-// first non-finite quantity in a state or observation, or nullptr
-const char* non_finite(const State& s, const Observation& o) {
-  for (std::size_t i = 0; i < kStateSize; ++i)
-    if (!std::isfinite(s[i])) return state_name(i);
-  if (!std::isfinite(o.cmd.v)) return "v_star";
-  if (!std::isfinite(o.cmd.w)) return "w_star";
-  if (!std::isfinite(o.cmd.v_dot)) return "v_star_dot";
-  if (!std::isfinite(o.cmd.w_dot)) return "w_star_dot";
-  if (!std::isfinite(o.torque.tau_bar(0))) return "tau_bar[0]";
-  if (!std::isfinite(o.torque.tau_bar(1))) return "tau_bar[1]";
-  return nullptr;
-}
-
 class Run {
  public:
   Run(const Scenario& sc, const SimOptions& opt)
@@ -122,7 +90,7 @@ class Run {
     Observation o;
     if (!check(s, t, o)) return false;
     acc_.add_grid(t, o);
-    if (opt_.record_trace) trace_.push_back(make_row(loop_, s, t, o));
+    if (opt_.record_trace) trace_.push_back(make_row(t, s, o));
     last_obs_ = o;
     last_state_ = s;
     t_last_ = t;

@@ -8,6 +8,37 @@
 
 namespace nhtrack {
 
+// one trace row from a sampled or integrated instant
+inline TraceRow make_row(double t, const State& s, const Observation& o) {
+  TraceRow r;
+  r.t = t;
+  r.pose = {s[0], s[1], s[2]};
+  r.ref = o.ref;
+  r.error = o.error;
+  r.x2 = o.x2;
+  r.cmd = o.cmd;
+  r.tau_bar = o.torque.tau_bar;
+  r.wheels = o.wheels;
+  r.theta_hat = Vec4(s[5], s[6], s[7], s[8]);
+  r.tau_m_hat = Vec3(s[9], s[10], s[11]);
+  r.tau_d = o.tau_d;
+  r.saturated = o.saturated;
+  return r;
+}
+
+// first non-finite quantity of a state or of the controller's outputs, or nullptr
+inline const char* non_finite(const State& s, const Observation& o) {
+  for (std::size_t i = 0; i < kStateSize; ++i)
+    if (!std::isfinite(s[i])) return state_name(i);
+  if (!std::isfinite(o.cmd.v)) return "v_star";
+  if (!std::isfinite(o.cmd.w)) return "w_star";
+  if (!std::isfinite(o.cmd.v_dot)) return "v_star_dot";
+  if (!std::isfinite(o.cmd.w_dot)) return "w_star_dot";
+  if (!std::isfinite(o.torque.tau_bar(0))) return "tau_bar[0]";
+  if (!std::isfinite(o.torque.tau_bar(1))) return "tau_bar[1]";
+  return nullptr;
+}
+
 class SummaryAccumulator {
  public:
   SummaryAccumulator(const Scenario& sc, int num_params)
