@@ -181,7 +181,18 @@ int cmd_run(const RunArgs& a) {
     if (!err.empty()) {
       std::cerr << "nhtrack: warning: figure failed: " << err << "\n";
       figure_note = "figure failed (see above)";
+      std::remove(fr.png_out.c_str());
+      std::remove(fr.svg_out.c_str());
     }
+  }
+  // files this run did not produce must not survive from an earlier run in the same directory
+  if (!figure_note.empty()) {
+    files.remove_on_commit("figure.png");
+    files.remove_on_commit("figure.svg");
+  }
+  if (ideal_csv.empty()) {
+    files.remove_on_commit("trace_ideal.csv");
+    files.remove_on_commit("summary_ideal.json");
   }
   files.commit();
   print_summary(s, std::cout);
@@ -280,6 +291,7 @@ int cmd_compare(const std::vector<std::string>& dirs, const std::string& out_dir
   }
   AtomicFileSet files(out_dir);
   std::ostringstream md;
+  try {
   md << "| run | scenario | status | final abs(x_e) [m] | final abs(y_e) [m] | final abs(θ_e) [rad] | "
         "max abs(error) last 5 s (x_e, y_e, θ_e) | rms (x_e, y_e, θ_e) | peak abs(τ) right, left "
         "[N m] | final Θ̂ |\n|---|---|---|---|---|---|---|---|---|---|\n";
@@ -299,6 +311,9 @@ int cmd_compare(const std::vector<std::string>& dirs, const std::string& out_dir
        << abs3(s["max_abs_error_last_5s"]) << " | " << abs3(s["rms_error"]) << " | "
        << fmt(s["peak_abs_wheel_torque"]["right"].get<double>()) << ", "
        << fmt(s["peak_abs_wheel_torque"]["left"].get<double>()) << " | " << th << " |\n";
+  }
+  } catch (const nlohmann::json::exception& e) {
+    throw InvalidInput("compare", "summary.json", std::string("has a field of the wrong type: ") + e.what());
   }
   files.write("compare.md", md.str());
   std::string note;
@@ -338,7 +353,13 @@ struct SweepArgs {
 int cmd_sweep(const SweepArgs& a) {
   const Scenario base = load_with_plant(a.scenario, a.sets, a.plant);
   std::vector<VarySpec> specs;
-  for (const auto& v : a.vary) specs.push_back(parse_vary(v, base));
+  for (const auto& v : a.vary) {
+    specs.push_back(parse_vary(v, base));
+    for (std::size_t i = 0; i + 1 < specs.size(); ++i)
+      if (specs[i].key == specs.back().key)
+        throw InvalidInput("--vary", v, "varies " + specs.back().key + " a second time (first: " +
+                                            specs[i].text + ")");
+  }
   SweepOptions opt;
   opt.seed = a.seed;
   opt.threads = a.threads;

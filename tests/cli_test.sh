@@ -133,6 +133,14 @@ cmp -s swall/runs.csv swm/runs.csv || fail "merged runs.csv differs from the uns
 grep -q '"throughput_runs_per_s"' swall/sweep.json || fail "sweep.json lacks throughput"
 expect 2 "merge: 2/2: shard is missing" -- "$bin" merge swa --out swm2
 
+expect 2 "--vary: robot.mass_kg=grid(3): varies robot.mass_kg a second time (first: robot.mass_kg=grid(1,2))" -- "$bin" sweep circle --vary 'robot.mass_kg=grid(1,2)' --vary 'robot.mass_kg=grid(3)' --out sw0
+
+# a re-run without a figure does not leave the earlier figure beside the new trace
+"$bin" run circle --set duration_s=1 --out refig > /dev/null || fail "refig run"
+[ -s refig/figure.png ] || fail "refig first figure"
+"$bin" run circle --set duration_s=1 --out refig --no-figure > /dev/null || fail "refig rerun"
+[ -e refig/figure.png ] && fail "stale figure.png left from the earlier run"
+
 # --- plants ----------------------------------------------------------------------------
 expect 2 "--plant: gazebo: must be ideal, mujoco or mujoco:PATH.xml" -- "$bin" run circle --plant gazebo
 printf '<mujoco><worldbody><body name="chassis"></worldbody></mujoco>\n' > broken.xml

@@ -160,3 +160,23 @@ TEST(Reference, RejectsBadParameters) {
                  "is unbounded)");
   }
 }
+
+TEST(Reference, ParallelPiecesEndByPiOver2c) {
+  // as the last piece it would run past pi/(2c), where theta_r jumps by pi
+  try {
+    Reference r({Piece{ParallelPrimitive{5, 4, 0.1}, 0.0}});
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(),
+                 "reference.pieces[0].duration_s: unbounded (last piece): a parallel piece must end "
+                 "by pi/(2c) = 15.707963267948966 s; follow it with a hold piece");
+  }
+  EXPECT_THROW(Reference({Piece{ParallelPrimitive{5, 4, 0.1}, 20.0},
+                          Piece{HoldPrimitive{-5 * std::sqrt(2.0), -4, kPi}, 0.0}}),
+               InvalidInput);
+  // ending early is fine if the next piece continues from there
+  const ReferenceSample end = sample_primitive(ParallelPrimitive{5, 4, 0.1}, 10.0);
+  const Reference ok({Piece{ParallelPrimitive{5, 4, 0.1}, 10.0},
+                      Piece{HoldPrimitive{end.x, end.y, end.theta}, 0.0}});
+  EXPECT_EQ(ok.num_pieces(), 2u);
+}

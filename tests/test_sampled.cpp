@@ -34,16 +34,36 @@ TEST(SampledData, ApproachesTheContinuousLoopAsTheRateGrows) {
   }
 }
 
-TEST(SampledData, HoldsTheTorqueOverEachPeriod) {
+TEST(SampledData, RecordsOneRowPerSample) {
   Scenario sc = test::builtin("circle");
-  sc.control.rate_hz = 50.0;  // 20 ms
-  sc.output_dt_s = 0.01;
+  sc.control.rate_hz = 50.0;  // 20 ms, coarser than the 10 ms grid
   const SimResult r = simulate(sc);
   ASSERT_EQ(r.summary.status, Status::kOk);
-  // rows fall on samples only (every 20 ms) and the estimates take one Euler step per sample
   ASSERT_GT(r.trace.size(), 10u);
   for (std::size_t i = 1; i < 10; ++i) EXPECT_NEAR(r.trace[i].t - r.trace[i - 1].t, 0.02, 1e-12);
   EXPECT_EQ(r.trace.back().t, 30.0);
+}
+
+// zero-order hold: with no disturbance or friction, v changes over one period by exactly
+// T tau_bar_1 / M and the estimates by T times their rates at the sample
+TEST(SampledData, HoldsTheTorqueOverEachPeriod) {
+  Scenario sc = test::builtin("circle");
+  sc.control.rate_hz = 100.0;
+  sc.output_dt_s = 0.01;
+  sc.disturbance.enabled = false;
+  sc.integrator.rtol = sc.integrator.atol = 1e-12;
+  const SimResult r = simulate(sc);
+  ASSERT_EQ(r.summary.status, Status::kOk);
+  const AdaptiveTorqueController ctl(sc.torque_controller);
+  for (std::size_t i = 0; i + 1 < 200; ++i) {
+    const TraceRow& a = r.trace[i];
+    const TraceRow& b = r.trace[i + 1];
+    EXPECT_NEAR(b.x2.v - a.x2.v, 0.01 * a.tau_bar(0) / sc.robot.mass_kg, 1e-9) << a.t;
+    EXPECT_NEAR(b.x2.w - a.x2.w, 0.01 * a.tau_bar(1) / sc.robot.yaw_inertia_kg_m2, 1e-9) << a.t;
+    TorqueOutput out;
+    ctl.compute(a.x2, a.cmd, a.theta_hat, a.tau_m_hat, out);
+    EXPECT_NEAR((b.theta_hat - a.theta_hat - 0.01 * out.theta_hat_dot).norm(), 0.0, 1e-12) << a.t;
+  }
 }
 
 TEST(ActuatorLimits, ClampTheTorquesAndFreezeTheEstimates) {

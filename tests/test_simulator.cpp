@@ -4,6 +4,7 @@
 #include <cmath>
 #include <regex>
 
+#include "nhtrack/core/error.hpp"
 #include "nhtrack/sim/integrator.hpp"
 #include "nhtrack/sim/simulator.hpp"
 #include "test_util.hpp"
@@ -193,11 +194,36 @@ TEST(Simulator, StepBudgetIsReported) {
   EXPECT_NE(r.summary.message.find("max_steps"), std::string::npos) << r.summary.message;
 }
 
-TEST(Simulator, PeaksIncludeAcceptedStepsNotJustTheGrid) {
-  const SimResult r = simulate(test::builtin("garage"));
+// the torque jump just after a breakpoint off the output grid must reach the peak: robot at
+// rest on a reference whose speed jumps 0 -> 10 m/s at 1.005 s, tau_bar_1 = -K_p e = 1e4 N there
+TEST(Simulator, PeakIncludesTheTorqueJustAfterAnOffGridBreakpoint) {
+  Scenario sc = test::builtin("line");
+  sc.reference.kind = ReferenceKind::kPiecewise;
+  sc.reference.pieces = {{LinePrimitive{0, 0, 0, 0}, 1.005}, {LinePrimitive{0, 0, 0, 10}, 0.0}};
+  sc.initial_state = {0, 0, 0, 0, 0};
+  sc.torque_controller.adaptive = false;
+  sc.torque_controller.kp = Vec2(1000.0, 8.0).asDiagonal();
+  sc.disturbance.enabled = false;
+  sc.duration_s = 3.0;
+  const SimResult r = simulate(sc);
+  ASSERT_EQ(r.summary.status, Status::kOk);
+  EXPECT_NEAR(r.summary.peak_abs_tau_bar(0), 1e4, 1e-6);
   double grid_peak = 0;
-  for (const TraceRow& row : r.trace) grid_peak = std::max(grid_peak, std::abs(row.wheels.right_n_m));
-  EXPECT_GE(r.summary.peak_abs_wheel_torque.right_n_m, grid_peak);
+  for (const TraceRow& row : r.trace) grid_peak = std::max(grid_peak, std::abs(row.tau_bar(0)));
+  EXPECT_LT(grid_peak, 0.99e4);  // the grid alone misses it
+}
+
+TEST(Simulator, RejectsRunsTooLargeToRecord) {
+  Scenario sc = test::builtin("circle");
+  sc.duration_s = 1e12;
+  try {
+    simulate(sc);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(),
+                 "output_dt_s: 0.01: gives 1e+14 output points over duration_s = 1e+12 s; at most "
+                 "1e8 are allowed");
+  }
 }
 
 TEST(Simulator, SummaryStatisticsMatchTheTrace) {

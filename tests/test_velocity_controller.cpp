@@ -77,8 +77,10 @@ TEST(PaperController, RateOfCommandMatchesCentralDifference) {
     });
     EXPECT_NEAR(cmd.v_dot, dv, 1e-6 * (1 + std::abs(dv))) << i;
     EXPECT_NEAR(cmd.w_dot, dw, 1e-6 * (1 + std::abs(dw))) << i;
-    // the rate depends on the true velocities, not on x2*
-    EXPECT_GT(std::abs(cmd.v - in.x2.v) + std::abs(cmd.w - in.x2.w), 0.0);
+    // the rate is taken along the true motion: other true velocities give another rate
+    VelocityCommand other;
+    c.compute(in.t, in.q, {in.x2.v + 0.5, in.x2.w - 0.3}, in.ref.sample(in.t, 0), other);
+    EXPECT_GT(std::abs(other.v_dot - cmd.v_dot) + std::abs(other.w_dot - cmd.w_dot), 1e-6) << i;
   }
 }
 

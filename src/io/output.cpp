@@ -144,7 +144,15 @@ void AtomicFileSet::write(const std::string& name, const std::string& content) {
   if (!out) throw InvalidInput("--out", dir_, "cannot write " + name);
 }
 
+void AtomicFileSet::remove_on_commit(const std::string& name) {
+  stale_.push_back((fs::path(dir_) / name).string());
+}
+
 void AtomicFileSet::commit() {
+  for (const auto& f : stale_) {
+    std::error_code ec;
+    fs::remove(f, ec);
+  }
   for (const auto& [tmp, final_name] : staged_) {
     std::error_code ec;
     if (!fs::exists(tmp, ec)) continue;  // a staged name that was never produced

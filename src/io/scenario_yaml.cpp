@@ -62,6 +62,7 @@ bool parse_number(const std::string& raw, double& out) {
   for (char c : raw)
     if (!std::isspace(static_cast<unsigned char>(c))) s += c;
   if (s.empty()) return false;
+  if (s.find_first_of("xX") != std::string::npos) return false;  // no hexadecimal
   {
     const char* b = s.c_str();
     char* e = nullptr;
@@ -367,12 +368,11 @@ void read_pieces(Reader& r, const YAML::Node& n, const std::string& f, std::vect
     if (!pn.IsMap()) r.fail(pn, pf, node_text(pn), "must be a mapping");
     if (!pn["type"]) r.fail(pn, pf + ".type", "(missing)", "is required (one of line, arc, turn, hold, parallel)");
     const bool last = i + 1 == n.size();
-    if (!last && !pn["duration_s"])
-      r.fail(pn, pf + ".duration_s", "(missing)", "is required for every piece but the last");
     Piece piece{primitive_of(r.choice(pn["type"], pf + ".type", kPrimitiveNames)),
                 std::numeric_limits<double>::infinity()};
-    if (std::holds_alternative<ParallelPrimitive>(piece.shape) && !pn["duration_s"])
-      piece.duration_s = std::get<ParallelPrimitive>(piece.shape).duration_s();
+    const bool parallel = std::holds_alternative<ParallelPrimitive>(piece.shape);
+    if (!last && !parallel && !pn["duration_s"])
+      r.fail(pn, pf + ".duration_s", "(missing)", "is required for every piece but the last");
     r.map(pn, pf, with(primitive_keys(piece.shape), {"type", "duration_s"}),
           [&](const std::string& k, const YAML::Node& v, const std::string& path) {
             if (k == "type") return;
@@ -382,6 +382,9 @@ void read_pieces(Reader& r, const YAML::Node& n, const std::string& f, std::vect
             }
             read_primitive_key(r, k, v, path, piece.shape);
           });
+    // a parallel piece lasts pi/(2c) unless told otherwise
+    if (parallel && !pn["duration_s"])
+      piece.duration_s = std::get<ParallelPrimitive>(piece.shape).duration_s();
     out.push_back(piece);
   }
 }

@@ -140,6 +140,16 @@ Reference::Reference(std::vector<Piece> pieces, const std::string& field)
     const std::string pf = field + ".pieces[" + std::to_string(k) + "]";
     validate_primitive(pieces_[k].shape, pf);
     starts_.push_back(t);
+    if (const auto* pp = std::get_if<ParallelPrimitive>(&pieces_[k].shape)) {
+      // the formula turns back on itself after pi/(2c): it is valid only on [0, pi/(2c)]
+      const double d = pieces_[k].duration_s, dmax = pp->duration_s();
+      if (k + 1 == pieces_.size() || !(d <= dmax * (1.0 + 1e-12)))
+        throw InvalidInput(pf + ".duration_s",
+                           k + 1 == pieces_.size() ? std::string("unbounded (last piece)")
+                                                   : format_number(d),
+                           "a parallel piece must end by pi/(2c) = " + format_number(dmax) +
+                               " s; follow it with a hold piece");
+    }
     if (k + 1 == pieces_.size()) {
       pieces_[k].duration_s = std::numeric_limits<double>::infinity();
       break;

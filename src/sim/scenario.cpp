@@ -86,6 +86,15 @@ void Scenario::validate() const {
   finite("initial_state.w_rad_per_s", initial_state.w_rad_per_s);
   positive("duration_s", duration_s);
   positive("output_dt_s", output_dt_s);
+  if (duration_s / output_dt_s > 1e8)
+    throw InvalidInput("output_dt_s", format_number(output_dt_s),
+                       "gives " + format_number(std::floor(duration_s / output_dt_s)) +
+                           " output points over duration_s = " + format_number(duration_s) +
+                           " s; at most 1e8 are allowed");
+  if (control.rate_hz > 0.0 && duration_s * control.rate_hz > 1e10)
+    throw InvalidInput("duration_s", format_number(duration_s),
+                       "needs more than 1e10 control samples at " + format_number(control.rate_hz) +
+                           " Hz");
   if (integrator.kind == IntegratorKind::kDopri5) {
     positive("integrator.rtol", integrator.rtol);
     positive("integrator.atol", integrator.atol);

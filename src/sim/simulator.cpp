@@ -40,6 +40,7 @@ class Run {
       const double tb = ends[k];
       const bool last = k + 1 == ends.size();
       loop_.set_piece(k);
+      cache_valid_ = false;  // the last evaluation used the previous piece's formula
       ok = at_segment_start(x, ta);
       if (!ok) break;
       ok = segment(x, ta, tb, last);

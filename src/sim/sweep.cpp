@@ -250,10 +250,14 @@ SweepResult run_sweep(const Scenario& base, const std::vector<VarySpec>& specs,
   std::atomic<std::size_t> next{0};
   std::atomic<long> done{0};
   const auto t0 = std::chrono::steady_clock::now();
-  auto worker = [&]() {
+  std::vector<std::chrono::steady_clock::time_point> finished(static_cast<std::size_t>(threads), t0);
+  auto worker = [&](int id) {
     for (;;) {
       const std::size_t k = next.fetch_add(1);
-      if (k >= mine.size()) return;
+      if (k >= mine.size()) {
+        finished[static_cast<std::size_t>(id)] = std::chrono::steady_clock::now();
+        return;
+      }
       SweepRow& row = res.rows[k];
       row.run = mine[k];
       row.seed = run_seed(opt.seed, row.run);
@@ -276,7 +280,7 @@ SweepResult run_sweep(const Scenario& base, const std::vector<VarySpec>& specs,
     }
   };
   std::vector<std::thread> pool;
-  for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
+  for (int i = 0; i < threads; ++i) pool.emplace_back(worker, i);
   if (progress) {
     while (done.load() < static_cast<long>(mine.size())) {
       progress(done.load(), static_cast<long>(mine.size()));
@@ -285,7 +289,10 @@ SweepResult run_sweep(const Scenario& base, const std::vector<VarySpec>& specs,
     progress(done.load(), static_cast<long>(mine.size()));
   }
   for (auto& t : pool) t.join();
-  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // the workers' time, not the progress poll's
+  res.wall_time_s =
+      std::chrono::duration<double>(*std::max_element(finished.begin(), finished.end()) - t0)
+          .count();
   return res;
 }
 
@@ -299,7 +306,9 @@ std::string sweep_runs_csv(const std::vector<VarySpec>& specs, const std::vector
     out += std::to_string(r.run) + "," + std::to_string(r.seed);
     for (double v : r.values) out += "," + format_number(v);
     out += "," + r.status;
-    for (const auto& m : kMetrics) out += "," + format_number(m.get(r.summary));
+    // a run rejected as invalid input has no metrics (empty fields, not zeros)
+    for (const auto& m : kMetrics)
+      out += r.status == "invalid_input" ? std::string(",") : "," + format_number(m.get(r.summary));
     out += "," + csv_escape(r.message) + "\n";
   }
   return out;

@@ -33,12 +33,15 @@ class AtomicFileSet {
   void write(const std::string& name, const std::string& content);
   // Stages an already-written temporary file (e.g. a figure made by gnuplot).
   std::string temp_path(const std::string& name);
+  // Removes dir/name at commit (a file an earlier run left that this run does not produce).
+  void remove_on_commit(const std::string& name);
   void commit();
   const std::string& dir() const { return dir_; }
 
  private:
   std::string dir_;
   std::vector<std::pair<std::string, std::string>> staged_;  // temp, final
+  std::vector<std::string> stale_;
   bool committed_ = false;
 };
 
