@@ -113,3 +113,16 @@ TEST(MujocoLoop, WheelGeometryMustMatchTheScenario) {
     EXPECT_EQ(e.field(), "robot.wheel_radius_m");
   }
 }
+
+TEST(MujocoLoop, AnyRateFrom10HzTo10kHzRuns) {
+  for (const char* rate : {"10", "333", "10000"}) {
+    const Summary s =
+        simulate(on_mujoco("circle", {{"control.rate_hz", rate}, {"duration_s", "0.5"}}), {false})
+            .summary;
+    EXPECT_EQ(s.status, Status::kOk) << rate << ": " << s.message;
+    const double period = 1.0 / std::stod(rate);
+    const double n = period / s.plant.timestep_s;
+    EXPECT_NEAR(n, std::round(n), 1e-6) << rate;  // whole physics steps per period
+    EXPECT_LE(s.plant.timestep_s, 0.001 + 1e-15) << rate;
+  }
+}

@@ -96,6 +96,7 @@ std::string summary_json(const Summary& s) {
                 {"effective_yaw_inertia_kg_m2", s.plant.effective_yaw_inertia_kg_m2},
                 {"total_mass_kg", s.plant.total_mass_kg},
                 {"max_tilt_rad", s.plant.max_tilt_rad},
+                {"timestep_s", s.plant.timestep_s},
                 {"torque_limit_n_m", std::isfinite(s.plant.torque_limit_n_m)
                                          ? nlohmann::json(s.plant.torque_limit_n_m)
                                          : nlohmann::json("unlimited")}};

@@ -343,6 +343,11 @@ void MujocoPlant::reset(double x_m, double y_m, double theta_rad, double v_m_per
 }
 
 double MujocoPlant::timestep_s() const { return model_->opt.timestep; }
+void MujocoPlant::set_timestep_s(double dt) {
+  if (!(std::isfinite(dt) && dt > 0.0))
+    throw InvalidInput("plant.timestep_s", format_number(dt), "must be finite and > 0");
+  model_->opt.timestep = dt;
+}
 double MujocoPlant::time_s() const { return data_->time; }
 
 void MujocoPlant::step(const WheelTorques& tau, const Vec2& tau_bar_d) {

@@ -119,13 +119,13 @@ class MujocoAdapter {
       throw InvalidInput("robot.half_track_m", format_number(sc.robot.half_track_m),
                          "must match the MuJoCo model's half track " + format_number(e.half_track_m) +
                              " m (" + path_ + ")");
+    // whole physics steps per control period: keep the model's timestep if it divides the
+    // period, else use the largest smaller one that does (e.g. 0.1 ms at 10 kHz)
     const double period = 1.0 / sc.control.rate_hz;
-    const double ratio = period / plant_.timestep_s();
-    substeps_ = static_cast<long>(std::lround(ratio));
-    if (substeps_ < 1 || std::abs(ratio - static_cast<double>(substeps_)) > 1e-6 * ratio)
-      throw InvalidInput("control.rate_hz", format_number(sc.control.rate_hz),
-                         "the control period must be a whole multiple of the MuJoCo timestep " +
-                             format_number(plant_.timestep_s()) + " s (" + path_ + ")");
+    const double dt_model = plant_.timestep_s();
+    substeps_ = std::max(1L, static_cast<long>(std::ceil(period / dt_model - 1e-9)));
+    const double dt = period / static_cast<double>(substeps_);
+    if (std::abs(dt - dt_model) > 1e-12 * dt_model) plant_.set_timestep_s(dt);
     const auto& i = sc.initial_state;
     plant_.reset(i.x_m, i.y_m, i.theta_rad, i.v_m_per_s, i.w_rad_per_s);
   }
@@ -161,6 +161,7 @@ class MujocoAdapter {
     p.effective_yaw_inertia_kg_m2 = e.yaw_inertia_kg_m2;
     p.total_mass_kg = e.total_mass_kg;
     p.max_tilt_rad = plant_.max_tilt_rad();
+    p.timestep_s = plant_.timestep_s();
     return p;
   }
   double torque_limit() const {

@@ -104,6 +104,7 @@ class MujocoPlant {
   void reset(double x_m, double y_m, double theta_rad, double v_m_per_s, double w_rad_per_s);
 
   double timestep_s() const;  // m->opt.timestep
+  void set_timestep_s(double dt);  // overrides m->opt.timestep (> 0)
   double time_s() const;      // d->time
 
   // One mj_step with the wheel torques tau and the disturbance tau_bar_d = (F [N], T [N m])

@@ -60,6 +60,7 @@ struct PlantInfo {
   double total_mass_kg = 0.0;
   double max_tilt_rad = 0.0;               // mujoco: max |roll|, |pitch| of the chassis
   double torque_limit_n_m = 0.0;           // wheel torque limit applied (scenario and model)
+  double timestep_s = 0.0;                 // mujoco: physics step used (divides the period)
 };
 
 struct Summary {
