@@ -291,7 +291,6 @@ int cmd_compare(const std::vector<std::string>& dirs, const std::string& out_dir
   }
   AtomicFileSet files(out_dir);
   std::ostringstream md;
-  try {
   md << "| run | scenario | status | final abs(x_e) [m] | final abs(y_e) [m] | final abs(θ_e) [rad] | "
         "max abs(error) last 5 s (x_e, y_e, θ_e) | rms (x_e, y_e, θ_e) | peak abs(τ) right, left "
         "[N m] | final Θ̂ |\n|---|---|---|---|---|---|---|---|---|---|\n";
@@ -300,6 +299,7 @@ int cmd_compare(const std::vector<std::string>& dirs, const std::string& out_dir
            ", " + fmt(std::abs(e["theta_e"].get<double>()));
   };
   for (const auto& r : runs) {
+    try {
     const auto& s = r.s;
     std::string th;
     for (const auto& v : s["final_theta_hat"]) th += (th.empty() ? "" : ", ") + fmt(v.get<double>());
@@ -311,9 +311,10 @@ int cmd_compare(const std::vector<std::string>& dirs, const std::string& out_dir
        << abs3(s["max_abs_error_last_5s"]) << " | " << abs3(s["rms_error"]) << " | "
        << fmt(s["peak_abs_wheel_torque"]["right"].get<double>()) << ", "
        << fmt(s["peak_abs_wheel_torque"]["left"].get<double>()) << " | " << th << " |\n";
-  }
-  } catch (const nlohmann::json::exception& e) {
-    throw InvalidInput("compare", "summary.json", std::string("has a field of the wrong type: ") + e.what());
+    } catch (const nlohmann::json::exception& e) {
+      throw InvalidInput("compare", (fs::path(r.dir) / "summary.json").string(),
+                         std::string("has a field of the wrong type: ") + e.what());
+    }
   }
   files.write("compare.md", md.str());
   std::string note;

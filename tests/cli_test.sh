@@ -117,6 +117,9 @@ grep -q '^| good | circle | ok |' cmp.out || fail "compare table lacks the first
 grep -q '^| fixed | circle | ok |' cmp.out || fail "compare table lacks the second run"
 [ -s cmp/compare.png ] || fail "compare figure missing"
 expect 2 "compare: nothere: has no summary.json (is it a finished run directory?)" -- "$bin" compare good nothere
+cp -r good badtype && sed -i 's/"x_e": [-0-9.e]*/"x_e": "a"/' badtype/summary.json
+expect 2 "compare: badtype/summary.json: has a field of the wrong type: [json.exception.type_error.302] type must be number, but is string" -- "$bin" compare good badtype --out cmp2
+[ -e cmp2 ] && fail "a bad compare created its output directory"
 
 # --- sweep and merge ----------------------------------------------------------------
 expect 2 "--vary: robot.mas_kg=rel(50%): key robot.mas_kg: unknown key (did you mean 'mass_kg'?)" -- "$bin" sweep circle --runs 2 --seed 1 --vary 'robot.mas_kg=rel(50%)' --out sw0
