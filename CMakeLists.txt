@@ -35,6 +35,7 @@ endif()
 
 add_library(nhtrack
   src/core/error.cpp
+  src/core/data_dir.cpp
   src/model/robot.cpp
   src/reference/reference.cpp
   src/control/velocity_controller.cpp

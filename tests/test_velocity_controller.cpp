@@ -61,9 +61,10 @@ TEST(TrackingError, DynamicsMatchEq10ByFiniteDifferences) {
   }
 }
 
-TEST(PaperController, RateOfCommandMatchesCentralDifference) {
-  const PaperVelocityController c(paper_params());
-  test::Rng rng(11);
+// the exact rate against a central difference along the true motion, on seeded random states
+template <class Controller>
+void expect_rate_matches_central_difference(const Controller& c, unsigned long seed) {
+  test::Rng rng(seed);
   for (int i = 0; i < 500; ++i) {
     const Instant in = random_instant(rng);
     VelocityCommand cmd;
@@ -84,23 +85,12 @@ TEST(PaperController, RateOfCommandMatchesCentralDifference) {
   }
 }
 
+TEST(PaperController, RateOfCommandMatchesCentralDifference) {
+  expect_rate_matches_central_difference(PaperVelocityController(paper_params()), 11);
+}
+
 TEST(KanayamaController, RateOfCommandMatchesCentralDifference) {
-  const KanayamaVelocityController c({2.0, 3.0, 4.0});
-  test::Rng rng(12);
-  for (int i = 0; i < 500; ++i) {
-    const Instant in = random_instant(rng);
-    VelocityCommand cmd;
-    c.compute(in.t, in.q, in.x2, in.ref.sample(in.t, 0), cmd);
-    const double h = 1e-5;
-    const double dv = along(in, h, [&](double t, const Pose& q, const ReferenceSample& s) {
-      return c.command(t, q, s).v;
-    });
-    const double dw = along(in, h, [&](double t, const Pose& q, const ReferenceSample& s) {
-      return c.command(t, q, s).w;
-    });
-    EXPECT_NEAR(cmd.v_dot, dv, 1e-6 * (1 + std::abs(dv))) << i;
-    EXPECT_NEAR(cmd.w_dot, dw, 1e-6 * (1 + std::abs(dw))) << i;
-  }
+  expect_rate_matches_central_difference(KanayamaVelocityController({2.0, 3.0, 4.0}), 12);
 }
 
 TEST(KanayamaController, MatchesItsFormula) {

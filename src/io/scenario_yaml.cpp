@@ -12,15 +12,10 @@
 #include <set>
 #include <sstream>
 
+#include "../core/data_dir.hpp"
 #include "nhtrack/core/error.hpp"
 #include "nhtrack/io/scenario_io.hpp"
 
-#ifndef NHTRACK_SOURCE_DIR
-#define NHTRACK_SOURCE_DIR ""
-#endif
-#ifndef NHTRACK_INSTALL_DATADIR
-#define NHTRACK_INSTALL_DATADIR ""
-#endif
 
 namespace nhtrack {
 namespace fs = std::filesystem;
@@ -943,15 +938,7 @@ std::vector<std::string> builtin_scenario_names() {
 }
 
 std::string builtin_scenario_dir() {
-  std::vector<std::string> dirs;
-  if (const char* env = std::getenv("NHTRACK_SCENARIO_DIR")) dirs.emplace_back(env);
-  if (*NHTRACK_SOURCE_DIR) dirs.emplace_back(std::string(NHTRACK_SOURCE_DIR) + "/scenarios");
-  if (*NHTRACK_INSTALL_DATADIR) dirs.emplace_back(std::string(NHTRACK_INSTALL_DATADIR) + "/scenarios");
-  for (const auto& d : dirs) {
-    std::error_code ec;
-    if (fs::is_regular_file(fs::path(d) / "parallel.yaml", ec)) return d;
-  }
-  return "";
+  return detail::find_data_dir("NHTRACK_SCENARIO_DIR", "scenarios", "parallel.yaml");
 }
 
 std::string resolve_scenario(const std::string& arg) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "../core/data_dir.hpp"
 #include "nhtrack/core/error.hpp"
 #include "nhtrack/sim/integrator.hpp"
 #include "nhtrack/sim/simulator.hpp"
@@ -16,12 +17,6 @@
 #include "nhtrack/sim/mujoco_plant.hpp"
 #endif
 
-#ifndef NHTRACK_SOURCE_DIR
-#define NHTRACK_SOURCE_DIR ""
-#endif
-#ifndef NHTRACK_INSTALL_DATADIR
-#define NHTRACK_INSTALL_DATADIR ""
-#endif
 
 namespace nhtrack {
 
@@ -41,14 +36,8 @@ std::string resolve_model_path(const PlantSpec& p) {
       throw InvalidInput("plant.model", p.model, "no such MJCF file");
     return p.model;
   }
-  std::vector<std::string> dirs;
-  if (const char* env = std::getenv("NHTRACK_MODEL_DIR")) dirs.emplace_back(env);
-  if (*NHTRACK_SOURCE_DIR) dirs.emplace_back(std::string(NHTRACK_SOURCE_DIR) + "/models");
-  if (*NHTRACK_INSTALL_DATADIR) dirs.emplace_back(std::string(NHTRACK_INSTALL_DATADIR) + "/models");
-  for (const auto& d : dirs) {
-    const fs::path f = fs::path(d) / "diffdrive.xml";
-    if (fs::is_regular_file(f, ec)) return f.string();
-  }
+  const std::string dir = detail::find_data_dir("NHTRACK_MODEL_DIR", "models", "diffdrive.xml");
+  if (!dir.empty()) return (fs::path(dir) / "diffdrive.xml").string();
   throw InvalidInput("plant.model", "shipped",
                      "models/diffdrive.xml not found; set NHTRACK_MODEL_DIR to the project's models/ "
                      "folder");

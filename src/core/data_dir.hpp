@@ -1,0 +1,12 @@
+// Shipped data (scenarios/, models/): where to find it at run time. Internal header.
+#pragma once
+
+#include <string>
+
+namespace nhtrack::detail {
+
+// The first of $env_var, <source tree>/subdir and <install prefix>/share/nhtrack/subdir that
+// holds probe_file; "" if none does.
+std::string find_data_dir(const char* env_var, const char* subdir, const char* probe_file);
+
+}  // namespace nhtrack::detail
