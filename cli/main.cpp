@@ -258,6 +258,9 @@ int cmd_list() {
                "torque controllers (torque_controller.adaptive):\n"
                "  true              adaptive computed torque (18)-(20) with internal model\n"
                "  false             computed torque with fixed estimates, no disturbance model\n"
+               "plants (plant.type, or --plant):\n"
+               "  ideal             the reduced model (6), continuous or sampled-data\n"
+               "  mujoco            MuJoCo 2.2 physics (shipped models/diffdrive.xml or an MJCF file)\n"
                "integrators (integrator.method):\n"
                "  dopri5            adaptive Dormand-Prince 5(4) with dense output (default)\n"
                "  rk4               classical Runge-Kutta, fixed step\n";
