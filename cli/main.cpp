@@ -328,9 +328,18 @@ int cmd_compare(const std::vector<std::string>& dirs, const std::string& out_dir
   } else {
     std::vector<cli::CompareRun> cr;
     for (const auto& r : runs) cr.push_back({r.label, (fs::path(r.dir) / "trace.csv").string()});
-    const std::string err =
-        cli::render_compare_figure(cr, files.temp_path("compare.png"), files.temp_path("compare.svg"));
-    if (!err.empty()) std::cerr << "nhtrack: warning: figure failed: " << err << "\n";
+    const std::string png = files.temp_path("compare.png"), svg = files.temp_path("compare.svg");
+    const std::string err = cli::render_compare_figure(cr, png, svg);
+    if (!err.empty()) {
+      std::cerr << "nhtrack: warning: figure failed: " << err << "\n";
+      note = "figure failed (see above)";
+      std::remove(png.c_str());  // a partial figure is not an output
+      std::remove(svg.c_str());
+    }
+  }
+  if (!note.empty()) {  // no stale figure from an earlier compare into the same directory
+    files.remove_on_commit("compare.png");
+    files.remove_on_commit("compare.svg");
   }
   files.commit();
   std::cout << md.str();

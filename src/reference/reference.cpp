@@ -184,10 +184,12 @@ std::size_t Reference::piece_at(double t) const {
 Reference Reference::paper_line() { return line({0.0, 0.0, kPi / 4.0, 10.0}); }
 
 Reference Reference::line(const LinePrimitive& p) {
+  validate_primitive(p, "reference");
   return Reference({Piece{p, std::numeric_limits<double>::infinity()}});
 }
 
 Reference Reference::circle(const ArcPrimitive& p) {
+  validate_primitive(p, "reference");
   return Reference({Piece{p, std::numeric_limits<double>::infinity()}});
 }
 
@@ -206,6 +208,7 @@ Reference Reference::parallel_parking(double a_m, double b_m, double c_rad_per_s
 }
 
 Reference Reference::fixed_pose(const HoldPrimitive& p) {
+  validate_primitive(p, "reference");
   return Reference({Piece{p, std::numeric_limits<double>::infinity()}});
 }
 

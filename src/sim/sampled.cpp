@@ -60,7 +60,8 @@ class IdealPlant {
     auto sys = [&](const std::array<double, 5>& s, std::array<double, 5>& ds, double t) {
       ++rhs_evals_;
       const Vec2 a = velocity_rate(sc_.robot, {s[3], s[4]}, tau_bar, dist_.tau_bar_d(t));
-      ds = {s[3] * std::cos(s[2]), s[3] * std::sin(s[2]), s[4], a(0), a(1)};
+      const Pose dq = pose_rate({s[0], s[1], s[2]}, {s[3], s[4]});
+      ds = {dq.x, dq.y, dq.theta, a(0), a(1)};
     };
     const auto r = integrate_interval(sc_.integrator, sys, x_, t0, t1,
                                       sc_.integrator.max_steps - steps_,

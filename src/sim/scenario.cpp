@@ -33,22 +33,17 @@ const char* to_string(PlantKind k) { return k == PlantKind::kIdeal ? "ideal" : "
 const char* to_string(IntegratorKind k) { return k == IntegratorKind::kDopri5 ? "dopri5" : "rk4"; }
 
 Reference ReferenceSpec::build() const {
-  const double inf = std::numeric_limits<double>::infinity();
   switch (kind) {
     case ReferenceKind::kLine:
-      validate_primitive(line, "reference");
-      return Reference({Piece{line, inf}});
+      return Reference::line(line);
     case ReferenceKind::kCircle:
-      validate_primitive(circle, "reference");
-      return Reference({Piece{circle, inf}});
+      return Reference::circle(circle);
     case ReferenceKind::kGarage:
       return Reference::garage();
     case ReferenceKind::kParallelParking:
-      validate_primitive(parallel, "reference");
       return Reference::parallel_parking(parallel.a_m, parallel.b_m, parallel.c_rad_per_s);
     case ReferenceKind::kFixedPose:
-      validate_primitive(hold, "reference");
-      return Reference({Piece{hold, inf}});
+      return Reference::fixed_pose(hold);
     case ReferenceKind::kPiecewise:
       return Reference(pieces, "reference");
   }

@@ -89,6 +89,7 @@ class Reference {
   // kContinuityTol (m or rad) at a junction. The last piece's duration is ignored (+inf).
   explicit Reference(std::vector<Piece> pieces, const std::string& field = "reference");
 
+  // Single-primitive references; parameters are validated under the field name "reference".
   static Reference paper_line();
   static Reference line(const LinePrimitive& p);
   static Reference circle(const ArcPrimitive& p);
