@@ -61,6 +61,9 @@ add_library(nhtrack
   src/control/velocity_controller.cpp
   src/control/adaptive_torque.cpp
   src/disturbance/disturbance.cpp
+  src/sensing/sensors.cpp
+  src/sensing/pose_filter.cpp
+  src/sensing/actuator.cpp
   src/sim/closed_loop.cpp
   src/sim/simulator.cpp
   src/sim/outcome.cpp
@@ -69,6 +72,7 @@ add_library(nhtrack
   src/io/yaml_reference.cpp
   src/io/reference_output.cpp
   src/io/yaml_control.cpp
+  src/io/yaml_sensing.cpp
   src/io/scenario_yaml.cpp
   src/io/scenario_emit.cpp
   src/io/builtin_scenarios.cpp

@@ -80,13 +80,13 @@ int cmd_run(const RunArgs& a) {
     files.write("summary_ideal.json", summary_json(ir.summary));
     ideal_csv = files.temp_path("trace_ideal.csv");
     std::ofstream f(ideal_csv, std::ios::binary);
-    f << trace_csv(ir.trace, np);
+    f << trace_csv(ir.trace, np, ir.summary.sensed);
     if (!f) throw InvalidInput("--out", out, "cannot write trace_ideal.csv");
   }
   const std::string csv_tmp = files.temp_path("trace.csv");
   {
     std::ofstream f(csv_tmp, std::ios::binary);
-    f << trace_csv(res.trace, np);
+    f << trace_csv(res.trace, np, res.summary.sensed);
     if (!f) throw InvalidInput("--out", out, "cannot write trace.csv");
   }
   // replay.html: read back from the staged files, as animate and compare read a run directory

@@ -21,6 +21,7 @@ add_executable(nhtrack_tests
   test_parking_control.cpp
   test_dop853.cpp
   test_shared_trig.cpp
+  test_sensing.cpp
 )
 target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json
   ${NHTRACK_OMPL_LIBRARY})

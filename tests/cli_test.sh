@@ -251,6 +251,22 @@ head -1 swg/runs.csv | grep -q '^run,seed,reference.goal\[0\],reference.goal\[2\
 grep -q '"code": "tipped"' mjg/summary.json || fail "tipping garage on MuJoCo lacks the tipped warning"
 grep -Eq '"tipped_at_s": [0-9]' mjg/summary.json || fail "summary lacks tipped_at_s"
 
+# --- sensing and actuators: bad input names the field, nothing written; a sensed run ------
+expect 2 "--set sensing.noise.position_sd_m=-1: sensing.noise.position_sd_m: -1: must be finite and >= 0" -- "$bin" run circle --set control.rate_hz=100 --set sensing.noise.position_sd_m=-1 --out s1
+expect 2 "--set control.latency_s=2: control.latency_s: 2: must be between 0 and 1 s" -- "$bin" run circle --set control.rate_hz=100 --set control.latency_s=2 --out s1
+expect 2 "--set control.latency_s=-0.01: control.latency_s: -0.01: must be between 0 and 1 s" -- "$bin" run circle --set control.rate_hz=100 --set control.latency_s=-0.01 --out s1
+expect 2 "--set sensing.encoders.counts_per_rev=4096.5: sensing.encoders.counts_per_rev: 4096.5: must be an integer" -- "$bin" run circle --set control.rate_hz=100 --set sensing.encoders.counts_per_rev=4096.5 --out s1
+expect 2 "--set sensing.localization.rate_hz=200: sensing.localization.rate_hz: 200: must not exceed control.rate_hz = 100 (fixes are taken at control samples)" -- "$bin" run circle --set control.rate_hz=100 --set sensing.localization.rate_hz=200 --out s1
+expect 2 "--set actuator.coulomb_friction_n_m=0.1: control.rate_hz: continuous: actuator needs the sampled-data loop: set control.rate_hz (10 to 10000 Hz)" -- "$bin" run circle --set actuator.coulomb_friction_n_m=0.1 --out s1
+[ -e s1 ] && fail "a bad sensing input created its output directory"
+"$bin" run circle --set control.rate_hz=200 --set duration_s=5 --set sensing.pose=fused --set sensing.velocity=encoders \
+  --set sensing.encoders.counts_per_rev=4096 --set sensing.localization.rate_hz=50 \
+  --set sensing.localization.position_sd_m=0.001 --set actuator.coulomb_friction_n_m=0.05 --out sensed --no-figure --no-replay > /dev/null || fail "sensed run"
+grep -q '"believed"' sensed/summary.json || fail "sensed summary lacks believed"
+head -1 sensed/trace.csv | grep -q ',x_believed_m,y_believed_m,theta_believed_rad$' || fail "sensed trace lacks the believed pose"
+"$bin" sweep circle --runs 3 --seed 5 --set control.rate_hz=100 --set duration_s=2 --set sensing.noise.position_sd_m=0.001 --vary 'sensing.seed=seed()' --out swn > /dev/null || fail "sweep over noise seeds"
+[ "$(cut -d, -f3 swn/runs.csv | sort -u | wc -l)" = 4 ] || fail "noise seeds are not distinct: $(cut -d, -f3 swn/runs.csv)"
+
 if [ "$fails" -gt 0 ]; then
   echo "$fails failure(s)"
   exit 1

@@ -147,7 +147,7 @@ TEST(Sweep, BadVarySpecsGetClearErrors) {
             "scalar numbers can be varied)");
   EXPECT_EQ(vary_error("robot.mass_kg=unifrom(1, 2)"),
             "--vary: robot.mass_kg=unifrom(1, 2): unknown distribution 'unifrom' (did you mean "
-            "'uniform'?); use uniform(LO, HI), rel(F), normal(MEAN, SD) or grid(V1, ...)");
+            "'uniform'?); use uniform(LO, HI), rel(F), normal(MEAN, SD), grid(V1, ...) or seed()");
   EXPECT_EQ(vary_error("robot.mass_kg=uniform(5, 1)"),
             "--vary: robot.mass_kg=uniform(5, 1): uniform(LO, HI) needs LO < HI");
   EXPECT_EQ(vary_error("robot.mass_kg=uniform(1)"),

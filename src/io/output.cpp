@@ -38,8 +38,12 @@ void trace_row_values(const TraceRow& r, int np, double* out) {
   *o = r.saturated ? 1.0 : 0.0;
 }
 
-std::string trace_csv(const Trace& rows, int np) {
+std::string trace_csv(const Trace& rows, int np, bool with_believed) {
   std::string out = trace_csv_header(np);
+  if (with_believed) {
+    out.pop_back();
+    out += ",x_believed_m,y_believed_m,theta_believed_rad\n";
+  }
   out.reserve(out.size() + rows.size() * 400);
   const int n = trace_column_count(np);
   double v[trace_column_count(4)];
@@ -49,7 +53,14 @@ std::string trace_csv(const Trace& rows, int np) {
       out += format_number(v[i]);
       out += ',';
     }
-    out += r.saturated ? "1\n" : "0\n";
+    out += r.saturated ? "1" : "0";
+    if (with_believed) {
+      for (double b : {r.believed.x, r.believed.y, r.believed.theta}) {
+        out += ',';
+        out += format_number(b);
+      }
+    }
+    out += '\n';
   }
   return out;
 }
@@ -96,6 +107,15 @@ std::string summary_json(const Summary& s) {
                       {"position_tolerance_m", c.position_tolerance_m},
                       {"heading_tolerance_rad", c.heading_tolerance_rad}};
   j["min_theta_hat"] = {s.min_theta_hat(0), s.min_theta_hat(1)};
+  j["long_run"] = {{"drift_window_start_s", s.drift_window_start_s},
+                   {"estimate_drift_per_h", {{"M_hat_kg", s.estimate_drift_per_h(0)},
+                                             {"I_hat_kg_m2", s.estimate_drift_per_h(1)}}},
+                   {"peak_wheel_torque_window_n_m", s.peak_wheel_torque_window_n_m},
+                   {"torque_chatter_rms_n_m", or_null(true, s.torque_chatter_rms_n_m)}};
+  if (s.sensed)
+    j["believed"] = {{"rms_error", triple(s.believed_rms_error)},
+                     {"max_position_error_window_m", s.believed_max_position_error_window_m},
+                     {"final_position_error_m", s.believed_final_position_error_m}};
   j["wall_time_s"] = s.wall_time_s;
   j["control_rate_hz"] = s.control_rate_hz;
   j["saturated_fraction"] = s.saturated_fraction;

@@ -68,8 +68,11 @@ std::string scenario_to_yaml(const Scenario& sc) {
 
   em << YAML::Key << "control" << YAML::Value << YAML::BeginMap << YAML::Key << "rate_hz"
      << YAML::Value
-     << (sc.control.rate_hz > 0.0 ? format_number(sc.control.rate_hz) : std::string("continuous"))
-     << YAML::EndMap;
+     << (sc.control.rate_hz > 0.0 ? format_number(sc.control.rate_hz) : std::string("continuous"));
+  if (sc.control.latency_s > 0.0) emit_num(em, "latency_s", sc.control.latency_s);
+  if (sc.control.estimator_update != EstimatorUpdate::kEuler)
+    em << YAML::Key << "estimator_update" << YAML::Value << to_string(sc.control.estimator_update);
+  em << YAML::EndMap;
   em << YAML::Key << "actuator_limits" << YAML::Value << YAML::BeginMap;
   em << YAML::Key << "wheel_torque_n_m" << YAML::Value
      << (std::isfinite(sc.actuator_limits.wheel_torque_n_m)
@@ -92,10 +95,14 @@ std::string scenario_to_yaml(const Scenario& sc) {
   emit_num(em, "window_s", g.window_s);
   emit_num(em, "max_saturated_fraction", g.max_saturated_fraction);
   emit_num(em, "max_tilt_rad", g.max_tilt_rad);
+  emit_num(em, "drift_window_s", g.drift_window_s);
+  emit_num(em, "max_estimate_drift_per_h", g.max_estimate_drift_per_h);
   em << YAML::Key << "plausible_wheel_torque_n_m" << YAML::Value
      << (g.plausible_wheel_torque_n_m > 0 ? format_number(g.plausible_wheel_torque_n_m)
                                           : std::string("auto"));
   em << YAML::EndMap;
+  emit_sensing(em, sc.sensing);
+  emit_actuator(em, sc.actuator);
 
   em << YAML::EndMap;
   return std::string(em.c_str()) + "\n";

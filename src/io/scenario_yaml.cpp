@@ -98,11 +98,18 @@ const std::vector<std::string> kTopKeys = {
     "name",          "plant_mode",         "duration_s",      "output_dt_s",
     "robot",         "reference",          "velocity_controller", "torque_controller",
     "disturbance",   "kinematic_disturbance", "initial_state", "integrator",
-    "control",       "actuator_limits",    "plant",           "goal"};
+    "control",       "actuator_limits",    "plant",           "goal",
+    "sensing",       "actuator"};
 
 void read_control(Reader& r, const YAML::Node& n, const std::string& f, ControlOptions& c) {
-  r.map(n, f, {"rate_hz"}, [&](const std::string&, const YAML::Node& v, const std::string& path) {
-    if (v.IsScalar() && v.Scalar() == "continuous") {
+  r.map(n, f, {"rate_hz", "latency_s", "estimator_update"}, [&](const std::string& k, const YAML::Node& v, const std::string& path) {
+    if (k == "estimator_update") {
+      c.estimator_update = r.choice(v, path, {"euler", "exact_hold"}) == "euler"
+                               ? EstimatorUpdate::kEuler
+                               : EstimatorUpdate::kExactHold;
+    } else if (k == "latency_s") {
+      c.latency_s = r.number(v, path);
+    } else if (v.IsScalar() && v.Scalar() == "continuous") {
       r.note(path, v);
       c.rate_hz = 0.0;
     } else {
@@ -141,7 +148,7 @@ void read_plant(Reader& r, const YAML::Node& n, const std::string& f, PlantSpec&
 void read_goal(Reader& r, const YAML::Node& n, const std::string& f, GoalSpec& g) {
   r.map(n, f,
         {"position_tolerance_m", "heading_tolerance_rad", "window_s", "max_saturated_fraction",
-         "max_tilt_rad", "plausible_wheel_torque_n_m"},
+         "max_tilt_rad", "plausible_wheel_torque_n_m", "drift_window_s", "max_estimate_drift_per_h"},
         [&](const std::string& k, const YAML::Node& v, const std::string& path) {
           if (k == "plausible_wheel_torque_n_m" && v.IsScalar() && v.Scalar() == "auto") {
             r.note(path, v);
@@ -154,6 +161,8 @@ void read_goal(Reader& r, const YAML::Node& n, const std::string& f, GoalSpec& g
           else if (k == "window_s") g.window_s = x;
           else if (k == "max_saturated_fraction") g.max_saturated_fraction = x;
           else if (k == "max_tilt_rad") g.max_tilt_rad = x;
+          else if (k == "drift_window_s") g.drift_window_s = x;
+          else if (k == "max_estimate_drift_per_h") g.max_estimate_drift_per_h = x;
           else {
             if (x == 0.0) r.fail(v, path, node_text(v), "must be > 0 (or auto)");
             g.plausible_wheel_torque_n_m = x;
@@ -189,6 +198,8 @@ void read_scenario(Reader& r, const YAML::Node& n, Scenario& sc, bool is_file) {
     else if (k == "actuator_limits") read_limits(r, v, path, sc.actuator_limits);
     else if (k == "plant") read_plant(r, v, path, sc.plant);
     else if (k == "goal") read_goal(r, v, path, sc.goal);
+    else if (k == "sensing") read_sensing(r, v, path, sc.sensing);
+    else if (k == "actuator") read_actuator(r, v, path, sc.actuator);
     else read_integrator(r, v, path, sc.integrator);
   });
 }

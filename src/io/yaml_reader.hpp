@@ -191,6 +191,11 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
 void emit_velocity_controller(YAML::Emitter& em, const VelocityControllerSpec& vc);
 void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc);
 
+void read_sensing(Reader& r, const YAML::Node& n, const std::string& f, SensingSpec& s);
+void read_actuator(Reader& r, const YAML::Node& n, const std::string& f, ActuatorSpec& a);
+void emit_sensing(YAML::Emitter& em, const SensingSpec& s);
+void emit_actuator(YAML::Emitter& em, const ActuatorSpec& a);
+
 void emit_num(YAML::Emitter& em, const char* key, double v);
 template <class M>
 void emit_matrix(YAML::Emitter& em, const char* key, const M& m) {

@@ -350,6 +350,29 @@ void MujocoPlant::set_timestep_s(double dt) {
 }
 double MujocoPlant::time_s() const { return data_->time; }
 
+Vec2 MujocoPlant::wheel_angles() const {
+  Vec2 out;
+  for (int i = 0; i < 2; ++i) {
+    const int jnt = model_->dof_jntid[wheel_dof_[i]];
+    const double q = data_->qpos[model_->jnt_qposadr[jnt]];
+    out(i) = roll_rate_[i] >= 0.0 ? q : -q;
+  }
+  return out;
+}
+
+void MujocoPlant::add_wheel_friction(double coulomb_n_m, double viscous_n_m_s) {
+  if (!(std::isfinite(coulomb_n_m) && coulomb_n_m >= 0.0))
+    throw InvalidInput("actuator.coulomb_friction_n_m", format_number(coulomb_n_m),
+                       "must be finite and >= 0");
+  if (!(std::isfinite(viscous_n_m_s) && viscous_n_m_s >= 0.0))
+    throw InvalidInput("actuator.viscous_friction_n_m_s", format_number(viscous_n_m_s),
+                       "must be finite and >= 0");
+  for (int i = 0; i < 2; ++i) {
+    model_->dof_frictionloss[wheel_dof_[i]] += coulomb_n_m;
+    model_->dof_damping[wheel_dof_[i]] += viscous_n_m_s;
+  }
+}
+
 void MujocoPlant::step(const WheelTorques& tau, const Vec2& tau_bar_d) {
   if (broken_)
     throw std::logic_error(

@@ -77,6 +77,22 @@ void judge_outcome(const Scenario& sc, Summary& s) {
     if (s.min_theta_hat(1) < 0.0) m += " min I_hat = " + num(s.min_theta_hat(1)) + " kg m^2";
     s.warnings.push_back({"estimate_negative", m});
   }
+  // drift: judged only on runs long enough to hold the window twice (a start-up transient
+  // is not drift)
+  if (s.status == Status::kOk && s.t_end >= 2.0 * g.drift_window_s - 1e-9) {
+    const double ref_m = s.plant.effective_mass_kg > 0 ? s.plant.effective_mass_kg : sc.robot.mass_kg;
+    const double ref_i = s.plant.effective_yaw_inertia_kg_m2 > 0 ? s.plant.effective_yaw_inertia_kg_m2
+                                                                 : sc.robot.yaw_inertia_kg_m2;
+    const double lim_m = g.max_estimate_drift_per_h * ref_m, lim_i = g.max_estimate_drift_per_h * ref_i;
+    const double dm = s.estimate_drift_per_h(0), di = s.estimate_drift_per_h(1);
+    if (std::abs(dm) > lim_m || std::abs(di) > lim_i)
+      s.warnings.push_back(
+          {"estimate_drift", "over the last " + num(g.drift_window_s) + " s the estimates moved " +
+                                 num(dm) + " kg/h (M_hat) and " + num(di) +
+                                 " kg m^2/h (I_hat); warned above " + num(lim_m) + " kg/h and " +
+                                 num(lim_i) + " kg m^2/h (" +
+                                 num(100 * g.max_estimate_drift_per_h) + " % of M and I per hour)"});
+  }
 }
 
 std::string outcome_line(const Summary& s) {

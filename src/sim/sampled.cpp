@@ -6,16 +6,17 @@
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
+#include <type_traits>
+#include <vector>
+
+#include <unsupported/Eigen/MatrixFunctions>
 
 #include "../core/data_dir.hpp"
 #include "nhtrack/core/error.hpp"
 #include "nhtrack/sim/integrator.hpp"
 #include "nhtrack/sim/simulator.hpp"
+#include "sampled_plants.hpp"
 #include "summary_accumulator.hpp"
-
-#ifdef NHTRACK_HAVE_MUJOCO
-#include "nhtrack/sim/mujoco_plant.hpp"
-#endif
 
 
 namespace nhtrack {
@@ -46,134 +47,30 @@ std::string resolve_model_path(const PlantSpec& p) {
 namespace detail {
 namespace {
 
-// the reduced model (6), integrated over one sample with the torque held
-class IdealPlant {
- public:
-  explicit IdealPlant(const Scenario& sc) : sc_(sc), dist_{sc.disturbance} {
-    const auto& i = sc.initial_state;
-    x_ = {i.x_m, i.y_m, i.theta_rad, i.v_m_per_s, i.w_rad_per_s};
-  }
-  Pose pose() const { return {x_[0], x_[1], x_[2]}; }
-  Velocity velocity() const { return {x_[3], x_[4]}; }
-  // kStepLimit (with message) if the integrator failed
-  Status advance(double t0, double t1, const Vec2& tau_bar, const WheelTorques&, std::string& err) {
-    auto sys = [&](const std::array<double, 5>& s, std::array<double, 5>& ds, double t) {
-      ++rhs_evals_;
-      const Vec2 a = velocity_rate(sc_.robot, {s[3], s[4]}, tau_bar, dist_.tau_bar_d(t));
-      const Pose dq = pose_rate({s[0], s[1], s[2]}, {s[3], s[4]});
-      ds = {dq.x, dq.y, dq.theta, a(0), a(1)};
-    };
-    const auto r = integrate_interval(integ_, sys, x_, t0, t1,
-                                      integ_.max_steps - steps_,
-                                      [](double, double, const auto&, auto&&) { return true; });
-    steps_ += r.steps;
-    err = r.message;
-    return r.kind == IntervalOutcome::kDone ? Status::kOk : Status::kStepLimit;
-  }
-  PlantInfo info() const {
-    PlantInfo p;
-    p.type = "ideal";
-    p.effective_mass_kg = sc_.robot.mass_kg;
-    p.effective_yaw_inertia_kg_m2 = sc_.robot.yaw_inertia_kg_m2;
-    p.total_mass_kg = sc_.robot.mass_kg;
-    return p;
-  }
-  long rhs_evals() const { return rhs_evals_; }
-  long steps() const { return steps_; }
-  double max_tilt_rad() const { return 0.0; }  // the planar model cannot tip
-
- private:
-  const Scenario& sc_;
-  // the plant's ODE between samples is analytic in t (the disturbance is; the reference is not in it)
-  const IntegratorOptions integ_ = resolved_integrator(sc_.integrator, false);
-  Disturbance dist_;
-  std::array<double, 5> x_{};
-  long rhs_evals_ = 0;
-  long steps_ = 0;
+// A command waiting for its application time (control.latency_s): a ring sized once.
+struct PendingCommand {
+  double apply_s;
+  Vec2 tau_bar;
+  WheelTorques wheels;
 };
 
-#ifdef NHTRACK_HAVE_MUJOCO
-class MujocoAdapter {
- public:
-  explicit MujocoAdapter(const Scenario& sc)
-      : sc_(sc),
-        path_(resolve_model_path(sc.plant)),
-        plant_(path_, MujocoNames{sc.plant.chassis_body, sc.plant.right_actuator,
-                                  sc.plant.left_actuator}),
-        dist_{sc.disturbance} {
-    const MujocoEffectiveParams e = plant_.effective_params();
-    // the controller's wheel map must match the model's wheels
-    auto same = [](double a, double b) { return std::abs(a - b) <= 1e-6 * std::max(1.0, std::abs(b)); };
-    if (!same(sc.robot.wheel_radius_m, e.wheel_radius_m))
-      throw InvalidInput("robot.wheel_radius_m", format_number(sc.robot.wheel_radius_m),
-                         "must match the MuJoCo model's wheel radius " +
-                             format_number(e.wheel_radius_m) + " m (" + path_ + ")");
-    if (!same(sc.robot.half_track_m, e.half_track_m))
-      throw InvalidInput("robot.half_track_m", format_number(sc.robot.half_track_m),
-                         "must match the MuJoCo model's half track " + format_number(e.half_track_m) +
-                             " m (" + path_ + ")");
-    // whole physics steps per control period: keep the model's timestep if it divides the
-    // period, else use the largest smaller one that does (e.g. 0.1 ms at 10 kHz)
-    const double period = 1.0 / sc.control.rate_hz;
-    const double dt_model = plant_.timestep_s();
-    substeps_ = std::max(1L, static_cast<long>(std::ceil(period / dt_model - 1e-9)));
-    const double dt = period / static_cast<double>(substeps_);
-    if (std::abs(dt - dt_model) > 1e-12 * dt_model) plant_.set_timestep_s(dt);
-    const auto& i = sc.initial_state;
-    plant_.reset(i.x_m, i.y_m, i.theta_rad, i.v_m_per_s, i.w_rad_per_s);
+// The internal model (20) over a hold interval h with its forcing b = P^{-1} F^T e held:
+// tau_m_hat(t + h) = Phi tau_m_hat + Psi b, Phi = e^{E h}, Psi = int_0^h e^{E s} ds (from the
+// exponential of the augmented matrix [[E, I], [0, 0]] h). docs/derivation.md section 13.
+struct HoldMap {
+  Mat3 phi = Mat3::Identity();
+  Mat3 psi = Mat3::Zero();
+  double h = -1.0;
+  void set(const Mat3& e, double step) {
+    h = step;
+    Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Zero();
+    a.topLeftCorner<3, 3>() = e * step;
+    a.topRightCorner<3, 3>() = Mat3::Identity() * step;
+    const Eigen::Matrix<double, 6, 6> x = a.exp();
+    phi = x.topLeftCorner<3, 3>();
+    psi = x.topRightCorner<3, 3>();
   }
-  Pose pose() const { return plant_.pose(); }
-  Velocity velocity() const { return plant_.velocity(); }
-  Status advance(double t0, double t1, const Vec2&, const WheelTorques& wheels, std::string& err) {
-    const double dt = plant_.timestep_s();
-    long n = substeps_;
-    if (t1 - t0 < (static_cast<double>(substeps_) - 0.5) * dt)  // a shorter final sample
-      n = std::max(1L, static_cast<long>(std::lround((t1 - t0) / dt)));
-    try {
-      for (long i = 0; i < n; ++i) {
-        plant_.step(wheels, dist_.tau_bar_d(t0 + static_cast<double>(i) * dt));
-        ++steps_;
-      }
-    } catch (const std::exception& e) {
-      err = std::string("MuJoCo failed at t = ") + format_number(t0) + " s: " + e.what();
-      return Status::kDiverged;
-    }
-    if (plant_.diverged()) {
-      err = "MuJoCo reported an unstable simulation (bad qpos/qvel/qacc) at t = " +
-            format_number(t1) + " s";
-      return Status::kDiverged;
-    }
-    return Status::kOk;
-  }
-  PlantInfo info() const {
-    const MujocoEffectiveParams e = plant_.effective_params();
-    PlantInfo p;
-    p.type = "mujoco";
-    p.model = path_;
-    p.effective_mass_kg = e.mass_kg;
-    p.effective_yaw_inertia_kg_m2 = e.yaw_inertia_kg_m2;
-    p.total_mass_kg = e.total_mass_kg;
-    p.max_tilt_rad = plant_.max_tilt_rad();
-    p.timestep_s = plant_.timestep_s();
-    return p;
-  }
-  double torque_limit() const {
-    const WheelTorques l = plant_.effective_params().torque_limit_n_m;
-    return std::min(l.right_n_m, l.left_n_m);
-  }
-  long rhs_evals() const { return 0; }
-  long steps() const { return steps_; }
-  double max_tilt_rad() const { return plant_.max_tilt_rad(); }
-
- private:
-  const Scenario& sc_;
-  std::string path_;
-  MujocoPlant plant_;
-  Disturbance dist_;
-  long substeps_ = 1;
-  long steps_ = 0;
 };
-#endif
 
 template <class Plant>
 SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double plant_limit) {
@@ -197,6 +94,18 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
   Observation o, last;
   State last_state{};
   double t_last = 0.0;
+  // what the controller reads
+  const bool truth = sc.sensing.is_truth();
+  Sensors sensors(sc.sensing, sc.robot, 1.0 / rate);
+  Measurement meas;
+  // what the motors do: quantisation here, lag and friction in the plant, latency below
+  const double resolution = sc.actuator.torque_resolution_n_m;
+  const double latency = sc.control.latency_s;
+  std::vector<PendingCommand> queue(static_cast<std::size_t>(std::ceil(latency * rate + 1e-9)) + 2);
+  std::size_t q_head = 0, q_size = 0;
+  PendingCommand applied{0.0, Vec2::Zero(), WheelTorques{}};  // zero torque until the first arrives
+  const bool exact_hold = sc.control.estimator_update == EstimatorUpdate::kExactHold;
+  HoldMap hold;
   if (opt.record_trace)
     res.trace.reserve(static_cast<std::size_t>(sc.duration_s / std::max(dt_out, 1.0 / rate)) + 2);
   for (long k = 0; k <= n; ++k) {
@@ -208,9 +117,24 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
     o.trig = shared_trig(t, q, o.ref);
     o.error = tracking_error(q, o.ref, o.trig);
     o.x2 = x2;
-    compute(loop.velocity_controller(), t, q, x2, o.ref, o.trig, o.cmd);
-    torque.compute(x2, o.cmd, theta_hat, tau_m_hat, o.torque);
+    if (truth) {
+      compute(loop.velocity_controller(), t, q, x2, o.ref, o.trig, o.cmd);
+      torque.compute(x2, o.cmd, theta_hat, tau_m_hat, o.torque);
+    } else {
+      if (k == 0) sensors.start(q, x2, plant.wheel_angles(), meas);
+      else sensors.sample(t, q, x2, plant.wheel_angles(), meas);
+      const SharedTrig trig_m = shared_trig(t, meas.pose, o.ref);
+      compute(loop.velocity_controller(), t, meas.pose, meas.x2, o.ref, trig_m, o.cmd);
+      torque.compute(meas.x2, o.cmd, theta_hat, tau_m_hat, o.torque);
+    }
     o.saturated = saturate_wheels(sc.robot, limit, o.torque.tau_bar, o.wheels);
+    if (resolution > 0.0) {
+      o.wheels = {quantise_torque(o.wheels.right_n_m, resolution),
+                  quantise_torque(o.wheels.left_n_m, resolution)};
+      if (std::abs(o.wheels.right_n_m) > limit) o.wheels.right_n_m = std::copysign(limit, o.wheels.right_n_m);
+      if (std::abs(o.wheels.left_n_m) > limit) o.wheels.left_n_m = std::copysign(limit, o.wheels.left_n_m);
+      o.torque.tau_bar = generalized_from_wheel_torques(sc.robot, o.wheels);
+    }
     if (o.saturated && sc.actuator_limits.freeze_adaptation_when_saturated) {
       o.torque.theta_hat_dot.setZero();
       o.torque.tau_m_hat_dot.setZero();
@@ -225,23 +149,55 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
       break;
     }
     acc.add_peak(o);
+    acc.add_sample(t, o);
     if (t >= next_grid - 1e-9 * dt_out || k == n) {
       acc.add_grid(t, o, st);
-      if (opt.record_trace) res.trace.push_back(make_row(t, st, o));
+      if (!truth) acc.add_believed(t, tracking_error(meas.pose, o.ref, shared_trig(t, meas.pose, o.ref)));
+      if (opt.record_trace) {
+        res.trace.push_back(make_row(t, st, o));
+        res.trace.back().believed = truth ? q : meas.pose;
+      }
       while (next_grid <= t + 1e-9 * dt_out) next_grid = static_cast<double>(++grid_i) * dt_out;
     }
     last = o;
     last_state = st;
     t_last = t;
     if (k == n) break;
-    // hold tau_bar for one period; advance the estimates by one Euler step of (19), (20)
+    // hold tau_bar for one period; advance the estimates over it
     const double t1 = std::min(static_cast<double>(k + 1) / rate, sc.duration_s);
     const double h = t1 - t;
-    theta_hat += h * o.torque.theta_hat_dot;
-    torque.clamp_to_box(theta_hat);  // the projection box holds after the Euler step too
-    tau_m_hat += h * o.torque.tau_m_hat_dot;
+    theta_hat += h * o.torque.theta_hat_dot;  // exact for the rate held over the period
+    torque.clamp_to_box(theta_hat);  // the projection box holds after the step too
+    if (exact_hold) {
+      if (hold.h != h) hold.set(sc.torque_controller.e, h);
+      // forcing b = rate - E tau_m_hat (zero when adaptation is frozen: then tau_m_hat stays)
+      const Vec3 b = o.torque.tau_m_hat_dot - sc.torque_controller.e * tau_m_hat;
+      tau_m_hat = hold.phi * tau_m_hat + hold.psi * b;
+    } else {
+      tau_m_hat += h * o.torque.tau_m_hat_dot;  // forward Euler (the loop before exact_hold)
+    }
     std::string err;
-    if (const Status st1 = plant.advance(t, t1, o.torque.tau_bar, o.wheels, err); st1 != Status::kOk) {
+    Status st1 = Status::kOk;
+    if (latency == 0.0) {
+      st1 = plant.advance(t, t1, o.torque.tau_bar, o.wheels, err);
+    } else {
+      // queue this command; apply each one from its time on, cutting the period there
+      queue[(q_head + q_size) % queue.size()] = {t + latency, o.torque.tau_bar, o.wheels};
+      ++q_size;
+      double cur = t;
+      while (st1 == Status::kOk && cur < t1) {
+        while (q_size > 0 && queue[q_head].apply_s <= cur + 1e-12 * (1.0 + cur)) {
+          applied = queue[q_head];
+          q_head = (q_head + 1) % queue.size();
+          --q_size;
+        }
+        double next = t1;
+        if (q_size > 0 && queue[q_head].apply_s < t1 - 1e-12 * (1.0 + t1)) next = queue[q_head].apply_s;
+        st1 = plant.advance(cur, next, applied.tau_bar, applied.wheels, err);
+        cur = next;
+      }
+    }
+    if (st1 != Status::kOk) {
       s.status = st1;
       s.message = err;
       break;
@@ -252,7 +208,12 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
   acc.finish(s, last_state, t_last, last);
   const IntegratorKind method = resolved_integrator(sc.integrator, false).kind;
   s.integrator.name = std::string(sc.plant.kind == PlantKind::kMujoco ? "mujoco" : to_string(method));
-  if (sc.plant.kind == PlantKind::kIdeal) {
+  if constexpr (std::is_same_v<Plant, IdealPlant>) {
+    if (plant.mode() == IdealPlant::Mode::kCoulomb) s.integrator.name = "coulomb_time_stepping";
+  }
+  if (s.integrator.name == "coulomb_time_stepping") {
+    s.integrator.step_s = sc.actuator.friction_step_s;
+  } else if (sc.plant.kind == PlantKind::kIdeal) {
     if (is_adaptive(method)) {
       s.integrator.rtol = sc.integrator.rtol;
       s.integrator.atol = sc.integrator.atol;

@@ -151,6 +151,10 @@ VelocityController VelocityControllerSpec::build(const Reference& ref) const {
                                     handover);
 }
 
+const char* to_string(EstimatorUpdate u) {
+  return u == EstimatorUpdate::kEuler ? "euler" : "exact_hold";
+}
+
 double GoalSpec::plausible_torque_bound_n_m(double mass_kg, double wheel_radius_m) const {
   if (plausible_wheel_torque_n_m > 0.0) return plausible_wheel_torque_n_m;
   constexpr double kG = 9.80665;  // m/s^2
@@ -211,6 +215,19 @@ void Scenario::validate() const {
       throw InvalidInput("plant_mode", "kinematic", "the mujoco plant needs plant_mode dynamic");
     (void)resolve_model_path(plant);  // the MJCF file must exist before any work starts
   }
+  if (!(std::isfinite(control.latency_s) && control.latency_s >= 0.0 && control.latency_s <= 1.0))
+    throw InvalidInput("control.latency_s", format_number(control.latency_s),
+                       "must be between 0 and 1 s");
+  sensing.validate(rate);
+  actuator.validate();
+  if (rate == 0.0 && !ideal_sensing_and_actuation()) {
+    const char* what = control.latency_s > 0.0   ? "control.latency_s"
+                       : !actuator.is_ideal()    ? "actuator"
+                                                 : "sensing";
+    throw InvalidInput("control.rate_hz", "continuous",
+                       std::string(what) +
+                           " needs the sampled-data loop: set control.rate_hz (10 to 10000 Hz)");
+  }
   if (plant_mode == PlantMode::kKinematic && rate > 0.0)
     throw InvalidInput("control.rate_hz", format_number(rate),
                        "sampled-data control needs plant_mode dynamic");
@@ -221,6 +238,8 @@ void Scenario::validate() const {
     throw InvalidInput("goal.max_saturated_fraction", format_number(goal.max_saturated_fraction),
                        "must be between 0 and 1");
   positive("goal.max_tilt_rad", goal.max_tilt_rad);
+  positive("goal.drift_window_s", goal.drift_window_s);
+  positive("goal.max_estimate_drift_per_h", goal.max_estimate_drift_per_h);
   if (!(std::isfinite(goal.plausible_wheel_torque_n_m) && goal.plausible_wheel_torque_n_m >= 0.0))
     throw InvalidInput("goal.plausible_wheel_torque_n_m",
                        format_number(goal.plausible_wheel_torque_n_m), "must be > 0 (or auto)");

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "nhtrack/sim/simulator.hpp"
 #include "step_peaks.hpp"
@@ -56,6 +57,33 @@ class SummaryAccumulator {
     if (rest_time_s > conv_.window_start_s && rest_time_s < sc.duration_s)
       conv_.window_start_s = rest_time_s;
     conv_.window_start_s = std::max(0.0, conv_.window_start_s);
+    drift_from_ = sc.duration_s - std::min(sc.goal.drift_window_s, 0.5 * sc.duration_s);
+    sensed_ = !sc.sensing.is_truth();
+  }
+
+  // a control sample of the sampled-data loop (peak in the window, chatter)
+  void add_sample(double t, const Observation& o) {
+    if (t >= conv_.window_start_s - 1e-12)
+      window_peak_ = std::max({window_peak_, std::abs(o.wheels.right_n_m), std::abs(o.wheels.left_n_m)});
+    if (has_prev_) {
+      const double dr = o.wheels.right_n_m - prev_wheels_.right_n_m;
+      const double dl = o.wheels.left_n_m - prev_wheels_.left_n_m;
+      chatter_sq_ += 0.5 * (dr * dr + dl * dl);
+      ++chatter_n_;
+    }
+    prev_wheels_ = o.wheels;
+    has_prev_ = true;
+    sampled_ = true;
+  }
+  // the controller's own error at a grid point (sensing other than truth)
+  void add_believed(double t, const TrackingError& e) {
+    const double ex = e.x_e, ey = e.y_e, et = wrap_angle(e.theta_e);
+    b_sq_.x_e += ex * ex;
+    b_sq_.y_e += ey * ey;
+    b_sq_.theta_e += et * et;
+    ++b_n_;
+    b_final_ = std::hypot(ex, ey);
+    if (t >= conv_.window_start_s - 1e-12) b_window_ = std::max(b_window_, b_final_);
   }
 
   void add_peak(const Observation& o) {
@@ -91,6 +119,19 @@ class SummaryAccumulator {
       last5_.y_e = std::max(last5_.y_e, std::abs(ey));
       last5_.theta_e = std::max(last5_.theta_e, std::abs(et));
     }
+    if (t >= drift_from_ - 1e-12) {
+      // least-squares slope of M_hat, I_hat against t (centred at the window start)
+      const double u = t - drift_from_;
+      ++d_n_;
+      d_t_ += u;
+      d_tt_ += u * u;
+      d_m_ += x[5];
+      d_i_ += x[6];
+      d_tm_ += u * x[5];
+      d_ti_ += u * x[6];
+    }
+    if (!sampled_ && t >= conv_.window_start_s - 1e-12)
+      window_peak_ = std::max({window_peak_, std::abs(o.wheels.right_n_m), std::abs(o.wheels.left_n_m)});
     if (t >= conv_.window_start_s - 1e-12) {
       conv_.window_reached = true;
       conv_.max_position_error_m = std::max(conv_.max_position_error_m, std::hypot(ex, ey));
@@ -118,6 +159,24 @@ class SummaryAccumulator {
     s.convergence.final_position_error_m = std::hypot(last.error.x_e, last.error.y_e);
     s.saturated_fraction =
         evaluations_ > 0 ? static_cast<double>(saturated_) / static_cast<double>(evaluations_) : 0.0;
+    s.drift_window_start_s = drift_from_;
+    const double nd = static_cast<double>(d_n_);
+    const double den = nd * d_tt_ - d_t_ * d_t_;
+    if (d_n_ >= 2 && den > 0.0)
+      s.estimate_drift_per_h = 3600.0 * Vec2((nd * d_tm_ - d_t_ * d_m_) / den,
+                                             (nd * d_ti_ - d_t_ * d_i_) / den);
+    s.peak_wheel_torque_window_n_m = window_peak_;
+    s.torque_chatter_rms_n_m = chatter_n_ > 0 ? std::sqrt(chatter_sq_ / static_cast<double>(chatter_n_))
+                               : sampled_   ? 0.0
+                                            : std::numeric_limits<double>::quiet_NaN();
+    s.sensed = sensed_;
+    if (sensed_) {
+      const double nb = b_n_ > 0 ? static_cast<double>(b_n_) : 1.0;
+      s.believed_rms_error = {std::sqrt(b_sq_.x_e / nb), std::sqrt(b_sq_.y_e / nb),
+                              std::sqrt(b_sq_.theta_e / nb)};
+      s.believed_max_position_error_window_m = b_window_;
+      s.believed_final_position_error_m = b_final_;
+    }
   }
 
  private:
@@ -134,6 +193,18 @@ class SummaryAccumulator {
   Vec2 min_theta_hat_ = Vec2::Zero();
   Convergence conv_;
   bool last5_reached_ = false;
+  double drift_from_ = 0.0;
+  long d_n_ = 0;
+  double d_t_ = 0, d_tt_ = 0, d_m_ = 0, d_i_ = 0, d_tm_ = 0, d_ti_ = 0;
+  double window_peak_ = 0.0;
+  WheelTorques prev_wheels_;
+  bool has_prev_ = false, sampled_ = false;
+  double chatter_sq_ = 0.0;
+  long chatter_n_ = 0;
+  bool sensed_ = false;
+  ErrorTriple b_sq_;
+  long b_n_ = 0;
+  double b_final_ = 0.0, b_window_ = 0.0;
 };
 
 }  // namespace nhtrack

@@ -86,6 +86,9 @@ std::vector<double> draw_values(const std::vector<VarySpec>& specs, std::uint64_
       case VarySpec::Kind::kNormal:
         out.push_back(s.a + s.b * d.normal());
         break;
+      case VarySpec::Kind::kSeed:
+        out.push_back(std::floor(d.uniform() * 2147483648.0));
+        break;
       case VarySpec::Kind::kGrid: {
         const long n = static_cast<long>(s.values.size());
         out.push_back(s.values[static_cast<std::size_t>(rest % n)]);
@@ -256,13 +259,19 @@ VarySpec parse_vary(const std::string& text, const Scenario& base) {
   const std::string dist = trim(text.substr(eq + 1));
   const auto open = dist.find('(');
   if (open == std::string::npos || dist.back() != ')')
-    bad_vary(text, "distribution must be uniform(LO, HI), rel(F), normal(MEAN, SD) or grid(V1, ...)");
+    bad_vary(text, "distribution must be uniform(LO, HI), rel(F), normal(MEAN, SD), grid(V1, ...) or seed()");
   const std::string name = trim(dist.substr(0, open));
   std::vector<std::string> args;
   {
     std::stringstream ss(dist.substr(open + 1, dist.size() - open - 2));
     std::string a;
     while (std::getline(ss, a, ',')) args.push_back(a);
+  }
+  if (name == "seed") {
+    if (!(args.empty() || (args.size() == 1 && trim(args[0]).empty())))
+      bad_vary(text, "seed() takes no arguments");
+    s.kind = VarySpec::Kind::kSeed;
+    return s;
   }
   try {
     s.base = scenario_number(base, s.key);
@@ -297,10 +306,10 @@ VarySpec parse_vary(const std::string& text, const Scenario& base) {
     for (const auto& a : args) s.values.push_back(number_arg(text, a));
   } else {
     std::string rule = "unknown distribution '" + name + "'";
-    const std::vector<std::string> names = {"uniform", "rel", "normal", "grid"};
+    const std::vector<std::string> names = {"uniform", "rel", "normal", "grid", "seed"};
     const std::string near = nearest(name, names);
     if (!near.empty()) rule += " (did you mean '" + near + "'?)";
-    bad_vary(text, rule + "; use uniform(LO, HI), rel(F), normal(MEAN, SD) or grid(V1, ...)");
+    bad_vary(text, rule + "; use uniform(LO, HI), rel(F), normal(MEAN, SD), grid(V1, ...) or seed()");
   }
   return s;
 }

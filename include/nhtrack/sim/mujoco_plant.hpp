@@ -111,6 +111,15 @@ class MujocoPlant {
   // (see the header comment), then updates the unwrapped heading and the tilt maximum.
   void step(const WheelTorques& tau, const Vec2& tau_bar_d);
 
+  // Hinge angles [rad] of the driven wheels (right, left), signed so that forward rolling is
+  // positive (qpos of the hinge times the sign of its axis' chassis y component), as an
+  // encoder on the wheel reads them: slip shows up here.
+  Vec2 wheel_angles() const;
+  // Adds wheel-joint friction with MuJoCo's own mechanisms: frictionloss += coulomb_n_m
+  // (dry friction with stiction, a soft constraint) and damping += viscous_n_m_s on each
+  // driven wheel's dof. Throws InvalidInput for negative or non-finite values.
+  void add_wheel_friction(double coulomb_n_m, double viscous_n_m_s);
+
   Pose pose() const;          // from qpos; theta continuous
   Velocity velocity() const;  // from qvel: (body-frame forward speed, world-z yaw rate)
   MujocoEffectiveParams effective_params() const { return params_; }

@@ -18,6 +18,8 @@
 #include "nhtrack/reference/samples.hpp"
 #include "nhtrack/reference/maneuver.hpp"
 #include "nhtrack/reference/waypoints.hpp"
+#include "nhtrack/sensing/actuator.hpp"
+#include "nhtrack/sensing/sensing.hpp"
 
 namespace nhtrack {
 
@@ -135,10 +137,25 @@ struct PlantSpec {
 };
 
 // rate_hz = 0: continuous control, as in the paper. Otherwise a sampled-data loop at rate_hz
-// (10 Hz to 10 kHz): sample the state, compute tau_bar, hold it for one period (zero-order
-// hold), and advance the estimates by one forward-Euler step of (19), (20) over the period.
+// (10 Hz to 10 kHz): sample the sensors (sensing.hpp), compute tau_bar, hold it for one period
+// (zero-order hold), and advance the estimates over the period.
+// latency_s in [0, 1]: the command computed from the sample at t_k is applied from t_k +
+// latency_s (exactly, also when it is not a whole number of periods) until the next command
+// takes over; zero wheel torque is applied before the first command arrives.
+// estimator_update: how the estimates advance over a hold interval h, with the controller's
+// outputs held:
+//   euler       forward Euler of (19), (20): the internal model's undamped oscillator grows
+//               by |1 + j omega h| per period (at 100 Hz: 0.045 /s), which can make the loop
+//               diverge in long runs (docs/robustness.md);
+//   exact_hold  (19) as Euler (exact: its rate is held), (20) exactly for its held forcing:
+//               tau_m_hat+ = e^{E h} tau_m_hat + int_0^h e^{E s} ds P^{-1} F^T e.
+enum class EstimatorUpdate { kEuler, kExactHold };
+const char* to_string(EstimatorUpdate u);  // euler, exact_hold
+
 struct ControlOptions {
   double rate_hz = 0.0;
+  double latency_s = 0.0;
+  EstimatorUpdate estimator_update = EstimatorUpdate::kEuler;
 };
 
 // Symmetric limit on each wheel torque, |tau_r|, |tau_l| <= limit [N m] (+inf = none). When a
@@ -163,8 +180,13 @@ struct ActuatorLimits {
 //                       > plausible_wheel_torque_n_m (0 = auto: 100 M g r / 2, the torque
 //                       per wheel that would accelerate the robot at 100 g; 490 N m for the
 //                       paper's 10 kg robot on 0.1 m wheels);
-//   estimate_negative   M_hat or I_hat < 0 at any output-grid point.
+//   estimate_negative   M_hat or I_hat < 0 at any output-grid point;
+//   estimate_drift      a run of at least 2 drift_window_s whose M_hat or I_hat moves, over
+//                       the last drift_window_s (least-squares slope), faster than
+//                       max_estimate_drift_per_h times the plant's effective M or I per hour.
 struct GoalSpec {
+  double drift_window_s = 600.0;
+  double max_estimate_drift_per_h = 0.05;
   double position_tolerance_m = 0.05;
   double heading_tolerance_rad = 0.05;
   double window_s = 5.0;
@@ -197,6 +219,13 @@ struct Scenario {
   ActuatorLimits actuator_limits;
   PlantSpec plant;
   GoalSpec goal;
+  SensingSpec sensing;    // what the controller reads (default: the plant's state)
+  ActuatorSpec actuator;  // what the motors do (default: ideal)
+
+  // true when sensing, actuator and latency are all at their defaults (the loop is exact)
+  bool ideal_sensing_and_actuation() const {
+    return sensing.is_truth() && actuator.is_ideal() && control.latency_s == 0.0;
+  }
 
   // Throws InvalidInput for the first invalid field.
   void validate() const;

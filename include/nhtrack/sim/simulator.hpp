@@ -57,6 +57,7 @@ struct TraceRow {
   Vec3 tau_m_hat = Vec3::Zero();
   Vec2 tau_d = Vec2::Zero();
   bool saturated = false;  // a wheel torque was clamped at this instant
+  Pose believed;           // the pose the controller read (= pose unless sensing is on)
 };
 
 struct ErrorTriple {
@@ -135,6 +136,22 @@ struct Summary {
   // min over output-grid points of M_hat [kg] and I_hat [kg m^2]
   Vec2 min_theta_hat = Vec2::Zero();
   Convergence convergence;
+  // Long-run figures (docs/sensing.md):
+  //   estimate drift: least-squares slope of M_hat, I_hat over the output-grid points of the
+  //   drift window [T - W, T], W = min(goal.drift_window_s, T/2), in units per hour;
+  //   peak |wheel torque| over the control samples (grid points when continuous) of the
+  //   judgement window; torque chatter: RMS over control samples of the change of each wheel
+  //   torque from the previous sample [N m] (NaN when continuous).
+  double drift_window_start_s = 0.0;
+  Vec2 estimate_drift_per_h = Vec2::Zero();  // (kg/h, kg m^2/h)
+  double peak_wheel_torque_window_n_m = 0.0;
+  double torque_chatter_rms_n_m = std::numeric_limits<double>::quiet_NaN();
+  // What the controller believed (sensing other than truth): its tracking error computed from
+  // the measured pose; the outcome is judged on the true pose (convergence, final_error).
+  bool sensed = false;
+  ErrorTriple believed_rms_error;
+  double believed_max_position_error_window_m = 0.0;
+  double believed_final_position_error_m = 0.0;
   Outcome outcome = Outcome::kConverged;
   std::vector<RunWarning> warnings;
 };

@@ -30,7 +30,9 @@
 namespace nhtrack {
 
 struct VarySpec {
-  enum class Kind { kUniform, kRelative, kNormal, kGrid } kind = Kind::kUniform;
+  // seed(): a whole number in [0, 2^31) drawn per run (e.g. sensing.seed: a Monte Carlo over
+  // noise in one command)
+  enum class Kind { kUniform, kRelative, kNormal, kGrid, kSeed } kind = Kind::kUniform;
   std::string key;
   std::string text;  // as given
   double a = 0.0, b = 0.0;
