@@ -257,7 +257,7 @@ expect 2 "--set control.latency_s=2: control.latency_s: 2: must be between 0 and
 expect 2 "--set control.latency_s=-0.01: control.latency_s: -0.01: must be between 0 and 1 s" -- "$bin" run circle --set control.rate_hz=100 --set control.latency_s=-0.01 --out s1
 expect 2 "--set sensing.encoders.counts_per_rev=4096.5: sensing.encoders.counts_per_rev: 4096.5: must be an integer" -- "$bin" run circle --set control.rate_hz=100 --set sensing.encoders.counts_per_rev=4096.5 --out s1
 expect 2 "--set sensing.localization.rate_hz=200: sensing.localization.rate_hz: 200: must not exceed control.rate_hz = 100 (fixes are taken at control samples)" -- "$bin" run circle --set control.rate_hz=100 --set sensing.localization.rate_hz=200 --out s1
-expect 2 "--set actuator.coulomb_friction_n_m=0.1: control.rate_hz: continuous: actuator needs the sampled-data loop: set control.rate_hz (10 to 10000 Hz)" -- "$bin" run circle --set actuator.coulomb_friction_n_m=0.1 --out s1
+expect 2 "--set actuator.coulomb_friction_n_m=0.1: actuator.coulomb_friction_n_m: 0.1: needs the sampled-data loop: set control.rate_hz (10 to 10000 Hz)" -- "$bin" run circle --set actuator.coulomb_friction_n_m=0.1 --out s1
 [ -e s1 ] && fail "a bad sensing input created its output directory"
 "$bin" run circle --set control.rate_hz=200 --set duration_s=5 --set sensing.pose=fused --set sensing.velocity=encoders \
   --set sensing.encoders.counts_per_rev=4096 --set sensing.localization.rate_hz=50 \

@@ -468,6 +468,6 @@ TEST(Sensing, BadInputNamesTheField) {
               s.control.rate_hz = 0;
               s.actuator.coulomb_friction_n_m = 0.1;
             }),
-            "control.rate_hz: continuous: actuator needs the sampled-data loop: set control.rate_hz "
+            "actuator.coulomb_friction_n_m: 0.1: needs the sampled-data loop: set control.rate_hz "
             "(10 to 10000 Hz)");
 }

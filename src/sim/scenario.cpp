@@ -221,12 +221,27 @@ void Scenario::validate() const {
   sensing.validate(rate);
   actuator.validate();
   if (rate == 0.0 && !ideal_sensing_and_actuation()) {
-    const char* what = control.latency_s > 0.0   ? "control.latency_s"
-                       : !actuator.is_ideal()    ? "actuator"
-                                                 : "sensing";
-    throw InvalidInput("control.rate_hz", "continuous",
-                       std::string(what) +
-                           " needs the sampled-data loop: set control.rate_hz (10 to 10000 Hz)");
+    // name the key that asked for the sampled-data loop
+    std::string field, value;
+    auto pick = [&](const char* f, double v) {
+      if (field.empty() && v != 0.0) field = f, value = format_number(v);
+    };
+    pick("control.latency_s", control.latency_s);
+    pick("actuator.time_constant_s", actuator.time_constant_s);
+    pick("actuator.coulomb_friction_n_m", actuator.coulomb_friction_n_m);
+    pick("actuator.viscous_friction_n_m_s", actuator.viscous_friction_n_m_s);
+    pick("actuator.torque_resolution_n_m", actuator.torque_resolution_n_m);
+    if (field.empty() && sensing.pose != PoseSource::kTruth)
+      field = "sensing.pose", value = to_string(sensing.pose);
+    if (field.empty() && sensing.velocity != VelocitySource::kTruth)
+      field = "sensing.velocity", value = to_string(sensing.velocity);
+    pick("sensing.noise.position_sd_m", sensing.noise.position_sd_m);
+    pick("sensing.noise.heading_sd_rad", sensing.noise.heading_sd_rad);
+    pick("sensing.noise.velocity_relative_sd", sensing.noise.velocity_relative_sd);
+    pick("sensing.noise.velocity_sd_m_per_s", sensing.noise.velocity_sd_m_per_s);
+    pick("sensing.noise.angular_velocity_sd_rad_per_s", sensing.noise.angular_velocity_sd_rad_per_s);
+    throw InvalidInput(field, value,
+                       "needs the sampled-data loop: set control.rate_hz (10 to 10000 Hz)");
   }
   if (plant_mode == PlantMode::kKinematic && rate > 0.0)
     throw InvalidInput("control.rate_hz", format_number(rate),
