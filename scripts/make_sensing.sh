@@ -21,7 +21,7 @@ cases=(
   "Coulomb friction 0.05 N m per wheel|actuator.coulomb_friction_n_m=0.05"
   "Coulomb 0.3 + viscous 0.05 N m s per wheel|actuator.coulomb_friction_n_m=0.3 actuator.viscous_friction_n_m_s=0.05"
 )
-echo "| added to the loop (1 kHz) | circle: outcome, RMS true position error, peak wheel torque, final M_hat, I_hat | park_parallel: outcome, final error |"
+echo "| added to the loop (1 kHz) | circle (120 s): outcome, max true position error over the last 5 s, peak wheel torque there, final M_hat, I_hat | park_parallel: outcome, final error |"
 echo "|---|---|---|"
 for c in "${cases[@]}"; do
   label=${c%%|*}
@@ -32,16 +32,20 @@ for c in "${cases[@]}"; do
   for sc in circle park_parallel; do
     d="$out/$sc"
     rm -rf "$d"
-    "$bin" run "$sc" "${args[@]}" --out "$d" --no-figure --no-replay > /dev/null 2>&1 || true
+    extra=()
+    [ "$sc" = circle ] && extra=(--set duration_s=120)
+    "$bin" run "$sc" "${args[@]}" "${extra[@]}" --out "$d" --no-figure --no-replay > /dev/null 2>&1 || true
     row+=$(/usr/bin/python3 - "$d/summary.json" "$sc" <<'PY'
 import json, math, sys
 s = json.load(open(sys.argv[1]))
 oc = s["outcome"].replace("_", " ")
 if sys.argv[2] == "circle":
-    r = s["rms_error"]; rms = math.hypot(r["x_e"], r["y_e"])
-    pk = max(s["peak_abs_wheel_torque"].values())
+    c = s["convergence"]
+    if s["outcome"] == "diverged":
+        print(f" diverged: {s['message']} |", end=""); sys.exit()
+    pk = s["long_run"]["peak_wheel_torque_window_n_m"]
     th = s["final_theta_hat"]
-    print(f" {oc}: {rms*1000:.3g} mm, {pk:.3g} N m, M_hat {th[0]:.3g}, I_hat {th[1]:.3g} |", end="")
+    print(f" {oc}: {c['max_position_error_m']*1000:.3g} mm, {pk:.3g} N m, M_hat {th[0]:.3g}, I_hat {th[1]:.3g} |", end="")
 else:
     c = s["convergence"]
     print(f" {oc}: {c['final_position_error_m']*100:.3g} cm, {abs(s['final_error']['theta_e']):.3g} rad |", end="")

@@ -22,6 +22,7 @@ add_executable(nhtrack_tests
   test_dop853.cpp
   test_shared_trig.cpp
   test_sensing.cpp
+  test_long_run.cpp
 )
 target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json
   ${NHTRACK_OMPL_LIBRARY})
