@@ -456,3 +456,40 @@ TEST(MujocoPlant, TugEffectiveParamsMatchTheHandDerivation) {
   EXPECT_GT(p.velocity().w, 0.0);
   EXPECT_FALSE(p.diverged());
 }
+
+// The actuator keys mean the same on both plants: viscous wheel friction b gives the steady
+// speed v = tau r / b of the reduced model; Coulomb friction c holds the robot below breakaway
+// and moves it above (MuJoCo's frictionloss is a soft constraint: creep is bounded, not zero).
+TEST(MujocoPlant, WheelFrictionKeysMatchTheReducedModel) {
+  MujocoPlant plant(shipped_model());
+  const MujocoEffectiveParams e = plant.effective_params();
+  const double b = 0.05, tau = 0.1;
+  plant.add_wheel_friction(0.0, b);
+  plant.reset(0, 0, 0, 0, 0);
+  const int n = static_cast<int>(20.0 / plant.timestep_s());
+  for (int i = 0; i < n; ++i) plant.step({tau, tau}, Vec2::Zero());
+  const double v_ideal = tau * e.wheel_radius_m / b;  // 0.2 m/s
+  EXPECT_NEAR(plant.velocity().v, v_ideal, 0.05 * v_ideal);
+  // encoders read the hinges: forward rolling is positive on both wheels
+  const Vec2 phi = plant.wheel_angles();
+  EXPECT_GT(phi(0), 0.0);
+  EXPECT_NEAR(phi(0), phi(1), 1e-3 * std::abs(phi(0)));
+  EXPECT_NEAR(phi(0) * e.wheel_radius_m, plant.pose().x, 0.02 * plant.pose().x);
+
+  MujocoPlant dry(shipped_model());
+  dry.add_wheel_friction(0.2, 0.0);
+  dry.reset(0, 0, 0, 0, 0);
+  for (int i = 0; i < static_cast<int>(2.0 / dry.timestep_s()); ++i) dry.step({0.15, 0.15}, Vec2::Zero());
+  // below breakaway: held, to MuJoCo's soft constraint: 1.25 cm creep over 2 s at 0.75 x the
+  // breakaway torque was measured, against 0.57 m without friction (docs/sensing.md)
+  const double free_x = 0.5 * 2.0 * 0.15 / (e.wheel_radius_m * e.mass_kg) * 4.0;
+  EXPECT_LT(std::abs(dry.pose().x), 0.05 * free_x);
+  MujocoPlant slip(shipped_model());
+  slip.add_wheel_friction(0.2, 0.0);
+  slip.reset(0, 0, 0, 0, 0);
+  for (int i = 0; i < static_cast<int>(2.0 / slip.timestep_s()); ++i) slip.step({0.3, 0.3}, Vec2::Zero());
+  // above: M v' = 2 (tau - c) / r, within 10 % (contacts, casters)
+  const double v_above = 2.0 * (0.3 - 0.2) / (e.wheel_radius_m * e.mass_kg) * 2.0;
+  EXPECT_NEAR(slip.velocity().v, v_above, 0.1 * v_above);
+  EXPECT_THROW(slip.add_wheel_friction(-1.0, 0.0), InvalidInput);
+}
