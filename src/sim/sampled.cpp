@@ -98,6 +98,7 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
   const bool truth = sc.sensing.is_truth();
   Sensors sensors(sc.sensing, sc.robot, 1.0 / rate);
   Measurement meas;
+  SharedTrig trig_m;  // of the measured pose (sensing other than truth)
   // what the motors do: quantisation here, lag and friction in the plant, latency below
   const double resolution = sc.actuator.torque_resolution_n_m;
   const double latency = sc.control.latency_s;
@@ -123,7 +124,7 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
     } else {
       if (k == 0) sensors.start(q, x2, plant.wheel_angles(), meas);
       else sensors.sample(t, q, x2, plant.wheel_angles(), meas);
-      const SharedTrig trig_m = shared_trig(t, meas.pose, o.ref);
+      trig_m = shared_trig(t, meas.pose, o.ref);
       compute(loop.velocity_controller(), t, meas.pose, meas.x2, o.ref, trig_m, o.cmd);
       torque.compute(meas.x2, o.cmd, theta_hat, tau_m_hat, o.torque);
     }
@@ -152,7 +153,7 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
     acc.add_sample(t, o);
     if (t >= next_grid - 1e-9 * dt_out || k == n) {
       acc.add_grid(t, o, st);
-      if (!truth) acc.add_believed(t, tracking_error(meas.pose, o.ref, shared_trig(t, meas.pose, o.ref)));
+      if (!truth) acc.add_believed(t, tracking_error(meas.pose, o.ref, trig_m));
       if (opt.record_trace) {
         res.trace.push_back(make_row(t, st, o));
         res.trace.back().believed = truth ? q : meas.pose;
