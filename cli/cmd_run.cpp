@@ -52,7 +52,10 @@ void print_summary(const Summary& s, std::ostream& os) {
      << fmt(s.peak_abs_wheel_torque.left_n_m) << " N m\n";
   os << "  final M_hat = " << fmt(s.final_theta_hat(0)) << " kg, I_hat = "
      << fmt(s.final_theta_hat(1)) << " kg m^2";
-  if (s.num_params == 4)
+  if (s.num_params == 4 && s.wheel_friction)
+    os << ", c_hat = " << fmt(s.final_theta_hat(2)) << " N m, d_hat = " << fmt(s.final_theta_hat(3))
+       << " N m s";
+  else if (s.num_params == 4)
     os << ", b_v_hat = " << fmt(s.final_theta_hat(2)) << ", b_w_hat = " << fmt(s.final_theta_hat(3));
   os << "; tau_m_hat = (" << fmt(s.final_tau_m_hat(0)) << ", " << fmt(s.final_tau_m_hat(1)) << ", "
      << fmt(s.final_tau_m_hat(2)) << ")\n";
@@ -80,13 +83,13 @@ int cmd_run(const RunArgs& a) {
     files.write("summary_ideal.json", summary_json(ir.summary));
     ideal_csv = files.temp_path("trace_ideal.csv");
     std::ofstream f(ideal_csv, std::ios::binary);
-    f << trace_csv(ir.trace, np, ir.summary.sensed);
+    f << trace_csv(ir.trace, np, ir.summary.sensed, ir.summary.wheel_friction);
     if (!f) throw InvalidInput("--out", out, "cannot write trace_ideal.csv");
   }
   const std::string csv_tmp = files.temp_path("trace.csv");
   {
     std::ofstream f(csv_tmp, std::ios::binary);
-    f << trace_csv(res.trace, np, res.summary.sensed);
+    f << trace_csv(res.trace, np, res.summary.sensed, res.summary.wheel_friction);
     if (!f) throw InvalidInput("--out", out, "cannot write trace.csv");
   }
   // replay.html: read back from the staged files, as animate and compare read a run directory

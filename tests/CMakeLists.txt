@@ -2,6 +2,9 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(NHTRACK_TEST_DEFS NHTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(NHTRACK_SANITIZE)
+  list(APPEND NHTRACK_TEST_DEFS NHTRACK_SANITIZED_BUILD=1)  # hour-long soaks run in Release only
+endif()
 
 add_executable(nhtrack_tests
   test_model.cpp
@@ -23,6 +26,7 @@ add_executable(nhtrack_tests
   test_shared_trig.cpp
   test_sensing.cpp
   test_long_run.cpp
+  test_robust_adaptation.cpp
 )
 target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json
   ${NHTRACK_OMPL_LIBRARY})

@@ -37,9 +37,9 @@ expect 2 "dur.yaml:2:13: duration_s: 0: must be finite and > 0" -- "$bin" run du
 printf '%s\nrobot: [1, 2\n' "$base" > malformed.yaml
 expect 2 "malformed.yaml:6:1: (document): (end of file): malformed YAML: end of sequence flow not found" -- "$bin" run malformed.yaml --out o1
 
-expect 2 "scenario: nope.yaml: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, dock)" -- "$bin" validate nope.yaml
-expect 2 "scenario: nope.yaml: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, dock)" -- "$bin" run nope.yaml
-expect 2 "scenario: circel: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, dock); did you mean 'circle'?" -- "$bin" run circel
+expect 2 "scenario: nope.yaml: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, dock, field_circle, field_park)" -- "$bin" validate nope.yaml
+expect 2 "scenario: nope.yaml: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, dock, field_circle, field_park)" -- "$bin" run nope.yaml
+expect 2 "scenario: circel: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, dock, field_circle, field_park); did you mean 'circle'?" -- "$bin" run circel
 expect 2 "--set robot.mass_kg=-3: robot.mass_kg: -3: must be finite and > 0" -- "$bin" run circle --set robot.mass_kg=-3 --out o1
 expect 2 "--set: robotmass: must have the form KEY=VALUE (e.g. robot.mass_kg=12)" -- "$bin" show circle --set robotmass
 [ -e o1 ] && fail "a bad run created its output directory"

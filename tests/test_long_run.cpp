@@ -46,3 +46,34 @@ TEST(LongRun, ForwardEulerOfTheInternalModelDivergesAt100Hz) {
   EXPECT_NE(s.status, Status::kOk);
   EXPECT_LT(s.t_end, 400.0);
 }
+
+// field_circle (issue 17) for an hour at each recommended rate, 1 kHz and 100 Hz: bounded (no
+// estimate moves faster than 5 % of its true value per hour over the last 10 minutes, the peak
+// wheel torque there at most 1.5x that of the same run without sensor noise), an RMS true
+// position error there of at most 5 mm, and no estimate_drift warning. About 40 s each in a
+// Release build; skipped under the sanitizers (the same code runs there in the shorter
+// FieldScenarios tests).
+TEST(LongRun, FieldCircleStaysBoundedForAnHourAt1kHzAnd100Hz) {
+#ifdef NHTRACK_SANITIZED_BUILD
+  GTEST_SKIP() << "an hour at 1 kHz with Coulomb time stepping: Release only";
+#endif
+  for (double rate : {1000.0, 100.0}) {
+    Scenario sc = test::builtin("field_circle");
+    sc.control.rate_hz = rate;
+    sc.duration_s = 3600.0;
+    sc.output_dt_s = 1.0;
+    Summary s = simulate(sc, {false}).summary;
+    judge_outcome(sc, s);
+    ASSERT_EQ(s.status, Status::kOk) << rate << ": " << s.message;
+    EXPECT_EQ(s.outcome, Outcome::kConverged) << rate;
+    EXPECT_LT(std::abs(s.estimate_drift_per_h(0)), 0.5) << rate;
+    EXPECT_LT(std::abs(s.estimate_drift_per_h(1)), 0.25) << rate;
+    EXPECT_LE(s.drift_window_rms_position_error_m, 0.005) << rate;
+    EXPECT_FALSE(has(s, "estimate_drift")) << rate;
+    Scenario quiet = sc;  // the same run without sensor noise (true pose and velocity)
+    quiet.sensing = SensingSpec{};
+    const Summary q = simulate(quiet, {false}).summary;
+    ASSERT_EQ(q.status, Status::kOk) << rate << ": " << q.message;
+    EXPECT_LE(s.drift_window_peak_wheel_torque_n_m, 1.5 * q.drift_window_peak_wheel_torque_n_m) << rate;
+  }
+}

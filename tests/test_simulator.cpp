@@ -106,7 +106,7 @@ TEST(Integrators, LandsExactlyOnTheIntervalEnd) {
 }
 
 TEST(Simulator, AllBuiltinScenariosRunToCompletion) {
-  for (const auto& name : builtin_scenario_names()) {
+  for (const auto& name : test::continuous_builtins()) {
     const SimResult r = simulate(test::builtin(name));
     EXPECT_EQ(r.summary.status, Status::kOk) << name << ": " << r.summary.message;
     EXPECT_DOUBLE_EQ(r.summary.t_end, test::builtin(name).duration_s) << name;
@@ -134,7 +134,7 @@ TEST(Simulator, AllBuiltinScenariosRunToCompletion) {
 // stated bound: final states of dopri5 (default tolerance) and RK4 at 1 ms agree to 1e-5
 // absolute (relative for entries larger than 1)
 TEST(Simulator, AdaptiveAndRk4AgreeOnEveryScenario) {
-  for (const auto& name : builtin_scenario_names()) {
+  for (const auto& name : test::continuous_builtins()) {
     Scenario sc = test::builtin(name);
     const SimResult a = simulate(sc, {false});
     sc.integrator.kind = IntegratorKind::kRk4;
@@ -164,7 +164,7 @@ double agreement_bound(const std::string& name) {
 // for the default method and for dopri5 (the default before dop853)
 TEST(Simulator, DefaultToleranceAgreesWithTightToleranceTo1e6) {
   for (IntegratorKind k : {IntegratorOptions{}.kind, IntegratorKind::kDopri5}) {
-    for (const auto& name : builtin_scenario_names()) {
+    for (const auto& name : test::continuous_builtins()) {
       Scenario sc = test::builtin(name);
       sc.integrator.kind = k;
       const SimResult a = simulate(sc, {false});
@@ -179,7 +179,7 @@ TEST(Simulator, DefaultToleranceAgreesWithTightToleranceTo1e6) {
 
 // the two adaptive methods at the default tolerance: final states and the grid statistics
 TEST(Simulator, Dop853AndDopri5AgreeOnEveryScenario) {
-  for (const auto& name : builtin_scenario_names()) {
+  for (const auto& name : test::continuous_builtins()) {
     Scenario sc = test::builtin(name);
     // auto does not use dop853 on a speed-profiled reference; see AutoPicksTheMethodByReference
     if (sc.build_reference().has_speed_profile()) continue;
@@ -232,7 +232,7 @@ TEST(Simulator, AutoPicksTheMethodByReference) {
 // the peaks are refined on the dense output: a 10 ms grid finds the peaks that a 0.1 ms grid
 // sees, whatever the method's step sizes
 TEST(Simulator, PeaksDoNotDependOnTheStepsOrTheGrid) {
-  for (const auto& name : builtin_scenario_names()) {
+  for (const auto& name : test::continuous_builtins()) {
     for (IntegratorKind k : {IntegratorKind::kDop853, IntegratorKind::kDopri5}) {
       Scenario sc = test::builtin(name);
       sc.integrator.kind = k;

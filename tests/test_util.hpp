@@ -3,6 +3,7 @@
 
 #include <random>
 #include <string>
+#include <vector>
 
 #include "nhtrack/io/scenario_io.hpp"
 #include "nhtrack/reference/reference.hpp"
@@ -14,6 +15,14 @@ inline std::string scenario_path(const std::string& name) {
 }
 
 inline Scenario builtin(const std::string& name) { return load_scenario_file(scenario_path(name)); }
+// the built-ins that run in continuous time (not field_circle, field_park: sampled at 1 kHz
+// with sensing, measured in test_robust_adaptation.cpp)
+inline std::vector<std::string> continuous_builtins() {
+  std::vector<std::string> out;
+  for (const auto& n : builtin_scenario_names())
+    if (builtin(n).control.rate_hz == 0.0) out.push_back(n);
+  return out;
+}
 
 struct Rng {
   std::mt19937_64 gen;

@@ -1,5 +1,8 @@
 #include "nhtrack/control/adaptive_torque.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <sstream>
@@ -120,7 +123,74 @@ void validate_projection(const AdaptiveTorqueParams& p, const std::string& pf) {
                            "enabled (the projection works per coordinate; see docs/derivation.md)");
 }
 
+void validate_robust(const AdaptiveTorqueParams& p, const std::string& pf) {
+  const WheelFrictionModel& w = p.wheel_friction;
+  if (w.enabled) {
+    if (p.model_friction)
+      throw InvalidInput(pf + ".wheel_friction.enabled", "true",
+                         "cannot be combined with " + pf +
+                             ".model_friction: true (both use Theta_hat[2], Theta_hat[3])");
+    if (!(std::isfinite(w.sign_smoothing_rad_per_s) && w.sign_smoothing_rad_per_s > 0.0))
+      throw InvalidInput(pf + ".wheel_friction.sign_smoothing_rad_per_s",
+                         format_number(w.sign_smoothing_rad_per_s), "must be finite and > 0");
+  }
+  const RobustAdaptation& r = p.robust;
+  const bool needs_geometry = w.enabled || r.dead_zone_m_per_s > 0.0 ||
+                              r.leakage == Leakage::kEModification;
+  if (needs_geometry && !(std::isfinite(p.wheel_radius_m) && p.wheel_radius_m > 0.0 &&
+                          std::isfinite(p.half_track_m) && p.half_track_m > 0.0))
+    throw InvalidInput(pf, "(no geometry)",
+                       "wheel_friction, robust.dead_zone_m_per_s and e_modification need the "
+                       "robot's wheel_radius_m and half_track_m (with_geometry)");
+  const std::string rf = pf + ".robust.";
+  const std::pair<const char*, double> nonneg[4] = {
+      {"sigma_per_s", r.sigma_per_s},
+      {"e_modification_per_m", r.e_modification_per_m},
+      {"dead_zone_m_per_s", r.dead_zone_m_per_s},
+      {"regressor_velocity_time_constant_s", r.regressor_velocity_time_constant_s}};
+  for (const auto& [key, v] : nonneg)
+    if (!(std::isfinite(v) && v >= 0.0))
+      throw InvalidInput(rf + key, format_number(v), "must be finite and >= 0");
+  if (!(r.excitation_threshold.allFinite() && (r.excitation_threshold.array() >= 0.0).all()))
+    throw InvalidInput(rf + "excitation_threshold", list_text(r.excitation_threshold, 2),
+                       "must be [a_v m/s^2, a_w rad/s^2], finite and >= 0");
+  const int np = p.num_params();
+  if (r.leakage == Leakage::kNone) {
+    if (r.sigma_per_s > 0.0 || r.e_modification_per_m > 0.0)
+      throw InvalidInput(rf + (r.sigma_per_s > 0.0 ? "sigma_per_s" : "e_modification_per_m"),
+                         format_number(r.sigma_per_s > 0.0 ? r.sigma_per_s : r.e_modification_per_m),
+                         "is used only with " + rf + "leakage: sigma or e_modification");
+    return;
+  }
+  const bool sigma = r.leakage == Leakage::kSigma;
+  const double rate = sigma ? r.sigma_per_s : r.e_modification_per_m;
+  if (!(rate > 0.0))
+    throw InvalidInput(rf + (sigma ? "sigma_per_s" : "e_modification_per_m"),
+                       rate == 0.0 ? "(missing)" : format_number(rate),
+                       std::string("must be > 0 with ") + rf + "leakage: " +
+                           (sigma ? "sigma" : "e_modification"));
+  if (sigma ? r.e_modification_per_m > 0.0 : r.sigma_per_s > 0.0)
+    throw InvalidInput(rf + (sigma ? "e_modification_per_m" : "sigma_per_s"),
+                       format_number(sigma ? r.e_modification_per_m : r.sigma_per_s),
+                       std::string("is not used with ") + rf + "leakage: " +
+                           (sigma ? "sigma" : "e_modification"));
+  if (r.theta0.head(np).hasNaN())
+    throw InvalidInput(rf + "theta0", "(missing)",
+                       "is required with a leakage: the nominal estimate it pulls toward (" +
+                           std::to_string(np) + " entries, not 0 unless 0 is nominal)");
+  if (!r.theta0.head(np).allFinite())
+    throw InvalidInput(rf + "theta0", list_text(r.theta0, np), "all entries must be finite");
+}
+
 }  // namespace
+
+AdaptiveTorqueParams AdaptiveTorqueParams::with_geometry(double radius_m,
+                                                         double track_m) const {
+  AdaptiveTorqueParams q = *this;
+  q.wheel_radius_m = radius_m;
+  q.half_track_m = track_m;
+  return q;
+}
 
 void AdaptiveTorqueParams::validate(const char* prefix) const {
   const std::string pf(prefix);
@@ -147,6 +217,7 @@ void AdaptiveTorqueParams::validate(const char* prefix) const {
                              " entries but friction is not modelled (p = 2); give 2 entries");
   }
   validate_projection(*this, pf);
+  validate_robust(*this, pf);
 }
 
 AdaptiveTorqueController::AdaptiveTorqueController(const AdaptiveTorqueParams& p) : p_(p) {
@@ -156,6 +227,9 @@ AdaptiveTorqueController::AdaptiveTorqueController(const AdaptiveTorqueParams& p
   gamma_inv_.topLeftCorner(np, np) = p_.gamma.topLeftCorner(np, np).inverse();
   p_inv_ft_ = p_.p.ldlt().solve(p_.f.transpose());
   kp_ = p_.effective_kp();
+  np_ = np;
+  robust_ = p_.robust.leakage != Leakage::kNone || p_.robust.dead_zone_m_per_s > 0.0 ||
+            (p_.robust.excitation_threshold.array() > 0.0).any();
   if (p_.projection) {
     lo_(0) = p_.projection_mass_kg(0);
     hi_(0) = p_.projection_mass_kg(1);
@@ -171,6 +245,16 @@ Mat24 AdaptiveTorqueController::regressor(const Velocity& x2, const VelocityComm
   if (p_.model_friction) {
     y(0, 2) = x2.v;
     y(1, 3) = x2.w;
+  } else if (p_.wheel_friction.enabled) {
+    // per-wheel Coulomb (smooth sign of the commanded wheel speed) and viscous columns
+    const double r = p_.wheel_radius_m, rr = p_.half_track_m;
+    const double inv_ws = 1.0 / p_.wheel_friction.sign_smoothing_rad_per_s;
+    const double s_r = std::tanh((cmd.v + rr * cmd.w) / r * inv_ws);
+    const double s_l = std::tanh((cmd.v - rr * cmd.w) / r * inv_ws);
+    y(0, 2) = (s_r + s_l) / r;
+    y(1, 2) = rr * (s_r - s_l) / r;
+    y(0, 3) = 2.0 * cmd.v / (r * r);
+    y(1, 3) = 2.0 * rr * rr * cmd.w / (r * r);
   }
   return y;
 }
@@ -185,6 +269,26 @@ void AdaptiveTorqueController::rates(const Mat24& y, const Vec2& e, const Vec4& 
   }
   // (19), (20)
   theta_hat_dot.noalias() = -gamma_inv_ * (y.transpose() * e);
+  if (robust_) {
+    const RobustAdaptation& r = p_.robust;
+    // |e|_w [m/s] (R = 0 when no geometry is given: then neither the dead zone nor
+    // e_modification is on, validate())
+    const double rr = std::isfinite(p_.half_track_m) ? p_.half_track_m : 0.0;
+    const double en = std::hypot(e(0), rr * e(1));
+    // continuous dead zone
+    if (r.dead_zone_m_per_s > 0.0)
+      theta_hat_dot *= en > r.dead_zone_m_per_s ? 1.0 - r.dead_zone_m_per_s / en : 0.0;
+    // excitation gate of the M and I directions
+    for (int i = 0; i < 2; ++i) {
+      const double a = r.excitation_threshold(i);
+      if (a > 0.0) theta_hat_dot(i) *= std::clamp(std::abs(y(i, i)) / a - 1.0, 0.0, 1.0);
+    }
+    // leakage toward theta0
+    if (r.leakage != Leakage::kNone) {
+      const double sigma = r.leakage == Leakage::kSigma ? r.sigma_per_s : r.e_modification_per_m * en;
+      theta_hat_dot.head(np_) -= sigma * (theta_hat.head(np_) - r.theta0.head(np_));
+    }
+  }
   if (p_.projection) {
     // no outward rate on (or beyond) a face of the box
     for (int i = 0; i < 2; ++i) {

@@ -27,6 +27,26 @@ inline Dual q1_at_origin(Dual x0, Dual x1, Dual x2) {
   return {0.0, n > 0.0 ? x0.der * x1.der / n : 0.0};
 }
 
+// The soft clip of a feedback term u to (-lim, lim): the identity for |u| <= lim / 2, then
+// lim/2 + lim/2 tanh((|u| - lim/2) / (lim/2)) with the sign of u (C^2; slope in (0, 1]).
+// lim = infinity: the identity.
+inline double clip_value(double u, double lim, double& slope) {
+  slope = 1.0;
+  if (!(std::abs(u) > 0.5 * lim)) return u;
+  const double b = 0.5 * lim, th = std::tanh((std::abs(u) - b) / b);
+  slope = 1.0 - th * th;
+  return std::copysign(b + b * th, u);
+}
+inline double soft_clip(double u, double lim) {
+  double slope;
+  return clip_value(u, lim, slope);
+}
+inline Dual soft_clip(Dual u, double lim) {
+  double slope;
+  const double v = clip_value(u.val, lim, slope);
+  return {v, slope * u.der};
+}
+
 // sin_t, cos_t: of t - t0
 template <class T>
 void paper_law(const PaperControllerParams& p, T sin_t, T cos_t, const ErrorT<T>& e, T vr, T wr,
@@ -40,11 +60,15 @@ void paper_law(const PaperControllerParams& p, T sin_t, T cos_t, const ErrorT<T>
   const T sin_x0 = e.sin_e, cos_x0 = e.cos_e;
   const T h = 1.0 + p.gamma * cos_t;
   const T hdot = -p.gamma * sin_t;
-  T s, q1, q2;  // q1 = x1 x0 / s, q2 = x1 (x1 v_r sin x0 - k0 x2^2) / s
+  // the speed feedback k0 x2, soft-clipped to max_feedback_speed_m_per_s (the identity when
+  // unbounded); it enters q2 through dx2/dt = -u2 - w x1, so that (14b) still gives
+  // dxbar0/dt = -alpha k1 xbar0 (or the clipped k1 xbar0)
+  const T u2 = soft_clip(k0 * x2, p.max_feedback_speed_m_per_s);
+  T s, q1, q2;  // q1 = x1 x0 / s, q2 = x1 (x1 v_r sin x0 - x2 u2) / s
   if (value_of(lambda) > 0.0) {
     s = sqrt(lambda);
     q1 = x1 * x0 / s;
-    q2 = x1 * (x1 * vr * sin_x0 - k0 * x2 * x2) / s;
+    q2 = x1 * (x1 * vr * sin_x0 - x2 * u2) / s;
   } else {
     // both quotients are O(s); q2 is O(s^2) so its rate vanishes too
     s = T(0.0);
@@ -57,8 +81,8 @@ void paper_law(const PaperControllerParams& p, T sin_t, T cos_t, const ErrorT<T>
   // (14b) with NOTES item 4
   const T alpha = 1.0 - eh * inv_d * (x2 + q1 * inv_d);
   const T beta = eps * inv_d * ((hdot * x1 + h * (wr * x2 + vr * sin_x0)) - h * q2 * inv_d);
-  v = -k0 * x2 + vr * cos_x0;
-  w = wr + beta / alpha + k1 * xbar0;
+  v = -u2 + vr * cos_x0;
+  w = wr + beta / alpha + soft_clip(k1 * xbar0, p.max_feedback_turn_rate_rad_per_s);
   if (in) {
     *in = {value_of(x0),    value_of(x1),    value_of(x2),     value_of(lambda),
            value_of(h),     value_of(xbar0), value_of(alpha),  value_of(beta)};
@@ -112,6 +136,10 @@ void PaperControllerParams::validate(const char* prefix) const {
                            " must be < 8/9 so that alpha stays > 0");
   }
   check(std::isfinite(t0_s), prefix, "t0_s", t0_s, "must be finite");
+  check(max_feedback_speed_m_per_s > 0.0, prefix, "max_feedback_speed_m_per_s",
+        max_feedback_speed_m_per_s, "must be > 0 (or absent: unbounded)");
+  check(max_feedback_turn_rate_rad_per_s > 0.0, prefix, "max_feedback_turn_rate_rad_per_s",
+        max_feedback_turn_rate_rad_per_s, "must be > 0 (or absent: unbounded)");
 }
 
 PaperVelocityController::PaperVelocityController(const PaperControllerParams& p) : p_(p) {

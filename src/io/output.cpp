@@ -13,13 +13,13 @@
 namespace nhtrack {
 namespace fs = std::filesystem;
 
-std::string trace_csv_header(int np) {
+std::string trace_csv_header(int np, bool wheel_friction) {
   std::string h =
       "t_s,x_m,y_m,theta_rad,x_r_m,y_r_m,theta_r_rad,v_r_m_per_s,w_r_rad_per_s,"
       "x_e_m,y_e_m,theta_e_rad,v_m_per_s,w_rad_per_s,v_star_m_per_s,w_star_rad_per_s,"
       "tau_bar_1_n,tau_bar_2_n_m,tau_right_n_m,tau_left_n_m,"
       "M_hat_kg,I_hat_kg_m2";
-  if (np == 4) h += ",b_v_hat_n_s_per_m,b_w_hat_n_m_s";
+  if (np == 4) h += wheel_friction ? ",c_hat_n_m,d_hat_n_m_s" : ",b_v_hat_n_s_per_m,b_w_hat_n_m_s";
   h += ",tau_m_hat_0,tau_m_hat_1,tau_m_hat_2,tau_d_1_n,tau_d_2_n_m,saturated\n";
   return h;
 }
@@ -38,8 +38,8 @@ void trace_row_values(const TraceRow& r, int np, double* out) {
   *o = r.saturated ? 1.0 : 0.0;
 }
 
-std::string trace_csv(const Trace& rows, int np, bool with_believed) {
-  std::string out = trace_csv_header(np);
+std::string trace_csv(const Trace& rows, int np, bool with_believed, bool wheel_friction) {
+  std::string out = trace_csv_header(np, wheel_friction);
   if (with_believed) {
     out.pop_back();
     out += ",x_believed_m,y_believed_m,theta_believed_rad\n";
@@ -111,7 +111,9 @@ std::string summary_json(const Summary& s) {
                    {"estimate_drift_per_h", {{"M_hat_kg", s.estimate_drift_per_h(0)},
                                              {"I_hat_kg_m2", s.estimate_drift_per_h(1)}}},
                    {"peak_wheel_torque_window_n_m", s.peak_wheel_torque_window_n_m},
-                   {"torque_chatter_rms_n_m", or_null(true, s.torque_chatter_rms_n_m)}};
+                   {"torque_chatter_rms_n_m", or_null(true, s.torque_chatter_rms_n_m)},
+                   {"drift_window_peak_wheel_torque_n_m", s.drift_window_peak_wheel_torque_n_m},
+                   {"drift_window_rms_position_error_m", s.drift_window_rms_position_error_m}};
   if (s.sensed)
     j["believed"] = {{"rms_error", triple(s.believed_rms_error)},
                      {"max_position_error_window_m", s.believed_max_position_error_window_m},

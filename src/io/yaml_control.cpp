@@ -4,6 +4,7 @@
 // mapping. Across layers (file, then --set overrides) the later form replaces the earlier one.
 // `show` emits only the form in use, and only the options that are on, so that the scenarios
 // of the paper print as before.
+#include <cmath>
 #include <limits>
 
 #include "yaml_reader.hpp"
@@ -11,7 +12,9 @@
 namespace nhtrack::detail {
 namespace {
 
-const std::vector<std::string> kPaperKeys = {"k0_per_s", "k1_per_s", "epsilon", "gamma", "t0_s"};
+const std::vector<std::string> kPaperKeys = {"k0_per_s", "k1_per_s", "epsilon", "gamma", "t0_s",
+                                             "max_feedback_speed_m_per_s",
+                                             "max_feedback_turn_rate_rad_per_s"};
 const std::vector<std::string> kKanayamaKeys = {"kx_per_s", "ky_per_m2", "ktheta_per_m"};
 const std::vector<std::string> kFinalApproachKeys = {"final_approach", "handover", "polar"};
 const std::vector<std::string> kPolarGainKeys = {"k_rho_per_s", "k_alpha_per_s", "h"};
@@ -90,6 +93,48 @@ void read_projection(Reader& r, const YAML::Node& n, const std::string& f,
         });
 }
 
+void read_wheel_friction(Reader& r, const YAML::Node& n, const std::string& f,
+                         AdaptiveTorqueParams& p) {
+  r.map(n, f, {"enabled", "sign_smoothing_rad_per_s"},
+        [&](const std::string& k, const YAML::Node& v, const std::string& path) {
+          if (k == "enabled") {
+            p.wheel_friction.enabled = r.boolean(v, path);
+            if (!p.wheel_friction.enabled && !p.model_friction) p.theta_hat0.tail<2>().setZero();
+          } else {
+            p.wheel_friction.sign_smoothing_rad_per_s = r.number(v, path);
+          }
+        });
+}
+
+void read_robust(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveTorqueParams& p) {
+  RobustAdaptation& a = p.robust;
+  r.map(n, f,
+        {"leakage", "sigma_per_s", "e_modification_per_m", "theta0", "dead_zone_m_per_s",
+         "excitation_threshold", "regressor_velocity_time_constant_s"},
+        [&](const std::string& k, const YAML::Node& v, const std::string& path) {
+          if (k == "leakage") {
+            const std::string c = r.choice(v, path, {"none", "sigma", "e_modification"});
+            a.leakage = c == "none"    ? Leakage::kNone
+                        : c == "sigma" ? Leakage::kSigma
+                                       : Leakage::kEModification;
+          } else if (k == "theta0") {
+            const int np = p.num_params();
+            const auto t = r.numbers(v, path, {static_cast<std::size_t>(np)});
+            a.theta0.setConstant(std::numeric_limits<double>::quiet_NaN());
+            for (int i = 0; i < np; ++i) a.theta0(i) = t[static_cast<std::size_t>(i)];
+          } else if (k == "excitation_threshold") {
+            const auto t = r.numbers(v, path, {2});
+            a.excitation_threshold = Vec2(t[0], t[1]);
+          } else {
+            const double x = r.number(v, path);
+            if (k == "sigma_per_s") a.sigma_per_s = x;
+            else if (k == "e_modification_per_m") a.e_modification_per_m = x;
+            else if (k == "dead_zone_m_per_s") a.dead_zone_m_per_s = x;
+            else a.regressor_velocity_time_constant_s = x;
+          }
+        });
+}
+
 }  // namespace
 
 void read_velocity_controller(Reader& r, const YAML::Node& n, const std::string& f,
@@ -127,6 +172,10 @@ void read_velocity_controller(Reader& r, const YAML::Node& n, const std::string&
       s.paper.gamma = x;
     else if (k == "t0_s")
       s.paper.t0_s = x;
+    else if (k == "max_feedback_speed_m_per_s")
+      s.paper.max_feedback_speed_m_per_s = x;
+    else if (k == "max_feedback_turn_rate_rad_per_s")
+      s.paper.max_feedback_turn_rate_rad_per_s = x;
     else if (k == "kx_per_s")
       s.kanayama.kx_per_s = x;
     else if (k == "ky_per_m2")
@@ -143,17 +192,25 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
            "cannot be given together with " + f +
                ".kp (K_p is either bandwidth_rad_per_s * diag(nominal_mass_kg, "
                "nominal_yaw_inertia_kg_m2) or kp)");
+  // the number of parameters first, whatever the order of the keys (gamma, theta_hat0 and
+  // robust.theta0 have p entries)
+  if (n.IsMap()) {
+    if (n["model_friction"]) p.model_friction = r.boolean(n["model_friction"], f + ".model_friction");
+    const YAML::Node wf = n["wheel_friction"];
+    if (wf && wf.IsMap() && wf["enabled"])
+      p.wheel_friction.enabled = r.boolean(wf["enabled"], f + ".wheel_friction.enabled");
+  }
   r.map(n, f,
         {"adaptive", "model_friction", "kp", "bandwidth_rad_per_s", "nominal_mass_kg",
          "nominal_yaw_inertia_kg_m2", "gamma", "p", "e", "f", "theta_hat0", "tau_m_hat0",
-         "projection"},
+         "projection", "wheel_friction", "robust"},
         [&](const std::string& k, const YAML::Node& v, const std::string& path) {
           const int np = p.num_params();
           if (k == "adaptive")
             p.adaptive = r.boolean(v, path);
           else if (k == "model_friction") {
             p.model_friction = r.boolean(v, path);
-            if (!p.model_friction) p.theta_hat0.tail<2>().setZero();
+            if (!p.model_friction && !p.wheel_friction.enabled) p.theta_hat0.tail<2>().setZero();
           } else if (k == "kp") {
             // explicit gains replace a bandwidth given in an earlier layer
             p.kp = r.square(v, path, 2);
@@ -168,6 +225,10 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
             p.nominal_yaw_inertia_kg_m2 = positive_number(r, v, path);
           else if (k == "projection")
             read_projection(r, v, path, p);
+          else if (k == "wheel_friction")
+            read_wheel_friction(r, v, path, p);
+          else if (k == "robust")
+            read_robust(r, v, path, p);
           else if (k == "gamma") {
             p.gamma = Mat4::Identity();
             p.gamma.topLeftCorner(np, np) = r.square(v, path, np);
@@ -213,6 +274,10 @@ void emit_velocity_controller(YAML::Emitter& em, const VelocityControllerSpec& v
     emit_num(em, "epsilon", vc.paper.epsilon);
     emit_num(em, "gamma", vc.paper.gamma);
     emit_num(em, "t0_s", vc.paper.t0_s);
+    if (std::isfinite(vc.paper.max_feedback_speed_m_per_s))
+      emit_num(em, "max_feedback_speed_m_per_s", vc.paper.max_feedback_speed_m_per_s);
+    if (std::isfinite(vc.paper.max_feedback_turn_rate_rad_per_s))
+      emit_num(em, "max_feedback_turn_rate_rad_per_s", vc.paper.max_feedback_turn_rate_rad_per_s);
   } else if (vc.kind == VelocityControllerKind::kKanayama) {
     emit_num(em, "kx_per_s", vc.kanayama.kx_per_s);
     emit_num(em, "ky_per_m2", vc.kanayama.ky_per_m2);
@@ -254,6 +319,28 @@ void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc) {
     em << YAML::Key << "enabled" << YAML::Value << true;
     emit_vector(em, "mass_kg", tc.projection_mass_kg, 2);
     emit_vector(em, "yaw_inertia_kg_m2", tc.projection_yaw_inertia_kg_m2, 2);
+    em << YAML::EndMap;
+  }
+  if (tc.wheel_friction.enabled) {
+    em << YAML::Key << "wheel_friction" << YAML::Value << YAML::BeginMap;
+    em << YAML::Key << "enabled" << YAML::Value << true;
+    emit_num(em, "sign_smoothing_rad_per_s", tc.wheel_friction.sign_smoothing_rad_per_s);
+    em << YAML::EndMap;
+  }
+  const RobustAdaptation& a = tc.robust;
+  if (a.any()) {
+    em << YAML::Key << "robust" << YAML::Value << YAML::BeginMap;
+    em << YAML::Key << "leakage" << YAML::Value
+       << (a.leakage == Leakage::kNone    ? "none"
+           : a.leakage == Leakage::kSigma ? "sigma"
+                                          : "e_modification");
+    if (a.leakage == Leakage::kSigma) emit_num(em, "sigma_per_s", a.sigma_per_s);
+    if (a.leakage == Leakage::kEModification)
+      emit_num(em, "e_modification_per_m", a.e_modification_per_m);
+    if (a.leakage != Leakage::kNone) emit_vector(em, "theta0", a.theta0, np);
+    emit_num(em, "dead_zone_m_per_s", a.dead_zone_m_per_s);
+    emit_vector(em, "excitation_threshold", a.excitation_threshold, 2);
+    emit_num(em, "regressor_velocity_time_constant_s", a.regressor_velocity_time_constant_s);
     em << YAML::EndMap;
   }
   em << YAML::EndMap;

@@ -107,6 +107,12 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
   PendingCommand applied{0.0, Vec2::Zero(), WheelTorques{}};  // zero torque until the first arrives
   const bool exact_hold = sc.control.estimator_update == EstimatorUpdate::kExactHold;
   HoldMap hold;
+  // torque_controller.robust.regressor_velocity_time_constant_s: dx2*/dt along a low-pass of
+  // the measured velocity (exact first-order filter over one period)
+  const double reg_tau = sc.torque_controller.robust.regressor_velocity_time_constant_s;
+  const bool reg_filter = reg_tau > 0.0;
+  const double reg_alpha = reg_filter ? -std::expm1(-1.0 / (rate * reg_tau)) : 1.0;
+  Velocity x2_reg{};
   if (opt.record_trace)
     res.trace.reserve(static_cast<std::size_t>(sc.duration_s / std::max(dt_out, 1.0 / rate)) + 2);
   for (long k = 0; k <= n; ++k) {
@@ -119,14 +125,23 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
     o.error = tracking_error(q, o.ref, o.trig);
     o.x2 = x2;
     if (truth) {
-      compute(loop.velocity_controller(), t, q, x2, o.ref, o.trig, o.cmd);
+      if (k == 0) x2_reg = x2;
+      compute(loop.velocity_controller(), t, q, reg_filter ? x2_reg : x2, o.ref, o.trig, o.cmd);
       torque.compute(x2, o.cmd, theta_hat, tau_m_hat, o.torque);
     } else {
       if (k == 0) sensors.start(q, x2, plant.wheel_angles(), meas);
       else sensors.sample(t, q, x2, plant.wheel_angles(), meas);
+      if (k == 0) x2_reg = meas.x2;
       trig_m = shared_trig(t, meas.pose, o.ref);
-      compute(loop.velocity_controller(), t, meas.pose, meas.x2, o.ref, trig_m, o.cmd);
+      compute(loop.velocity_controller(), t, meas.pose, reg_filter ? x2_reg : meas.x2, o.ref,
+              trig_m, o.cmd);
       torque.compute(meas.x2, o.cmd, theta_hat, tau_m_hat, o.torque);
+    }
+    // the regressor's velocity: the low-pass state before this sample, then this sample enters
+    if (reg_filter) {
+      const Velocity& in = truth ? x2 : meas.x2;
+      x2_reg.v += reg_alpha * (in.v - x2_reg.v);
+      x2_reg.w += reg_alpha * (in.w - x2_reg.w);
     }
     o.saturated = saturate_wheels(sc.robot, limit, o.torque.tau_bar, o.wheels);
     if (resolution > 0.0) {

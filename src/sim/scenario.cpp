@@ -173,7 +173,8 @@ void finite(const char* field, double v) {
 void Scenario::validate() const {
   robot.validate("robot");
   velocity_controller.validate(build_reference());
-  torque_controller.validate("torque_controller");
+  torque_controller.with_geometry(robot.wheel_radius_m, robot.half_track_m)
+      .validate("torque_controller");
   disturbance.validate("disturbance");
   kinematic_disturbance.validate("kinematic_disturbance");
   finite("initial_state.x_m", initial_state.x_m);
@@ -220,6 +221,10 @@ void Scenario::validate() const {
                        "must be between 0 and 1 s");
   sensing.validate(rate);
   actuator.validate();
+  if (rate == 0.0 && torque_controller.robust.regressor_velocity_time_constant_s > 0.0)
+    throw InvalidInput("torque_controller.robust.regressor_velocity_time_constant_s",
+                       format_number(torque_controller.robust.regressor_velocity_time_constant_s),
+                       "needs the sampled-data loop: set control.rate_hz (10 to 10000 Hz)");
   if (rate == 0.0 && !ideal_sensing_and_actuation()) {
     // name the key that asked for the sampled-data loop
     std::string field, value;

@@ -59,12 +59,14 @@ class SummaryAccumulator {
     conv_.window_start_s = std::max(0.0, conv_.window_start_s);
     drift_from_ = sc.duration_s - std::min(sc.goal.drift_window_s, 0.5 * sc.duration_s);
     sensed_ = !sc.sensing.is_truth();
+    wheel_friction_ = sc.torque_controller.wheel_friction.enabled;
   }
 
   // a control sample of the sampled-data loop (peak in the window, chatter)
   void add_sample(double t, const Observation& o) {
-    if (t >= conv_.window_start_s - 1e-12)
-      window_peak_ = std::max({window_peak_, std::abs(o.wheels.right_n_m), std::abs(o.wheels.left_n_m)});
+    const double peak = std::max(std::abs(o.wheels.right_n_m), std::abs(o.wheels.left_n_m));
+    if (t >= conv_.window_start_s - 1e-12) window_peak_ = std::max(window_peak_, peak);
+    if (t >= drift_from_ - 1e-12) drift_peak_ = std::max(drift_peak_, peak);
     if (has_prev_) {
       const double dr = o.wheels.right_n_m - prev_wheels_.right_n_m;
       const double dl = o.wheels.left_n_m - prev_wheels_.left_n_m;
@@ -129,6 +131,9 @@ class SummaryAccumulator {
       d_i_ += x[6];
       d_tm_ += u * x[5];
       d_ti_ += u * x[6];
+      d_pos_sq_ += ex * ex + ey * ey;
+      if (!sampled_)
+        drift_peak_ = std::max({drift_peak_, std::abs(o.wheels.right_n_m), std::abs(o.wheels.left_n_m)});
     }
     if (!sampled_ && t >= conv_.window_start_s - 1e-12)
       window_peak_ = std::max({window_peak_, std::abs(o.wheels.right_n_m), std::abs(o.wheels.left_n_m)});
@@ -151,6 +156,7 @@ class SummaryAccumulator {
     s.peak_abs_tau_bar = peak_tau_;
     s.peak_abs_wheel_torque = peak_wheel_;
     s.num_params = num_params_;
+    s.wheel_friction = wheel_friction_;
     s.final_theta_hat = Vec4(x[5], x[6], x[7], x[8]);
     s.final_tau_m_hat = Vec3(x[9], x[10], x[11]);
     s.final_state = x;
@@ -166,6 +172,8 @@ class SummaryAccumulator {
       s.estimate_drift_per_h = 3600.0 * Vec2((nd * d_tm_ - d_t_ * d_m_) / den,
                                              (nd * d_ti_ - d_t_ * d_i_) / den);
     s.peak_wheel_torque_window_n_m = window_peak_;
+    s.drift_window_peak_wheel_torque_n_m = drift_peak_;
+    s.drift_window_rms_position_error_m = d_n_ > 0 ? std::sqrt(d_pos_sq_ / nd) : 0.0;
     s.torque_chatter_rms_n_m = chatter_n_ > 0 ? std::sqrt(chatter_sq_ / static_cast<double>(chatter_n_))
                                : sampled_   ? 0.0
                                             : std::numeric_limits<double>::quiet_NaN();
@@ -197,11 +205,13 @@ class SummaryAccumulator {
   long d_n_ = 0;
   double d_t_ = 0, d_tt_ = 0, d_m_ = 0, d_i_ = 0, d_tm_ = 0, d_ti_ = 0;
   double window_peak_ = 0.0;
+  double drift_peak_ = 0.0, d_pos_sq_ = 0.0;
   WheelTorques prev_wheels_;
   bool has_prev_ = false, sampled_ = false;
   double chatter_sq_ = 0.0;
   long chatter_n_ = 0;
   bool sensed_ = false;
+  bool wheel_friction_ = false;
   ErrorTriple b_sq_;
   long b_n_ = 0;
   double b_final_ = 0.0, b_window_ = 0.0;

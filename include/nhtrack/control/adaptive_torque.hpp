@@ -43,6 +43,41 @@
 // Euler step): clamping to a box is the Gamma-metric projection for such a Gamma, and it never
 // increases |Theta_hat - Theta|_Gamma.
 //
+// Wheel friction in the regressor (optional, wheel_friction.enabled; beyond the paper). With the
+// same Coulomb level c [N m] and viscous coefficient d [N m s] at each wheel, a wheel at speed
+// omega_j [rad/s] loses c sgn(omega_j) + d omega_j. Through tau_bar = ((tau_R + tau_L)/r,
+// R (tau_R - tau_L)/r) (r wheel radius, R half track) that is Y_f (c, d) with the columns
+//   Y_c = [ (s_R + s_L) / r,  R (s_R - s_L) / r ],  s_j = tanh(omega*_j / omega_s)
+//   Y_d = [ 2 v* / r^2,       2 R^2 w* / r^2    ]
+// where omega*_j = (v* +- R w*) / r are the commanded wheel speeds and omega_s [rad/s] the
+// smoothing speed. Both columns are taken of the commanded motion: the Coulomb term is then
+// there at breakaway, is smooth so that it cannot chatter through zero speed, and neither
+// column carries the velocity noise that is in e (which would bias c_hat and d_hat, as the
+// paper's Y biases M_hat, docs/robustness.md). Theta = (M, I, c, d) (p = 4, in place of the
+// paper's (b_v, b_w); the two cannot be combined). Against the true friction the difference is
+// d (x2* - x2) = -d e, extra damping, plus c times a bounded sign error, a bounded disturbance
+// in the V of (19) (docs/derivation.md section 15).
+//
+// Robust adaptation (optional, robust.*; Ioannou and Sun, Robust Adaptive Control, 1996,
+// sections 8.4-8.5; docs/derivation.md section 15). With the raw rate r = -Gamma^{-1} Y^T e and
+// the wheel-speed norm |e|_w = sqrt(e_v^2 + (R e_w)^2) [m/s]:
+//   leakage sigma:           dTheta_hat/dt = g r - sigma (Theta_hat - theta0)          [sigma 1/s]
+//   leakage e_modification:  dTheta_hat/dt = g r - sigma_e |e|_w (Theta_hat - theta0)  [sigma_e 1/m]
+//   continuous dead zone:    g = max(0, 1 - d0 / |e|_w)    (g = 1 without a dead zone) [d0 m/s]
+//   excitation gate:         the M rate is multiplied by clamp(|dv*/dt| / a_v - 1, 0, 1), the I
+//                            rate by clamp(|dw*/dt| / a_w - 1, 0, 1): a direction that the
+//                            regressor does not excite (a circle at constant speed) is frozen
+//                            instead of being driven by noise [a_v m/s^2, a_w rad/s^2].
+// theta0 is the nominal estimate the leakage pulls toward (not 0). Leakage makes
+//   dV/dt <= -e^T K_p e + e^T tau_l - sigma/2 |Theta_tilde|_Gamma^2 + sigma/2 |Theta - theta0|_Gamma^2
+// (plus the internal-model term), so Theta_hat is bounded for any bounded e and noise, at the
+// price of a bias toward theta0. The gate and the dead zone scale r by g in [0, 1]: where
+// g < 1 the cross term (1 - g) Theta_tilde^T Y^T e is no longer cancelled in dV/dt, so they
+// freeze the estimates where the error is noise or the regressor is not excited, and the
+// boundedness of Theta_hat rests on the leakage or the projection (hence the recommended
+// profile combines them). The internal model (20) is not gated: it is the loop's integral
+// action.
+//
 // Estimates are ODE state owned by the caller (the simulator integrates them with the plant);
 // this class holds only immutable parameters and their precomputed inverses.
 #pragma once
@@ -54,7 +89,32 @@
 
 namespace nhtrack {
 
-constexpr int kMaxParams = 4;  // (M, I, b_v, b_w)
+constexpr int kMaxParams = 4;  // (M, I, b_v, b_w), or (M, I, c, d) with wheel friction
+
+enum class Leakage { kNone, kSigma, kEModification };
+
+struct WheelFrictionModel {
+  bool enabled = false;
+  double sign_smoothing_rad_per_s = 0.1;  // omega_s > 0
+};
+
+struct RobustAdaptation {
+  Leakage leakage = Leakage::kNone;
+  double sigma_per_s = 0.0;         // leakage sigma [1/s]
+  double e_modification_per_m = 0.0;  // leakage e_modification sigma_e [1/m]
+  // nominal estimate the leakage pulls toward; NaN = not given (required with leakage)
+  Vec4 theta0 = Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
+  double dead_zone_m_per_s = 0.0;   // d0 on |e|_w; 0 = off
+  Vec2 excitation_threshold = Vec2::Zero();  // (a_v [m/s^2], a_w [rad/s^2]); 0 = off
+  // sampled-data loop only: dx2*/dt is taken along a first-order low-pass of the measured
+  // velocity, read BEFORE the current sample enters it, so that its noise is not the noise
+  // of the current e (0 = along the measured velocity, the paper's choice)
+  double regressor_velocity_time_constant_s = 0.0;
+  bool any() const {
+    return leakage != Leakage::kNone || dead_zone_m_per_s > 0.0 ||
+           (excitation_threshold.array() > 0.0).any() || regressor_velocity_time_constant_s > 0.0;
+  }
+};
 
 struct AdaptiveTorqueParams {
   bool adaptive = true;
@@ -75,15 +135,26 @@ struct AdaptiveTorqueParams {
   Vec2 projection_mass_kg = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
   Vec2 projection_yaw_inertia_kg_m2 = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
 
-  int num_params() const { return model_friction ? 4 : 2; }
+  WheelFrictionModel wheel_friction;
+  RobustAdaptation robust;
+  // the geometry the controller assumes (the scenario's robot.wheel_radius_m, half_track_m),
+  // set by with_geometry; needed by wheel_friction, the dead zone and e_modification
+  double wheel_radius_m = std::numeric_limits<double>::quiet_NaN();
+  double half_track_m = std::numeric_limits<double>::quiet_NaN();
+
+  int num_params() const { return model_friction || wheel_friction.enabled ? 4 : 2; }
   // K_p actually used: omega diag(M_nominal, I_nominal) with a bandwidth, else kp.
   Mat2 effective_kp() const;
   // Throws InvalidInput unless all entries are finite, K_p, Gamma (p x p block) and P are
   // symmetric positive definite, P E + E^T P is negative semidefinite, the bandwidth and
   // nominals are given together (both nominals > 0 when the bandwidth is > 0, none without
   // it), and with projection: both boxes given with min < max, Theta_hat(0) inside them, and
-  // Gamma not coupling M or I with another parameter.
+  // Gamma not coupling M or I with another parameter; wheel friction not combined with
+  // model_friction, with omega_s > 0; the geometry set (with_geometry) where needed; robust: rates and
+  // thresholds finite and >= 0, theta0 given (p entries) with a leakage.
   void validate(const char* prefix = "torque_controller") const;
+  // A copy with wheel_friction's geometry set from the robot the controller assumes.
+  AdaptiveTorqueParams with_geometry(double wheel_radius_m, double half_track_m) const;
 };
 
 struct TorqueOutput {
@@ -119,6 +190,8 @@ class AdaptiveTorqueController {
  private:
   AdaptiveTorqueParams p_;
   Mat2 kp_;  // effective_kp()
+  int np_ = 2;
+  bool robust_ = false;  // a dead zone, a gate or a leakage is on
   Vec4 lo_ = Vec4::Constant(-std::numeric_limits<double>::infinity());  // box (projection)
   Vec4 hi_ = Vec4::Constant(std::numeric_limits<double>::infinity());
   Mat4 gamma_inv_;  // inverse of the p x p block, zero elsewhere

@@ -76,6 +76,7 @@
 // sigma depends on time only, so the hand-over cannot chatter; x2* and dx2*/dt are continuous.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <variant>
 
@@ -120,8 +121,20 @@ struct PaperControllerParams {
   double epsilon = 1.0 / 3.0;
   double gamma = 0.5;
   double t0_s = 0.0;
+  // Bounded commands (beyond the paper; infinity = the paper's law): the feedback terms k0 x2
+  // of (14a) and k1 xbar0 of (14b) pass through a soft clip, the identity for |u| <= lim/2 and
+  // lim/2 (1 + tanh((|u| - lim/2)/(lim/2))) sgn u beyond (C^2, odd, slope in (0, 1]), and the
+  // k0 x2^2 of beta becomes x2 clip(k0 x2) (it comes from dx2/dt). Then along the kinematic
+  // loop d(x1^2 + x2^2)/2/dt = -x2 clip(k0 x2) + x1 v_r sin x0 and dxbar0/dt =
+  // -alpha clip(k1 xbar0): the same argument as the paper's with a sector nonlinearity
+  // (u clip(u) > 0 for u != 0) in place of the linear gains, so convergence from any start is
+  // kept, and |v* - v_r cos x0| < lim_v, |w* - w_r - beta/alpha| < lim_w (docs/derivation.md
+  // section 16). Near the reference (|k0 x2| <= lim_v / 2, |k1 xbar0| <= lim_w / 2) the law is
+  // exactly the paper's.
+  double max_feedback_speed_m_per_s = std::numeric_limits<double>::infinity();
+  double max_feedback_turn_rate_rad_per_s = std::numeric_limits<double>::infinity();
   // Throws InvalidInput unless k0, k1 > 0, 0 < gamma < 1, eps > 0, eps (1 + gamma) < 8/9,
-  // t0 finite.
+  // t0 finite, the feedback bounds > 0.
   void validate(const char* prefix = "velocity_controller") const;
 };
 

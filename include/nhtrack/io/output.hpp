@@ -13,10 +13,12 @@
 namespace nhtrack {
 
 // CSV header with units, e.g. "t_s,x_m,y_m,...". p = number of estimated parameters.
-std::string trace_csv_header(int num_params);
+// with_wheel_friction: Theta_hat[2], [3] are (c [N m], d [N m s]) (torque_controller.wheel_friction)
+std::string trace_csv_header(int num_params, bool with_wheel_friction = false);
 // with_believed: three more columns at the end, the pose the controller read
 // (x_believed_m, y_believed_m, theta_believed_rad), for runs whose sensing is not truth
-std::string trace_csv(const Trace& rows, int num_params, bool with_believed = false);
+std::string trace_csv(const Trace& rows, int num_params, bool with_believed = false,
+                      bool with_wheel_friction = false);
 // The values of one trace.csv row, in the header's order (theta_e wrapped to (-pi, pi],
 // saturated as 1 or 0); out must hold trace_column_count(num_params) values.
 constexpr int trace_column_count(int num_params) { return 26 + num_params; }

@@ -123,6 +123,7 @@ struct Summary {
   Vec2 peak_abs_tau_bar = Vec2::Zero();
   WheelTorques peak_abs_wheel_torque;
   int num_params = 2;
+  bool wheel_friction = false;  // Theta_hat[2], [3] are (c, d), not (b_v, b_w)
   Vec4 final_theta_hat = Vec4::Zero();
   Vec3 final_tau_m_hat = Vec3::Zero();
   State final_state{};
@@ -141,8 +142,12 @@ struct Summary {
   //   drift window [T - W, T], W = min(goal.drift_window_s, T/2), in units per hour;
   //   peak |wheel torque| over the control samples (grid points when continuous) of the
   //   judgement window; torque chatter: RMS over control samples of the change of each wheel
-  //   torque from the previous sample [N m] (NaN when continuous).
+  //   torque from the previous sample [N m] (NaN when continuous); over the drift window: the
+  //   peak |wheel torque| (control samples, grid points when continuous) and the RMS true
+  //   position error over the grid points [m].
   double drift_window_start_s = 0.0;
+  double drift_window_peak_wheel_torque_n_m = 0.0;
+  double drift_window_rms_position_error_m = 0.0;
   Vec2 estimate_drift_per_h = Vec2::Zero();  // (kg/h, kg m^2/h)
   double peak_wheel_torque_window_n_m = 0.0;
   double torque_chatter_rms_n_m = std::numeric_limits<double>::quiet_NaN();
