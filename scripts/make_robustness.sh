@@ -2,7 +2,9 @@
 # Regenerates the discretisation table of docs/robustness.md: `circle` and `figure_eight`, 1 h
 # at each control rate with the paper's gains and perfect sensing, with the estimator advanced
 # by forward Euler (control.estimator_update: euler, the default) and exactly over the hold
-# (exact_hold). Output grid 1 s, so that each run is cheap. Prints Markdown rows.
+# (exact_hold). Output grid 1 s, so that each run is cheap. Prints Markdown rows; then the
+# tables of the robust options (scripts/make_field.py: the field profile side by side with the
+# faithful controller, noise seeds, field_park, latency margin, far starts, lowest rates).
 # usage: bash scripts/make_robustness.sh [NHTRACK_BINARY]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -35,3 +37,4 @@ PY
     done
   done
 done
+/usr/bin/python3 scripts/make_field.py "$bin"

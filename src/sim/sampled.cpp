@@ -56,7 +56,7 @@ struct PendingCommand {
 
 // The internal model (20) over a hold interval h with its forcing b = P^{-1} F^T e held:
 // tau_m_hat(t + h) = Phi tau_m_hat + Psi b, Phi = e^{E h}, Psi = int_0^h e^{E s} ds (from the
-// exponential of the augmented matrix [[E, I], [0, 0]] h). docs/derivation.md section 13.
+// exponential of the augmented matrix [[E, I], [0, 0]] h). docs/derivation.md section 14.
 struct HoldMap {
   Mat3 phi = Mat3::Identity();
   Mat3 psi = Mat3::Zero();
