@@ -25,6 +25,8 @@ packages=(
 )
 # the tests of the replay pages and videos (not needed for the command alone)
 if [ ${#target[@]} -eq 0 ]; then packages+=(chromium python3-pil); fi
+# tests/slurm_test.sh runs the Slurm job array on a one-node Slurm (not needed for the command)
+if [ ${#target[@]} -eq 0 ]; then packages+=(slurm-wlm munge); fi
 # scripts/make_performance.sh counts instructions with callgrind
 case " $* " in *NHTRACK_BUILD_BENCHMARKS=ON*) packages+=(valgrind) ;; esac
 missing=()

@@ -52,6 +52,10 @@ if(TARGET nhtrack_cli)
   add_test(NAME sweep_shards_merge_to_the_unsharded_result
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_shards_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(sweep_shards_merge_to_the_unsharded_result PROPERTIES TIMEOUT 600)
+  # the Slurm job array on a one-node Slurm started by the test (exit 77 = skipped without Slurm)
+  add_test(NAME sweep_slurm_array_on_a_local_slurm
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(sweep_slurm_array_on_a_local_slurm PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
 
 add_test(NAME install_find_package

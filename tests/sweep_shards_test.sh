@@ -40,10 +40,21 @@ done
 
 # the Slurm array script, one task at a time (the #SBATCH lines are comments to bash)
 sweep_args="circle --runs 23 --seed 5 --vary robot.mass_kg=rel(50%) --vary robot.yaw_inertia_kg_m2=uniform(2.5,7.5) --set duration_s=2"
-for id in 10 11 12; do
+# array task i runs shard i + 1; M from the full array 0-(M-1), or from SHARDS
+for id in 0 1; do
   NHTRACK="$bin" OUT="$tmp/slurm" SWEEP_ARGS="$sweep_args" SLURM_ARRAY_TASK_ID=$id \
-    SLURM_ARRAY_TASK_MIN=10 SLURM_ARRAY_TASK_COUNT=3 bash "$src/scripts/sweep_slurm.sbatch" > /dev/null
+    SLURM_ARRAY_TASK_MIN=0 SLURM_ARRAY_TASK_MAX=2 SLURM_ARRAY_TASK_COUNT=3 bash "$src/scripts/sweep_slurm.sbatch" > /dev/null
 done
+# a re-run of task 2 alone: the array 2-2 does not say M, so SHARDS must
+rc=0
+NHTRACK="$bin" OUT="$tmp/slurm" SWEEP_ARGS="$sweep_args" SLURM_ARRAY_TASK_ID=2 \
+  SLURM_ARRAY_TASK_MIN=2 SLURM_ARRAY_TASK_MAX=2 SLURM_ARRAY_TASK_COUNT=1 \
+  bash "$src/scripts/sweep_slurm.sbatch" > /dev/null 2> "$tmp/err" || rc=$?
+[ "$rc" -eq 2 ] && grep -q "give SHARDS=M" "$tmp/err" || fail "a partial array without SHARDS: exit $rc, $(cat "$tmp/err")"
+[ ! -e "$tmp/slurm/shards/3" ] || fail "a rejected task wrote a shard"
+NHTRACK="$bin" OUT="$tmp/slurm" SWEEP_ARGS="$sweep_args" SLURM_ARRAY_TASK_ID=2 \
+  SLURM_ARRAY_TASK_MIN=2 SLURM_ARRAY_TASK_MAX=2 SLURM_ARRAY_TASK_COUNT=1 SHARDS=3 \
+  bash "$src/scripts/sweep_slurm.sbatch" > /dev/null
 "$bin" merge "$tmp/slurm/shards/"* --out "$tmp/slurm" > /dev/null
 cmp "$tmp/whole/runs.csv" "$tmp/slurm/runs.csv" || fail "sweep_slurm.sbatch: runs.csv differs"
 same_json "$tmp/whole/sweep.json" "$tmp/slurm/sweep.json" || fail "sweep_slurm.sbatch: sweep.json differs"
