@@ -1,5 +1,7 @@
 // nhtrack sweep | merge
+#include <charconv>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <iostream>
@@ -16,21 +18,17 @@
 namespace nhtrack::cli {
 namespace {
 
+// K/M, digits only (no sign, space or exponent), 1 <= K <= M; M <= N is checked by the library
 void parse_shard(const std::string& shard, SweepOptions& opt) {
   const auto slash = shard.find('/');
+  auto whole = [](const std::string& t, int& v) {
+    if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos) return false;
+    const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+    return r.ec == std::errc() && r.ptr == t.data() + t.size();
+  };
   int k = 0, m = 0;
-  bool ok = slash != std::string::npos;
-  if (ok) {
-    try {
-      std::size_t p1 = 0, p2 = 0;
-      k = std::stoi(shard.substr(0, slash), &p1);
-      m = std::stoi(shard.substr(slash + 1), &p2);
-      ok = p1 == slash && p2 == shard.size() - slash - 1;
-    } catch (const std::exception&) {
-      ok = false;
-    }
-  }
-  if (!ok || m < 1 || k < 1 || k > m)
+  if (slash == std::string::npos || !whole(shard.substr(0, slash), k) ||
+      !whole(shard.substr(slash + 1), m) || m < 1 || k < 1 || k > m)
     throw InvalidInput("--shard", shard, "must be K/M with 1 <= K <= M (e.g. 2/8)");
   opt.shard_index = k;
   opt.shard_count = m;
@@ -62,6 +60,7 @@ int cmd_sweep(const SweepArgs& a) {
   const std::vector<VarySpec>& specs = plan.specs;
   SweepOptions& opt = plan.options;
   parse_shard(a.shard, opt);
+  sweep_shard_runs(opt);  // M <= N and the shard's size, before anything runs or is written
   for (const auto& w : plan.warnings) std::cerr << "nhtrack: warning: " << w << "\n";
   const std::string out = a.out.empty() ? "out/sweep-" + base.name : a.out;
   AtomicFileSet files(out);
@@ -90,6 +89,8 @@ int cmd_sweep(const SweepArgs& a) {
   ri.result = &r;
   ri.sweep_json = sj;
   ri.position_tolerance_m = base.goal.position_tolerance_m;
+  ri.heading_tolerance_rad = base.goal.heading_tolerance_rad;
+  ri.window_s = base.goal.window_s;
   ri.command = "nhtrack sweep " + a.scenario + " --runs " + std::to_string(opt.runs) +
                (a.seed_given ? " --seed " + std::to_string(a.seed) : std::string());
   for (const auto& v : a.vary) ri.command += " --vary '" + v + "'";
@@ -151,6 +152,11 @@ int cmd_sweep(const SweepArgs& a) {
 }
 
 int cmd_merge(const std::vector<std::string>& dirs, const std::string& out) {
+  // the merge must not overwrite one of its shards
+  std::error_code ec;
+  for (const auto& d : dirs)
+    if (std::filesystem::equivalent(d, out, ec))
+      throw InvalidInput("--out", out, "is the shard directory " + d + "; merge into another directory");
   std::string csv, js;
   merge_sweeps(dirs, csv, js);
   AtomicFileSet files(out);

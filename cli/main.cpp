@@ -121,7 +121,13 @@ int main(int argc, char** argv) {
   sweep->add_option("scenario", sa.scenario, "built-in name or YAML path")->required();
   sweep->add_option("--runs", sa.runs, "number of runs N (default: the grid size when every --vary is a grid)");
   sweep->add_option("--seed", sa.seed, "seed S; run i draws from splitmix64(S, i)")
-      ->each([&](const std::string&) { sa.seed_given = true; });
+      ->each([&](const std::string& v) {
+        // digits only: strtoull would wrap -1, clamp 2^64 and read 010 as octal
+        if (v.empty() || v.size() > 20 || v.find_first_not_of("0123456789") != std::string::npos ||
+            (v.size() == 20 && v > "18446744073709551615"))
+          throw CLI::ValidationError(v + ": must be a whole number in 0..18446744073709551615");
+        sa.seed_given = true;
+      });
   sweep->add_option("--vary", sa.vary,
                     "KEY=uniform(LO,HI) | KEY=rel(F or F%) | KEY=normal(MEAN,SD) | KEY=grid(V1,...); repeatable");
   sweep->add_option("--set", sa.sets, "override KEY=VALUE for every run; repeatable");

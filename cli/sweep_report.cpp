@@ -17,6 +17,20 @@ double final_error(const SweepRow& r) {
   return std::stod(format_number(std::hypot(r.summary.final_error.x_e, r.summary.final_error.y_e)));
 }
 bool reached_end(const SweepRow& r) { return r.status == "ok"; }
+// what the outcome was judged on, normalised: the worst of position error / its tolerance and
+// heading error / its tolerance over the judgement window (converged: <= 1 and window reached)
+double judged_ratio(const SweepRow& r) {
+  const auto& c = r.summary.convergence;
+  const double p = c.position_tolerance_m > 0 ? c.max_position_error_m / c.position_tolerance_m : 0.0;
+  const double h = c.heading_tolerance_rad > 0 ? c.max_heading_error_rad / c.heading_tolerance_rad : 0.0;
+  return std::stod(format_number(std::max(p, h)));
+}
+// a step of 1, 2 or 5 times a power of ten giving at most 8 ticks up to n (at least 1: counts)
+long count_step(long n) {
+  for (long step = 1;; step *= 10)
+    for (long f : {1L, 2L, 5L})
+      if (n <= 8 * f * step) return f * step;
+}
 
 std::string shell_word(const std::string& s) {
   const bool plain = !s.empty() && s.find_first_not_of(
@@ -77,7 +91,21 @@ std::string rerun_command(const SweepReportInput& in, const SweepRow& row) {
   return c;
 }
 
-std::string render_sweep_png(const SweepReportInput& in, const std::string& png_path) {
+namespace {
+// the goal; a varied tolerance or window is shown as its distribution
+std::string goal_text(const SweepReportInput& in) {
+  auto value = [&](const char* key, double base) {
+    for (const auto& sp : *in.specs)
+      if (sp.key == key) return sp.text.substr(sp.text.find('=') + 1);
+    return fmt(base);
+  };
+  return "position within " + value("goal.position_tolerance_m", in.position_tolerance_m) +
+         " m and heading within " + value("goal.heading_tolerance_rad", in.heading_tolerance_rad) +
+         " rad over the last " + value("goal.window_s", in.window_s) + " s";
+}
+}  // namespace
+
+std::string sweep_png_script(const SweepReportInput& in, const std::string& png_path) {
   const auto& rows = in.result->rows;
   const auto& specs = *in.specs;
   double lo = 1e300, hi = -1e300;
@@ -86,11 +114,12 @@ std::string render_sweep_png(const SweepReportInput& in, const std::string& png_
     if (r.status == "invalid_input") ++n_bad;
     else if (!reached_end(r)) ++n_div;
     else {
-      const double e = final_error(r);
+      const double e = judged_ratio(r);
       lo = std::min(lo, e), hi = std::max(hi, e), ++n_ok;
     }
   }
-  const double tol = in.position_tolerance_m;
+  // the tolerance is 1 on this axis
+  const double tol = 1.0;
   if (n_ok == 0) lo = hi = tol;
   lo = std::min(lo, tol), hi = std::max(hi, tol);
   const bool log = lo > 0 && hi / lo > 20;
@@ -104,15 +133,20 @@ std::string render_sweep_png(const SweepReportInput& in, const std::string& png_
   std::vector<long> conv(bins, 0), notc(bins, 0);
   for (const auto& r : rows) {
     if (!reached_end(r)) continue;
-    const double e = final_error(r), q = log ? std::log10(std::max(e, 1e-300)) : e;
+    const double e = judged_ratio(r), q = log ? std::log10(std::max(e, 1e-300)) : e;
     const int k = std::clamp(static_cast<int>((q - a) / (b - a) * bins), 0, bins - 1);
     (r.outcome == "converged" ? conv : notc)[static_cast<std::size_t>(k)]++;
   }
+  long tallest = 1;
+  for (int k = 0; k < bins; ++k)
+    tallest = std::max(tallest, conv[static_cast<std::size_t>(k)] + notc[static_cast<std::size_t>(k)]);
   const int panels = 1 + static_cast<int>(specs.size());
   const int cols = std::min(3, panels), nrows = (panels + cols - 1) / cols;
   std::ostringstream s;
-  s << "set terminal pngcairo size " << 520 * cols << "," << 400 * nrows + 40 << " font 'Sans,10'\n"
-    << "set output " << gp_quote(png_path) << "\nset grid\nset key top right box opaque\n";
+  // the legend below each panel, never over the bars; plain number labels (0.1, 1e-05)
+  s << "set terminal pngcairo size " << 520 * cols << "," << 430 * nrows + 60 << " font 'Sans,10'\n"
+    << "set output " << gp_quote(png_path) << "\nset grid\nset key below horizontal\n"
+    << "set format x '%g'\nset format y '%g'\n";
   s << "$H << EOD\n";
   for (int k = 0; k < bins; ++k)
     s << format_number(unlog(a + (b - a) * k / bins)) << " " << format_number(unlog(a + (b - a) * (k + 1) / bins))
@@ -123,7 +157,7 @@ std::string render_sweep_png(const SweepReportInput& in, const std::string& png_
     for (const auto& r : rows) {
       if (r.status == "invalid_input") continue;
       const int o = !reached_end(r) ? 2 : r.outcome == "converged" ? 0 : 1;
-      s << format_number(r.values[j]) << " " << (o == 2 ? format_number(unlog(ytop)) : format_number(final_error(r)))
+      s << format_number(r.values[j]) << " " << (o == 2 ? format_number(unlog(ytop)) : format_number(judged_ratio(r)))
         << " " << o << "\n";
     }
     s << "EOD\n";
@@ -131,30 +165,39 @@ std::string render_sweep_png(const SweepReportInput& in, const std::string& png_
   std::string title = std::to_string(rows.size()) + " runs: " + std::to_string(n_ok) + " reached their end";
   if (n_div) title += ", " + std::to_string(n_div) + " diverged (red crosses at the top)";
   if (n_bad) title += ", " + std::to_string(n_bad) + " rejected as bad input (not shown)";
-  s << "set multiplot layout " << nrows << "," << cols << " title " << gp_quote(title) << " noenhanced\n";
+  title += "\\ngoal: " + goal_text(in) + "; error / tolerance is the worse of the two ratios";
+  s << "set multiplot layout " << nrows << "," << cols << " title \"" << title << "\" noenhanced\n";
   const std::string ax = log ? "set logscale x\n" : "unset logscale x\n";
+  const std::string xname = "error / tolerance over the judgement window";
   s << "set style fill solid 0.85 border rgb '#444444'\n" << ax << "set xrange [" << unlog(a - 0.02 * (b - a)) << ":"
-    << unlog(b + 0.02 * (b - a)) << "]\nset yrange [0:*]\n"
-    << "set title " << gp_quote(std::string("final position error at t_end") + (log ? " (log bins)" : ""))
-    << " noenhanced\nset xlabel 'final position error [m]'\nset ylabel 'runs'\n"
+    << unlog(b + 0.02 * (b - a)) << "]\nset yrange [0:" << tallest + count_step(tallest) << "]\n"
+    << "set ytics 0, " << count_step(tallest) << "\nset format y '%.0f'\n"
+    << "set title " << gp_quote(xname + (log ? " (log bins)" : "")) << " noenhanced\n"
+    << "set xlabel " << gp_quote("worst of position, heading error / tolerance") << " noenhanced\n"
+    << "set ylabel 'runs'\n"
     << "set arrow 1 from " << tol << ", graph 0 to " << tol << ", graph 1 nohead dt 2 lw 2 lc rgb '#2a7d2a'\n"
     << "plot $H using (($1+$2)/2):($4/2):1:2:(0):4 with boxxyerror lc rgb '#e69500' title 'not converged', "
     << "$H using (($1+$2)/2):($3/2):1:2:(0):3 with boxxyerror lc rgb '#2ca02c' title 'converged', "
-    << "NaN with lines dt 2 lw 2 lc rgb '#2a7d2a' title 'goal tolerance'\n";
-  s << "unset arrow 1\nunset logscale x\nset autoscale x\n" << (log ? "set logscale y\n" : "unset logscale y\n")
-    << "set yrange [" << unlog(y0) << ":" << unlog(y1) << "]\nset ylabel 'final position error [m]'\n";
+    << "NaN with lines dt 2 lw 2 lc rgb '#2a7d2a' title 'tolerance (1)'\n";
+  s << "unset arrow 1\nunset logscale x\nset autoscale x\nset ytics autofreq\nset format y '%g'\n"
+    << (log ? "set logscale y\n" : "unset logscale y\n")
+    << "set yrange [" << unlog(y0) << ":" << unlog(y1) << "]\nset ylabel " << gp_quote("error / tolerance") << "\n";
   for (std::size_t j = 0; j < specs.size(); ++j) {
     const std::string dist = specs[j].text.substr(specs[j].text.find('=') + 1);
-    s << "set title " << gp_quote("final error against " + specs[j].key) << " noenhanced\n"
+    s << "set title " << gp_quote("error / tolerance against " + specs[j].key) << " noenhanced\n"
       << "set xlabel " << gp_quote(specs[j].key + " drawn from " + dist) << " noenhanced\n"
       << "plot $S" << j << " using 1:($3==0 ? $2 : NaN) with points pt 7 ps 0.8 lc rgb '#2ca02c' title 'converged', "
       << "$S" << j << " using 1:($3==1 ? $2 : NaN) with points pt 7 ps 0.8 lc rgb '#e69500' title 'not converged', "
       << "$S" << j << " using 1:($3==2 ? $2 : NaN) with points pt 2 ps 1.2 lw 2 lc rgb '#d62728' "
       << (n_div ? "title 'diverged (no final error)', " : "notitle, ")
-      << tol << " with lines dt 2 lw 2 lc rgb '#2a7d2a' title 'goal tolerance'\n";
+      << tol << " with lines dt 2 lw 2 lc rgb '#2a7d2a' title 'tolerance (1)'\n";
   }
   s << "unset multiplot\nset output\n";
-  return run_gnuplot_script(s.str());
+  return s.str();
+}
+
+std::string render_sweep_png(const SweepReportInput& in, const std::string& png_path) {
+  return run_gnuplot_script(sweep_png_script(in, png_path));
 }
 
 std::string sweep_report_html(const SweepReportInput& in, const std::string& png_bytes, const std::string& png_note) {
@@ -174,7 +217,7 @@ std::string sweep_report_html(const SweepReportInput& in, const std::string& png
   h << "<p id=\"outcomes\"><b class=\"converged\">" << oc["converged"].get<long>() << " converged</b>, <b class=\"not_converged\">"
     << oc["not_converged"].get<long>() << " not converged</b>, <b class=\"diverged\">" << oc["diverged"].get<long>()
     << " diverged</b>, <b class=\"invalid_input\">" << oc["invalid_input"].get<long>()
-    << " rejected as bad input</b> (goal: within " << fmt(in.position_tolerance_m) << " m; see summary.json's convergence)</p>\n";
+    << " rejected as bad input</b> (goal: " << html(goal_text(in)) << "; see summary.json's convergence)</p>\n";
   h << "<h2>Percentiles</h2>\n<p>Over the " << j["ok_runs"].get<long>()
     << " runs that reached their end (nearest rank; sweep.json).</p>\n<table id=\"percentiles\"><tr><th class=\"l\">metric</th>"
        "<th>p50</th><th>p90</th><th>p99</th><th>max</th></tr>\n";
@@ -185,7 +228,8 @@ std::string sweep_report_html(const SweepReportInput& in, const std::string& png
   h << "</table>\n<h2>Plots</h2>\n";
   if (png_bytes.empty()) h << "<p id=\"plots-missing\">" << html(png_note) << "</p>\n";
   else
-    h << "<p>Histogram of the final position error and the error against each varied key; colours by outcome "
+    h << "<p>Histogram of the judged error over the tolerance (the worse of position and heading over the judgement "
+         "window; 1 is the tolerance) and that ratio against each varied key; colours by outcome "
          "(sweep.png).</p>\n<img id=\"plots\" alt=\"sweep.png\" src=\"data:image/png;base64,"
       << base64(png_bytes) << "\">\n";
   // the runs that did not converge: diverged and rejected first, then the largest errors

@@ -1,10 +1,14 @@
 // What `nhtrack sweep` shows beside runs.csv and sweep.json:
-//   sweep.png    (gnuplot) a histogram of the final position error sqrt(x_e^2 + y_e^2) at t_end
-//                [m], stacked by outcome, and one scatter of that error against each varied
-//                key; green converged, orange not converged, red crosses at the top edge for
-//                runs that diverged (they have no final error at t_end); the goal's position
-//                tolerance dashed. The error axis is logarithmic when the errors span more
-//                than a factor of 20, and the bins then are equal in log10.
+//   sweep.png    (gnuplot) a histogram of what each run's outcome was judged on, normalised:
+//                  r = max(e_p / tol_p, e_h / tol_h)   (dimensionless)
+//                with e_p [m] and e_h [rad] the largest position and heading errors over the
+//                goal's judgement window and tol_p [m], tol_h [rad] the run's tolerances, so a
+//                run converged when r <= 1 (a heading failure is never below the line), stacked
+//                by outcome, and one scatter of r against each varied key; green converged,
+//                orange not converged, red crosses at the top edge for runs that diverged; r = 1
+//                dashed. The title states both tolerances and the window. The r axis is
+//                logarithmic when r spans more than a factor of 20 (bins equal in log10); the
+//                count axis has integer ticks; the legends sit below the panels.
 //   report.html  one self-contained page: the command, the run counts by outcome, the
 //                percentile table of sweep.json, sweep.png inline (base64), and the runs that
 //                did not converge (diverged, rejected, not converged; the 100 worst), each with
@@ -30,10 +34,15 @@ struct SweepReportInput {
   const SweepResult* result = nullptr;
   std::string sweep_json;            // sweep.json text
   double position_tolerance_m = 0.0; // the base scenario's goal
+  double heading_tolerance_rad = 0.0;
+  double window_s = 0.0;             // the judgement window
 };
 
 // The command that re-runs one row of the sweep.
 std::string rerun_command(const SweepReportInput& in, const SweepRow& row);
+
+// The gnuplot script render_sweep_png() runs.
+std::string sweep_png_script(const SweepReportInput& in, const std::string& png_path);
 
 // Renders sweep.png to png_path with gnuplot. Returns "" on success, else gnuplot's error.
 std::string render_sweep_png(const SweepReportInput& in, const std::string& png_path);

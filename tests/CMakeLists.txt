@@ -52,6 +52,12 @@ if(TARGET nhtrack_cli)
   add_test(NAME sweep_shards_merge_to_the_unsharded_result
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_shards_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(sweep_shards_merge_to_the_unsharded_result PROPERTIES TIMEOUT 600)
+  add_test(NAME sweep_merge_rejects_what_is_not_the_unsharded_sweep
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/merge_test.sh $<TARGET_FILE:nhtrack_cli>)
+  set_tests_properties(sweep_merge_rejects_what_is_not_the_unsharded_sweep PROPERTIES TIMEOUT 300)
+  add_test(NAME sweep_png_plots_what_the_outcome_was_judged_on
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_report_test.sh $<TARGET_FILE:nhtrack_cli>)
+  set_tests_properties(sweep_png_plots_what_the_outcome_was_judged_on PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
   # the Slurm job array on a one-node Slurm started by the test (exit 77 = skipped without Slurm)
   add_test(NAME sweep_slurm_array_on_a_local_slurm
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})

@@ -119,6 +119,29 @@ TEST(Sweep, ShardsMergeIntoTheUnshardedResult) {
   fs::remove_all(dir);
 }
 
+TEST(Sweep, ShardSizeIsBoundedBeforeAnythingRuns) {
+  SweepOptions o;
+  o.runs = 7;
+  o.shard_index = 1;
+  o.shard_count = 3;
+  EXPECT_EQ(sweep_shard_runs(o), 3u);  // runs 0, 3, 6
+  o.shard_index = 3;
+  EXPECT_EQ(sweep_shard_runs(o), 2u);  // runs 2, 5
+  o.shard_count = 8;                   // more shards than runs
+  EXPECT_THROW(sweep_shard_runs(o), InvalidInput);
+  o.runs = 1000000000;
+  o.shard_index = 1;
+  o.shard_count = 1;
+  try {
+    run_sweep(short_circle(), specs(short_circle()), o);  // would keep 1e9 rows
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_EQ(e.field(), "--runs");
+  }
+  o.shard_count = 2000;
+  EXPECT_EQ(sweep_shard_runs(o), static_cast<std::size_t>(kMaxShardRuns));
+}
+
 TEST(Sweep, FailuresAreListedWithTheirSeeds) {
   const Scenario sc = short_circle();
   // a mass drawn below zero is invalid input for that run, not for the sweep

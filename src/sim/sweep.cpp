@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "nhtrack/core/error.hpp"
+#include "sweep_internal.hpp"
 
 namespace nhtrack {
 namespace {
@@ -152,16 +153,23 @@ std::string fmt4(double v) {
   return buf;
 }
 
-struct Failure {
-  long run;
-  std::uint64_t seed;
-  std::string status, message;
-};
+// a run that threw something other than InvalidInput: failed, with the message, no metrics
+SweepRow failed_row(const SweepRow& row, const std::string& message) {
+  SweepRow r;
+  r.run = row.run;
+  r.seed = row.seed;
+  r.values = row.values;
+  r.status = "invalid_input";
+  r.message = message;
+  return r;
+}
+
+}  // namespace
 
 // the common part of sweep.json, from metric columns of the ok runs and the failures
-nlohmann::json stats_json(const std::vector<std::vector<double>>& columns, long total,
-                          const std::vector<Failure>& failures,
-                          const std::map<std::string, long>& outcomes) {
+nlohmann::json sweep_stats_json(const std::vector<std::vector<double>>& columns, long total,
+                                const std::vector<SweepFailure>& failures,
+                                const std::map<std::string, long>& outcomes) {
   nlohmann::json j;
   j["runs"] = total;
   nlohmann::json oc;
@@ -188,12 +196,10 @@ nlohmann::json stats_json(const std::vector<std::vector<double>>& columns, long 
   return j;
 }
 
-nlohmann::json header_json(const std::string& scenario, std::uint64_t seed, long runs,
-                           const std::vector<std::string>& varies) {
+nlohmann::json sweep_header_json(const std::string& scenario, std::uint64_t seed, long runs,
+                                 const std::vector<std::string>& varies) {
   return {{"scenario", scenario}, {"seed", seed}, {"runs_requested", runs}, {"vary", varies}};
 }
-
-}  // namespace
 
 std::vector<std::string> sweep_metric_names() {
   std::vector<std::string> n;
@@ -314,16 +320,35 @@ VarySpec parse_vary(const std::string& text, const Scenario& base) {
   return s;
 }
 
+std::size_t sweep_shard_runs(const SweepOptions& opt) {
+  const long m = opt.shard_count, k = opt.shard_index;
+  if (m < 1 || k < 1 || k > m)
+    throw InvalidInput("--shard", std::to_string(k) + "/" + std::to_string(m), "must be K/M with 1 <= K <= M");
+  if (m > opt.runs)
+    throw InvalidInput("--shard", std::to_string(k) + "/" + std::to_string(m),
+                       "M must be <= --runs (" + std::to_string(opt.runs) + ") so that every shard has a run");
+  const long n = (opt.runs - k) / m + 1;
+  if (n > kMaxShardRuns)
+    throw InvalidInput("--runs", std::to_string(opt.runs),
+                       "one process keeps every run's row (about 1.6 kB each), so a shard may hold at most " +
+                           std::to_string(kMaxShardRuns) + " runs; this one holds " + std::to_string(n) +
+                           ": split the sweep with --shard K/M, M >= " +
+                           std::to_string((opt.runs + kMaxShardRuns - 1) / kMaxShardRuns) +
+                           " (scripts/sweep_shards.sh, scripts/sweep_slurm.sbatch)");
+  return static_cast<std::size_t>(n);
+}
+
 SweepResult run_sweep(const Scenario& base, const std::vector<VarySpec>& specs,
                       const SweepOptions& opt, const std::function<void(long, long)>& progress) {
-  const long total = opt.runs;
-  // this shard's run indices
-  std::vector<long> mine;
-  for (long i = opt.shard_index - 1; i < total; i += opt.shard_count) mine.push_back(i);
+  // this shard's run indices are K - 1 + M j, j < n; the rows are kept, so n is bounded
+  const std::size_t n = sweep_shard_runs(opt);
+  const auto run_of = [&](std::size_t j) {
+    return static_cast<long>(opt.shard_index - 1) + static_cast<long>(j) * opt.shard_count;
+  };
   SweepResult res;
-  res.rows.resize(mine.size());
+  res.rows.resize(n);
   int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(1, mine.size()))));
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(1, n))));
   res.threads = threads;
   std::atomic<std::size_t> next{0};
   std::atomic<long> done{0};
@@ -332,12 +357,12 @@ SweepResult run_sweep(const Scenario& base, const std::vector<VarySpec>& specs,
   auto worker = [&](int id) {
     for (;;) {
       const std::size_t k = next.fetch_add(1);
-      if (k >= mine.size()) {
+      if (k >= n) {
         finished[static_cast<std::size_t>(id)] = std::chrono::steady_clock::now();
         return;
       }
       SweepRow& row = res.rows[k];
-      row.run = mine[k];
+      row.run = run_of(k);
       row.seed = run_seed(opt.seed, row.run);
       row.values = draw_values(specs, row.seed, row.run);
       try {
@@ -356,6 +381,13 @@ SweepResult run_sweep(const Scenario& base, const std::vector<VarySpec>& specs,
         row.status = "invalid_input";
         row.message = e.what();
         row.summary = Summary{};
+      } catch (const std::bad_alloc&) {
+        // one run's failure is that run's, not the sweep's
+        row = failed_row(row, "the run failed: out of memory (std::bad_alloc)");
+      } catch (const std::exception& e) {
+        row = failed_row(row, std::string("the run failed: ") + e.what());
+      } catch (...) {
+        row = failed_row(row, "the run failed: unknown exception");
       }
       ++done;
     }
@@ -363,11 +395,11 @@ SweepResult run_sweep(const Scenario& base, const std::vector<VarySpec>& specs,
   std::vector<std::thread> pool;
   for (int i = 0; i < threads; ++i) pool.emplace_back(worker, i);
   if (progress) {
-    while (done.load() < static_cast<long>(mine.size())) {
-      progress(done.load(), static_cast<long>(mine.size()));
+    while (done.load() < static_cast<long>(n)) {
+      progress(done.load(), static_cast<long>(n));
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
-    progress(done.load(), static_cast<long>(mine.size()));
+    progress(done.load(), static_cast<long>(n));
   }
   for (auto& t : pool) t.join();
   // the workers' time, not the progress poll's
@@ -398,7 +430,7 @@ std::string sweep_runs_csv(const std::vector<VarySpec>& specs, const std::vector
 std::string sweep_json(const Scenario& base, const std::vector<VarySpec>& specs,
                        const SweepOptions& opt, const SweepResult& r) {
   std::vector<std::vector<double>> columns(kNumMetrics);
-  std::vector<Failure> failures;
+  std::vector<SweepFailure> failures;
   std::map<std::string, long> outcomes;
   for (const auto& row : r.rows) {
     ++outcomes[row.status == "invalid_input" ? row.status : row.outcome];
@@ -412,133 +444,14 @@ std::string sweep_json(const Scenario& base, const std::vector<VarySpec>& specs,
   }
   std::vector<std::string> varies;
   for (const auto& s : specs) varies.push_back(s.text);
-  nlohmann::json j = header_json(base.name, opt.seed, opt.runs, varies);
-  j.update(stats_json(columns, static_cast<long>(r.rows.size()), failures, outcomes));
+  nlohmann::json j = sweep_header_json(base.name, opt.seed, opt.runs, varies);
+  j.update(sweep_stats_json(columns, static_cast<long>(r.rows.size()), failures, outcomes));
   j["shard"] = std::to_string(opt.shard_index) + "/" + std::to_string(opt.shard_count);
   j["threads"] = r.threads;
   j["wall_time_s"] = r.wall_time_s;
   j["throughput_runs_per_s"] =
       r.wall_time_s > 0 ? static_cast<double>(r.rows.size()) / r.wall_time_s : 0.0;
   return j.dump(2) + "\n";
-}
-
-void merge_sweeps(const std::vector<std::string>& dirs, std::string& runs_csv,
-                  std::string& sweep_json_text) {
-  namespace fs = std::filesystem;
-  if (dirs.empty()) throw InvalidInput("merge", "", "needs at least one shard directory");
-  struct Shard {
-    nlohmann::json j;
-    std::string header;
-    std::vector<std::pair<long, std::string>> lines;
-  };
-  std::vector<Shard> shards;
-  for (const auto& d : dirs) {
-    Shard s;
-    std::ifstream js((fs::path(d) / "sweep.json").string());
-    if (!js) throw InvalidInput("merge", d, "has no sweep.json (is it a sweep output directory?)");
-    try {
-      js >> s.j;
-    } catch (const std::exception& e) {
-      throw InvalidInput("merge", d + "/sweep.json", std::string("is not valid JSON: ") + e.what());
-    }
-    std::ifstream cs((fs::path(d) / "runs.csv").string());
-    if (!cs) throw InvalidInput("merge", d, "has no runs.csv");
-    std::getline(cs, s.header);
-    std::string line;
-    while (std::getline(cs, line))
-      if (!line.empty()) s.lines.emplace_back(std::stol(line.substr(0, line.find(','))), line);
-    shards.push_back(std::move(s));
-  }
-  const auto& first = shards.front().j;
-  const std::string m_text = first.value("shard", "1/1");
-  const int m = std::stoi(m_text.substr(m_text.find('/') + 1));
-  std::vector<int> seen(static_cast<std::size_t>(m) + 1, 0);
-  for (std::size_t i = 0; i < shards.size(); ++i) {
-    const auto& j = shards[i].j;
-    for (const char* k : {"scenario", "seed", "runs_requested", "vary"})
-      if (j[k] != first[k])
-        throw InvalidInput("merge", dirs[i], std::string("differs from ") + dirs[0] + " in '" + k +
-                                                 "'; shards must come from the same sweep");
-    if (shards[i].header != shards[0].header)
-      throw InvalidInput("merge", dirs[i], "runs.csv columns differ from " + dirs[0]);
-    const std::string sh = j.value("shard", "1/1");
-    const int k = std::stoi(sh.substr(0, sh.find('/')));
-    const int mm = std::stoi(sh.substr(sh.find('/') + 1));
-    if (mm != m) throw InvalidInput("merge", dirs[i], "is shard " + sh + " but " + dirs[0] + " is of " + std::to_string(m));
-    if (k < 1 || k > m || seen[static_cast<std::size_t>(k)]++)
-      throw InvalidInput("merge", dirs[i], "repeats shard " + sh);
-  }
-  for (int k = 1; k <= m; ++k)
-    if (!seen[static_cast<std::size_t>(k)])
-      throw InvalidInput("merge", std::to_string(k) + "/" + std::to_string(m), "shard is missing");
-  // rows in run order
-  std::vector<std::pair<long, std::string>> all;
-  for (auto& s : shards)
-    for (auto& l : s.lines) all.push_back(std::move(l));
-  std::sort(all.begin(), all.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
-  runs_csv = shards[0].header + "\n";
-  for (const auto& l : all) runs_csv += l.second + "\n";
-  // statistics from the csv columns
-  std::vector<std::string> cols;
-  {
-    std::stringstream ss(shards[0].header);
-    std::string c;
-    while (std::getline(ss, c, ',')) cols.push_back(c);
-  }
-  auto col_of = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(cols.begin(), cols.end(), name) - cols.begin());
-  };
-  const std::size_t status_col = col_of("status"), seed_col = col_of("seed"),
-                    outcome_col = col_of("outcome");
-  std::vector<std::vector<double>> columns(kNumMetrics);
-  std::vector<Failure> failures;
-  std::map<std::string, long> outcomes;
-  for (const auto& [run, line] : all) {
-    // split; the message (last column) may be quoted
-    std::vector<std::string> f;
-    std::string cur;
-    bool q = false;
-    for (std::size_t i = 0; i < line.size(); ++i) {
-      const char c = line[i];
-      if (q) {
-        if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
-        else if (c == '"') q = false;
-        else cur += c;
-      } else if (c == '"') {
-        q = true;
-      } else if (c == ',') {
-        f.push_back(cur);
-        cur.clear();
-      } else {
-        cur += c;
-      }
-    }
-    f.push_back(cur);
-    if (f.size() != cols.size() || outcome_col >= f.size())
-      throw InvalidInput("merge", line.substr(0, 40), "malformed runs.csv row");
-    ++outcomes[f[status_col] == "invalid_input" ? f[status_col] : f[outcome_col]];
-    if (f[status_col] != "ok") {
-      failures.push_back({run, std::stoull(f[seed_col]), f[status_col], f.back()});
-      continue;
-    }
-    for (std::size_t k = 0; k < kNumMetrics; ++k) columns[k].push_back(std::stod(f[col_of(kMetrics[k].name)]));
-  }
-  nlohmann::json j = header_json(first["scenario"], first["seed"], first["runs_requested"],
-                                 first["vary"]);
-  j.update(stats_json(columns, static_cast<long>(all.size()), failures, outcomes));
-  j["shard"] = "1/1";
-  double wall = 0, thr = 0;
-  int threads = 0;
-  for (const auto& s : shards) {
-    wall = std::max(wall, s.j.value("wall_time_s", 0.0));
-    thr += s.j.value("throughput_runs_per_s", 0.0);
-    threads += s.j.value("threads", 0);
-  }
-  j["threads"] = threads;
-  j["wall_time_s"] = wall;
-  j["throughput_runs_per_s"] = thr;
-  sweep_json_text = j.dump(2) + "\n";
 }
 
 }  // namespace nhtrack

@@ -83,7 +83,16 @@ struct SweepResult {
   int threads = 1;
 };
 
-// Runs the sweep; progress(done, total) is called from the calling thread about every 100 ms.
+// A shard keeps one row per run (about 1.6 kB each, measured as peak RSS over 18000 runs), so
+// one process runs at most kMaxShardRuns of them (0.8 GB); a bigger sweep is split with shards.
+inline constexpr long kMaxShardRuns = 500000;
+// The number of runs in the shard, ceil((N - K + 1) / M). Throws InvalidInput naming --shard
+// unless 1 <= K <= M <= N, and naming --runs when it exceeds kMaxShardRuns.
+std::size_t sweep_shard_runs(const SweepOptions& opt);
+
+// Runs the sweep (sweep_shard_runs() first: nothing runs when it throws). A run that throws is
+// recorded as failed (status invalid_input, no metrics, the exception's message) and the sweep
+// goes on. progress(done, total) is called from the calling thread about every 100 ms.
 SweepResult run_sweep(const Scenario& base, const std::vector<VarySpec>& specs,
                       const SweepOptions& opt,
                       const std::function<void(long, long)>& progress = {});
