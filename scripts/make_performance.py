@@ -266,18 +266,15 @@ directories into the unsharded result (`runs.csv` identical; in `sweep.json` onl
     --vary 'robot.mass_kg=rel(50%)'
   ```
 
-- **Slurm**: `scripts/sweep_slurm.sbatch` is a job array (`#SBATCH --array=0-15` for M = 16;
-  Slurm's range is inclusive); each task runs shard `SLURM_ARRAY_TASK_ID - min + 1` of
-  `SLURM_ARRAY_TASK_COUNT` with `--threads $SLURM_CPUS_PER_TASK`, and the merge is a job that
-  waits for the array:
-
-  ```sh
-  jid=$(sbatch --parsable --export=ALL,OUT=/shared/big scripts/sweep_slurm.sbatch)
-  sbatch --dependency=afterok:$jid --wrap "nhtrack merge /shared/big/shards/* --out /shared/big"
-  ```
+- **Slurm**: `scripts/sweep_slurm.sbatch` is a job array, one shard per task, and the merge is
+  a job that runs once every task has succeeded; see [Sweeps on Slurm](#sweeps-on-slurm) for the
+  commands, the measured scheduling overhead and what to change for a cluster.
 
 - In a Kubernetes Indexed Job, use `--shard $((JOB_COMPLETION_INDEX + 1))/$N`.
 """)
+# the Slurm job array (scripts/slurm_throughput.sh wrote slurm.jsonl)
+print(subprocess.run([sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "slurm_section.py"),
+                      out], check=True, capture_output=True, text=True).stdout)
 if mj:
     print("## MuJoCo closed loop\n\nMuJoCo physics and the controller, both at 1 kHz, on the shipped model:\n")
     print("| scenario | median [ms] | worst [ms] | real-time factor (median) |\n|---|---|---|---|")

@@ -2,7 +2,8 @@
 # Regenerates docs/performance.md and docs/figures/work_precision.svg: Google Benchmark medians
 # and worst cases, callgrind instruction counts of the right-hand side, the side-by-side
 # comparison with SciPy, the work-precision tables and figure, the cost of a fresh process,
-# sweep throughput on 1 and 2 threads and in shards, and the cost of a Python step-API call.
+# sweep throughput on 1 and 2 threads, in shards (GNU parallel) and as a Slurm job array on a
+# one-node Slurm (scripts/slurm_throughput.sh), and the cost of a Python step-API call.
 # Everything runs in this one invocation; the load average before and after is on the page.
 #   usage: bash scripts/make_performance.sh
 #   (NHTRACK_BASE_BENCH, NHTRACK_BASE_LABEL: see the callgrind step)
@@ -43,6 +44,8 @@ for spec in "2 2" "4 2" "8 2"; do
   echo "{\"shards\": $m, \"jobs\": $j, \"wall_time_s\": $(awk "BEGIN { print $end - $start }")}" >> "$out/shards.jsonl"
   cmp "$out/sweep-1/runs.csv" "$out/shards-$m/runs.csv"  # the merged result is the unsharded one
 done
+# the same sweep as a Slurm job array of 1, 2 and 8 shards on a one-node Slurm
+bash scripts/slurm_throughput.sh $b/nhtrack "$out" > /dev/null
 cut -d' ' -f1-3 /proc/loadavg > "$out/load_after"
 
 gnuplot <<EOF
