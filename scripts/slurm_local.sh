@@ -13,8 +13,8 @@ slurm_down() {
   local p
   # jobs first, so that no task outlives slurmd
   if [ ${#slurm_pids[@]} -gt 0 ] && [ -n "${SLURM_CONF:-}" ]; then
-    scancel --user="$(id -un)" 2> /dev/null || true
-    for _ in $(seq 50); do [ -z "$(squeue -h 2> /dev/null)" ] && break; sleep 0.1; done
+    timeout 10 scancel --user="$(id -un)" 2> /dev/null || true
+    for _ in $(seq 50); do [ -z "$(timeout 5 squeue -h 2> /dev/null)" ] && break; sleep 0.1; done
   fi
   for p in "${slurm_pids[@]}"; do kill "$p" 2> /dev/null || true; done
   for p in "${slurm_pids[@]}"; do
