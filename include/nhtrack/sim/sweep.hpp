@@ -116,7 +116,14 @@ std::string sweep_json(const Scenario& base, const std::vector<VarySpec>& specs,
 
 // Merges shard directories (each with runs.csv and sweep.json). Writes the combined runs.csv
 // and sweep.json text, identical to the unsharded sweep's except for the timing fields.
-// Throws InvalidInput if the shards do not belong together or one is missing or repeated.
+// Throws InvalidInput (with FILE:LINE:COL where a file is at fault) unless: every sweep.json
+// parses and has scenario, seed, runs_requested (N), runs, vary and shard "K/M" with
+// 1 <= K <= M <= N; the shards agree in scenario, seed, N, vary and M, and 1..M each appear
+// once; each runs.csv has the header vary gives and rows of as many fields, as many as its
+// sweep.json's runs; each row's run i is in 0..N-1 with i mod M = K - 1, its seed is
+// run_seed(seed, i), its values and metrics are numbers (no metrics for invalid_input), its
+// status and outcome are ones sweep writes; and the runs are 0..N-1, each exactly once.
+// The outputs are assigned only when every check has passed.
 void merge_sweeps(const std::vector<std::string>& dirs, std::string& runs_csv,
                   std::string& sweep_json_text);
 
