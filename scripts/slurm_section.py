@@ -63,7 +63,7 @@ work as well as the scheduling.
 
 **How big a shard should be.** A task of work w pays about one wave's overhead o, so the
 overhead stays under 5 % when o / (w + o) ≤ 0.05, that is w ≥ 19 o ≈ {min_work_s:.2g} s of work
-per task, or about {min_runs:.3g} runs of `parallel` per CPU of a task at
+per task, or about {float(f"{min_runs:.2g}"):,.0f} runs of `parallel` per CPU of a task at
 {runs_per_core_s:.4g} runs/s per core (scale by your scenario's runs/s: `nhtrack sweep` prints
 it, and by `--cpus-per-task`). A real cluster's scheduler passes, node start-up and shared file
 system add to o, so measure o there the same way (submit the array for a few M and time it to

@@ -56,14 +56,14 @@ read -r -a args <<< "$sweep_args"
 
 slurm_up "$tmp/slurm" || fail "Slurm did not come up"
 
-# submit DIR NHTRACK [SBATCH OPTIONS...]: the array of 8 shards and the merge, as the script's
-# header says (one CPU per task, so that two run at once here); prints "ARRAY_JOB MERGE_JOB"
+# submit DIR NHTRACK ARRAY: the array of 8 shards (0-7, or with a throttle 0-7%N) and the
+# merge, as the script's header says (one CPU per task, so that two run at once here); prints
+# "ARRAY_JOB MERGE_JOB"
 submit() {
   local out=$1 nh=$2 jid mid
-  shift 2
   mkdir -p "$out"
-  jid=$(OUT="$out" NHTRACK="$nh" SWEEP_ARGS="$sweep_args" sbatch --parsable --array=0-7 \
-        --cpus-per-task=1 --output="$out/task-%a.log" "$@" "$src/scripts/sweep_slurm.sbatch")
+  jid=$(OUT="$out" NHTRACK="$nh" SWEEP_ARGS="$sweep_args" sbatch --parsable --array="$3" \
+        --cpus-per-task=1 --output="$out/task-%a.log" "$src/scripts/sweep_slurm.sbatch")
   mid=$(sbatch --parsable --dependency="afterok:$jid" --kill-on-invalid-dep=yes \
         --job-name=nhtrack-merge --output="$out/merge.log" --wrap "$bin merge $out/shards/* --out $out")
   echo "$jid $mid"
@@ -71,8 +71,8 @@ submit() {
 # count STATE JOB: how many of the job's tasks are in STATE
 count() { slurm_states "$2" | grep -c "^$1\$" || true; }
 
-# --- the sweep as 8 array tasks and the dependent merge ------------------------------------------
-read -r jid mid <<< "$(submit "$tmp/ok" "$bin")"
+# --- the sweep as 8 array tasks and the dependent merge (a throttle %N does not change M) --------
+read -r jid mid <<< "$(submit "$tmp/ok" "$bin" 0-7%3)"
 slurm_wait "$mid" || fail "the merge job did not finish"
 [ "$(count COMPLETED "$jid")" -eq 8 ] || fail "array tasks: $(slurm_states "$jid" | sort | uniq -c | xargs)"
 [ "$(slurm_states "$mid")" = COMPLETED ] || fail "merge job: $(slurm_states "$mid"); $(cat "$tmp/ok/merge.log")"
@@ -90,7 +90,7 @@ case " \$* " in *" --shard 4/8 "*) echo "simulated node failure" >&2; exit 1 ;; 
 exec "$bin" "\$@"
 EOF
 chmod +x "$tmp/flaky"
-read -r jid mid <<< "$(submit "$tmp/fault" "$tmp/flaky")"
+read -r jid mid <<< "$(submit "$tmp/fault" "$tmp/flaky" 0-7)"
 slurm_wait "$jid" || fail "the array with a failing task did not finish"
 slurm_wait "$mid" || fail "the merge after a failed task is still pending"
 [ "$(count COMPLETED "$jid")" -eq 7 ] && [ "$(count FAILED "$jid")" -eq 1 ] ||
@@ -124,7 +124,7 @@ case " \$* " in *" --shard 1/8 "*) ;; *) sleep 60 ;; esac
 exec "$bin" "\$@"
 EOF
 chmod +x "$tmp/slow"
-read -r jid mid <<< "$(submit "$tmp/cancel" "$tmp/slow")"
+read -r jid mid <<< "$(submit "$tmp/cancel" "$tmp/slow" 0-7)"
 for _ in $(seq 600); do [ -f "$tmp/cancel/shards/1/sweep.json" ] && break; sleep 0.1; done
 [ -f "$tmp/cancel/shards/1/sweep.json" ] || fail "shard 1 of the array to cancel did not finish in 60 s"
 scancel "$jid"
