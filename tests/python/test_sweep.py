@@ -73,3 +73,11 @@ def test_sweep_releases_the_gil():
     ratio = during / (free_rate * elapsed)
     print(f"spinner ran at {ratio:.2f} of its free rate during a {elapsed:.2f} s sweep")
     assert ratio > 0.2, f"the spinner ran at only {ratio:.3f} of its free rate during the sweep"
+
+
+def test_sweep_refuses_more_runs_than_one_process_keeps():
+    # 1e9 rows would take the host's memory: rejected before anything runs, naming --runs
+    t0 = time.perf_counter()
+    with pytest.raises(nhtrack.InvalidInput, match=r"--runs: 1000000000: .*at most 500000 runs"):
+        nhtrack.sweep("circle", runs=10**9, seed=1, vary={"robot.mass_kg": "rel(10%)"})
+    assert time.perf_counter() - t0 < 5
