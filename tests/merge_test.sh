@@ -2,7 +2,8 @@
 # `nhtrack merge` takes only shards that make the unsharded sweep: each run index exactly once,
 # in the shard that claims it, with the seed --seed gives it, the shards of one sweep, and
 # well-formed files. Anything else is exit 2 with FILE:LINE:COL: FIELD: VALUE: rule (or
-# FIELD: VALUE: rule), and nothing written. Also `sweep`'s bounds on --shard and --runs.
+# FIELD: VALUE: rule), and nothing written. Also `sweep`'s bounds on --shard, --runs and --seed,
+# and a run that throws recorded as a failed row.
 #   usage: merge_test.sh NHTRACK_BINARY
 set -euo pipefail
 bin=$1
@@ -144,6 +145,15 @@ rc=0
 timeout 20 "$bin" sweep circle --seed 1 --vary 'robot.mass_kg=rel(10%)' --runs 1000000000 --shard 1/1999 \
   --out out > /dev/null 2> err || rc=$?
 [ "$rc" -eq 2 ] && grep -q "this one holds 500251" err || fail "--runs 1e9 --shard 1/1999: exit $rc: $(cat err)"
+# a run that throws something other than bad input (a goal 1e9 m away: std::invalid_argument
+# from the speed profile, which aborted the process with 134) is a failed row; the sweep goes on
+rc=0
+"$bin" sweep park_parallel --runs 2 --vary 'reference.goal[0]=grid(1.5, 1e9)' --threads 2 --out far > /dev/null 2> err || rc=$?
+[ "$rc" -eq 2 ] || fail "a run that throws: exit $rc, expected 2: $(tail -c 300 err)"
+[ "$(cut -d, -f1,4 far/runs.csv | tail -n +2 | tr '\n' ' ')" = "0,ok 1,invalid_input " ] ||
+  fail "a run that throws: rows $(cut -d, -f1,4 far/runs.csv | tr '\n' ' ')"
+grep -q "runs 1 (seed [0-9]*); the first: " err || fail "a run that throws is not named: $(cat err)"
+
 # --seed: a whole number in 0..2^64-1, not wrapped, clamped or read as octal
 for s in -1 18446744073709551616 99999999999999999999999 010x 0x10 1e3 " 1"; do
   rc=0

@@ -119,6 +119,20 @@ TEST(Sweep, ShardsMergeIntoTheUnshardedResult) {
   fs::remove_all(dir);
 }
 
+TEST(Sweep, ARunThatThrowsIsAFailedRowAndTheSweepGoesOn) {
+  // a goal 1e9 m away: the speed profile throws std::invalid_argument (the process aborted)
+  const Scenario sc = test::builtin("park_parallel");
+  SweepOptions o;
+  o.runs = 2;
+  o.threads = 2;
+  const SweepResult r = run_sweep(sc, {parse_vary("reference.goal[0]=grid(1.5, 1e9)", sc)}, o);
+  ASSERT_EQ(r.rows.size(), 2u);
+  EXPECT_EQ(r.rows[0].status, "ok");
+  EXPECT_EQ(r.rows[1].status, "invalid_input");
+  EXPECT_FALSE(r.rows[1].message.empty());
+  EXPECT_EQ(r.rows[1].outcome, "");
+}
+
 TEST(Sweep, ShardSizeIsBoundedBeforeAnythingRuns) {
   SweepOptions o;
   o.runs = 7;
