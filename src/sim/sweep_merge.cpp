@@ -132,64 +132,73 @@ struct Record {
   std::vector<SourceLocation> at;
 };
 
-// Splits runs.csv into records; a quoted field may hold commas, quotes ("") and newlines.
-std::vector<Record> read_records(const std::string& path, const std::string& text) {
-  std::vector<Record> out;
-  const std::size_t n = text.size();
-  std::size_t i = 0;
-  int line = 1, col = 1;
-  while (i < n) {
-    Record r;
-    const std::size_t begin = i;
+// Reads runs.csv one record at a time; a quoted field may hold commas, quotes ("") and
+// newlines. Only the current record's fields are held, so a big shard costs its text.
+class RecordReader {
+ public:
+  RecordReader(std::string path, const std::string& text) : path_(std::move(path)), text_(text) {}
+
+  // the next record into r; false at the end
+  bool next(Record& r) {
+    const std::size_t n = text_.size();
+    if (i_ >= n) return false;
+    r.fields.clear();
+    r.at.clear();
+    const std::size_t begin = i_;
     std::size_t end = n;
     for (;;) {
-      const SourceLocation start{path, line, col};
+      const SourceLocation start{path_, line_, col_};
       std::string cur;
-      if (i < n && text[i] == '"') {
-        for (++i, ++col;; ++i) {
-          if (i >= n)
+      if (i_ < n && text_[i_] == '"') {
+        for (++i_, ++col_;; ++i_) {
+          if (i_ >= n)
             throw InvalidInput("runs.csv", "\"" + cur.substr(0, std::min<std::size_t>(40, cur.find('\n'))),
                                "a quoted field is not closed", start);
-          const char c = text[i];
-          if (c == '"' && i + 1 < n && text[i + 1] == '"') {
+          const char c = text_[i_];
+          if (c == '"' && i_ + 1 < n && text_[i_ + 1] == '"') {
             cur += '"';
-            ++i, col += 2;
+            ++i_, col_ += 2;
           } else if (c == '"') {
-            ++i, ++col;
+            ++i_, ++col_;
             break;
           } else {
             cur += c;
-            if (c == '\n') ++line, col = 1;
-            else ++col;
+            if (c == '\n') ++line_, col_ = 1;
+            else ++col_;
           }
         }
-        if (i < n && text[i] != ',' && text[i] != '\n')
-          throw InvalidInput("runs.csv", std::string(1, text[i]), "a quoted field must end at a comma or the line end",
-                             {path, line, col});
+        if (i_ < n && text_[i_] != ',' && text_[i_] != '\n')
+          throw InvalidInput("runs.csv", std::string(1, text_[i_]),
+                             "a quoted field must end at a comma or the line end", {path_, line_, col_});
       } else {
-        for (; i < n && text[i] != ',' && text[i] != '\n'; ++i, ++col) {
-          if (text[i] == '"')
-            throw InvalidInput("runs.csv", "\"", "a quote may only start a field", {path, line, col});
-          cur += text[i];
+        for (; i_ < n && text_[i_] != ',' && text_[i_] != '\n'; ++i_, ++col_) {
+          if (text_[i_] == '"')
+            throw InvalidInput("runs.csv", "\"", "a quote may only start a field", {path_, line_, col_});
+          cur += text_[i_];
         }
       }
       r.fields.push_back(std::move(cur));
       r.at.push_back(start);
-      if (i >= n) break;
-      if (text[i] == ',') {
-        ++i, ++col;
+      if (i_ >= n) break;
+      if (text_[i_] == ',') {
+        ++i_, ++col_;
         continue;
       }
-      end = i;  // the newline
-      ++i, ++line, col = 1;
+      end = i_;  // the newline
+      ++i_, ++line_, col_ = 1;
       break;
     }
-    r.text = text.substr(begin, end - begin);
+    r.text = text_.substr(begin, end - begin);
     if (r.text.empty()) throw InvalidInput("runs.csv", "(empty line)", "blank lines are not allowed", r.at.front());
-    out.push_back(std::move(r));
+    return true;
   }
-  return out;
-}
+
+ private:
+  std::string path_;
+  const std::string& text_;
+  std::size_t i_ = 0;
+  int line_ = 1, col_ = 1;
+};
 
 std::string shard_text(std::uint64_t k, std::uint64_t m) {
   return std::to_string(k) + "/" + std::to_string(m);
@@ -250,7 +259,8 @@ void merge_sweeps(const std::vector<std::string>& dirs, std::string& runs_csv,
   struct Row {
     std::uint64_t run;
     std::size_t shard;
-    Record rec;
+    int line;          // in shards[shard].csv_path
+    std::string text;  // the record as written
   };
   std::vector<Row> all;
   std::vector<std::uint64_t> rows_of(shards.size(), 0);
@@ -259,14 +269,16 @@ void merge_sweeps(const std::vector<std::string>& dirs, std::string& runs_csv,
     if (!std::filesystem::is_regular_file(s.csv_path))
       throw InvalidInput("merge", s.dir, "has no runs.csv");
     const std::string text = read_text(s.csv_path);
-    std::vector<Record> recs = read_records(s.csv_path, text);
-    if (recs.empty()) throw InvalidInput("runs.csv", "(empty)", "has no header", {s.csv_path, 1, 1});
-    if (recs.front().text != header)
-      throw InvalidInput("runs.csv", recs.front().text.substr(0, 60) + (recs.front().text.size() > 60 ? "..." : ""),
+    RecordReader reader(s.csv_path, text);
+    Record rec;
+    if (!reader.next(rec)) throw InvalidInput("runs.csv", "(empty)", "has no header", {s.csv_path, 1, 1});
+    if (rec.text != header)
+      throw InvalidInput("runs.csv", rec.text.substr(0, 60) + (rec.text.size() > 60 ? "..." : ""),
                          "header must be the columns sweep.json's vary gives: " + header,
                          {s.csv_path, 1, 1});
-    for (std::size_t r = 1; r < recs.size(); ++r) {
-      Record& rec = recs[r];
+    std::uint64_t count = 0;
+    while (reader.next(rec)) {
+      ++count;
       if (rec.fields.size() != n_cols)
         throw InvalidInput("runs.csv", std::to_string(rec.fields.size()) + " fields",
                            "a row has " + std::to_string(n_cols) + " (as the header)", rec.at.front());
@@ -302,17 +314,17 @@ void merge_sweeps(const std::vector<std::string>& dirs, std::string& runs_csv,
         if (invalid ? !rec.fields[c].empty() : !parse_number(rec.fields[c], v))
           throw InvalidInput(metric_names[c - metric0], rec.fields[c].empty() ? "(empty)" : rec.fields[c],
                              invalid ? "must be empty for invalid_input" : "must be a number", rec.at[c]);
-      all.push_back({run, i, std::move(rec)});
+      all.push_back({run, i, rec.at[0].line, std::move(rec.text)});
     }
-    rows_of[i] = recs.size() - 1;
+    rows_of[i] = count;
   }
-  std::sort(all.begin(), all.end(), [](const Row& a, const Row& b) { return a.run < b.run; });
+  std::stable_sort(all.begin(), all.end(), [](const Row& a, const Row& b) { return a.run < b.run; });
   for (std::size_t i = 0; i < all.size(); ++i) {
     if (i > 0 && all[i].run == all[i - 1].run)
-      throw InvalidInput("run", all[i].rec.fields[0],
-                         "appears twice (also " + all[i - 1].rec.at[0].file + ":" +
-                             std::to_string(all[i - 1].rec.at[0].line) + ")",
-                         all[i].rec.at[0]);
+      throw InvalidInput("run", std::to_string(all[i].run),
+                         "appears twice (also " + shards[all[i - 1].shard].csv_path + ":" +
+                             std::to_string(all[i - 1].line) + ")",
+                         {shards[all[i].shard].csv_path, all[i].line, 1});
     if (all[i].run != i) {
       const std::uint64_t k = i % first.m + 1;
       throw InvalidInput("merge", "run " + std::to_string(i),
@@ -336,9 +348,13 @@ void merge_sweeps(const std::vector<std::string>& dirs, std::string& runs_csv,
   std::vector<std::vector<double>> columns(metric_names.size());
   std::vector<SweepFailure> failures;
   std::map<std::string, long> outcomes;
+  Record rec;
   for (const Row& r : all) {
-    csv += r.rec.text + "\n";
-    const auto& f = r.rec.fields;
+    csv += r.text + "\n";
+    // the record again, checked above
+    RecordReader again(shards[r.shard].csv_path, r.text);
+    again.next(rec);
+    const auto& f = rec.fields;
     const std::string& st = f[status_col];
     ++outcomes[st == "invalid_input" ? st : f[status_col + 1]];
     if (st != "ok") {
