@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # A one-node Slurm on localhost for tests and measurements: munged, slurmctld and slurmd run as
 # the calling user (root in CI) from a generated slurm.conf and munge key in a directory of
 # their own, on free ports, and are stopped by slurm_down. Source it, then:
@@ -36,7 +37,7 @@ print(*(x.getsockname()[1] for x in s))'
 }
 
 slurm_up() {
-  local dir=$1 host user ports ctld_port d_port cpus
+  local dir=$1 host user ctld_port d_port cpus
   host=$(hostname -s)
   user=$(id -un)
   cpus=$(nproc)
@@ -83,8 +84,7 @@ PartitionName=test Nodes=$host Default=YES MaxTime=INFINITE State=UP
 EOF
   export SLURM_CONF="$dir/slurm.conf"
   # munged is ready when its socket answers
-  local i
-  for i in $(seq 100); do
+  for _ in $(seq 100); do
     [ -S "$dir/munge/munge.socket" ] && break
     sleep 0.1
   done
@@ -94,7 +94,7 @@ EOF
   slurmd -D -f "$SLURM_CONF" -N "$host" > "$dir/slurmd.out" 2>&1 &
   slurm_pids+=($!)
   # up when the node is idle (slurmd registered)
-  for i in $(seq 300); do
+  for _ in $(seq 300); do
     case "$(sinfo -h -o %T 2> /dev/null)" in idle*) return 0 ;; esac
     sleep 0.1
   done
@@ -108,9 +108,11 @@ slurm_states() {
 }
 
 slurm_wait() {
-  local i
-  for i in $(seq 1200); do
-    if ! slurm_states "$1" | grep -qE '^(PENDING|RUNNING|CONFIGURING|COMPLETING|SUSPENDED)$'; then
+  local st
+  for _ in $(seq 1200); do
+    # done when the job is known (MinJobAge keeps it) and no task is pending or running
+    st=$(slurm_states "$1")
+    if [ -n "$st" ] && ! grep -qE '^(PENDING|RUNNING|CONFIGURING|COMPLETING|SUSPENDED)$' <<< "$st"; then
       return 0
     fi
     sleep 0.1
