@@ -37,11 +37,11 @@ min_runs = min_work_s * runs_per_core_s
 print(f"""### Sweeps on Slurm
 
 The sweep above as a Slurm job array of M shards and the merge job, on a one-node Slurm on this
-machine (`scripts/slurm_throughput.sh`: munged, slurmctld and slurmd started for the
-measurement from `scripts/slurm_local.sh`, default scheduler settings, one CPU per task, so
-{rows[0]['cores']} tasks at once). The time runs from the array's `sbatch` to the end of the
-merge job, so it includes Slurm's scheduling, the process starts and the merge; "work" is the
-shards' own sweep time, summed.
+machine (`scripts/slurm_throughput.sh`: munged, slurmctld and slurmd started for the measurement
+by `scripts/slurm_local.sh`; the backfill scheduler with its defaults but sched_min_interval=0,
+default 2 µs; one CPU per task, so {rows[0]['cores']} tasks at once). The time runs from the
+array's `sbatch` to the end of the merge job, so it includes Slurm's scheduling, the process
+starts and the merge; "work" is the shards' own sweep time, summed.
 
 | shards M | wall time [s] | work [s] | throughput [runs/s] | overhead per wave [s] | overhead share | load (1 min) |
 |---|---|---|---|---|---|---|""")
