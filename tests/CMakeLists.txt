@@ -54,7 +54,8 @@ if(TARGET nhtrack_cli)
   set_tests_properties(sweep_shards_merge_to_the_unsharded_result PROPERTIES TIMEOUT 600)
   add_test(NAME sweep_merge_rejects_what_is_not_the_unsharded_sweep
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/merge_test.sh $<TARGET_FILE:nhtrack_cli>)
-  set_tests_properties(sweep_merge_rejects_what_is_not_the_unsharded_sweep PROPERTIES TIMEOUT 300)
+  set_tests_properties(sweep_merge_rejects_what_is_not_the_unsharded_sweep PROPERTIES TIMEOUT 300
+    ENVIRONMENT "NHTRACK_SANITIZED=$<BOOL:${NHTRACK_SANITIZE}>")
   add_test(NAME sweep_png_plots_what_the_outcome_was_judged_on
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_report_test.sh $<TARGET_FILE:nhtrack_cli>)
   set_tests_properties(sweep_png_plots_what_the_outcome_was_judged_on PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)

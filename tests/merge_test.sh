@@ -140,6 +140,20 @@ sweep_bad "--shard 1/3000000000" '^--shard: 1/3000000000: must be K/M with 1 <= 
 sweep_bad "--shard +1/2" '^--shard: \+1/2: must be K/M' --runs 7 --shard +1/2
 sweep_bad "--shard 1/2x" '^--shard: 1/2x: must be K/M' --runs 7 --shard 1/2x
 sweep_bad "--runs 1e9" '^--runs: 1000000000: .*at most 500000 runs.* M >= 2000' --runs 1000000000
+# the limit's reason: a shard's peak memory grows by under 2 kB a run (500000 runs: < 1 GB)
+rss() {  # rss N: peak RSS [kB] of a sweep of N short runs
+  /usr/bin/time -f '%M' -o mem "$bin" sweep line --runs "$1" --seed 1 --vary 'robot.mass_kg=rel(10%)' \
+    --set duration_s=0.2 --threads 2 --out "rss$1" > /dev/null 2>&1
+  tail -n 1 mem
+}
+# (not under the sanitizers, whose redzones and quarantine are part of the RSS)
+if [ "${NHTRACK_SANITIZED:-0}" != 1 ] && [ "${NHTRACK_SANITIZED:-0}" != ON ]; then
+  r1=$(rss 1000)
+  r2=$(rss 9000)
+  per_run=$(( (r2 - r1) * 1024 / 8000 ))
+  echo "sweep rows: $per_run bytes a run of peak RSS"
+  [ "$per_run" -lt 2048 ] || fail "a sweep row costs $per_run bytes of peak RSS (the limit assumes < 2 kB)"
+fi
 # the same sweep in shards of at most 500000 runs is accepted (the check is per shard)
 rc=0
 timeout 20 "$bin" sweep circle --seed 1 --vary 'robot.mass_kg=rel(10%)' --runs 1000000000 --shard 1/1999 \

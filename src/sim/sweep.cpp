@@ -328,7 +328,7 @@ std::size_t sweep_shard_runs(const SweepOptions& opt) {
   const long n = (opt.runs - k) / m + 1;
   if (n > kMaxShardRuns)
     throw InvalidInput("--runs", std::to_string(opt.runs),
-                       "one process keeps every run's row (about 1.6 kB each), so a shard may hold at most " +
+                       "one process keeps every run's row (under 2 kB each), so a shard may hold at most " +
                            std::to_string(kMaxShardRuns) + " runs; this one holds " + std::to_string(n) +
                            ": split the sweep with --shard K/M, M >= " +
                            std::to_string((opt.runs + kMaxShardRuns - 1) / kMaxShardRuns) +

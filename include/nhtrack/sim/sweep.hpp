@@ -83,8 +83,8 @@ struct SweepResult {
   int threads = 1;
 };
 
-// A shard keeps one row per run (about 1.6 kB each, measured as peak RSS over 18000 runs), so
-// one process runs at most kMaxShardRuns of them (0.8 GB); a bigger sweep is split with shards.
+// A shard keeps one row per run (under 2 kB each in peak RSS; tests/merge_test.sh measures it),
+// so one process runs at most kMaxShardRuns of them (< 1 GB); a bigger sweep is split in shards.
 inline constexpr long kMaxShardRuns = 500000;
 // The number of runs in the shard, ceil((N - K + 1) / M). Throws InvalidInput naming --shard
 // unless 1 <= K <= M <= N, and naming --runs when it exceeds kMaxShardRuns.
