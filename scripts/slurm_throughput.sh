@@ -22,6 +22,7 @@ mkdir -p "$out"
 source "$src/scripts/slurm_local.sh"
 work=$(mktemp -d)
 trap 'slurm_down; rm -rf "$work"' EXIT
+trap 'exit 1' INT TERM
 slurm_up "$work/slurm"
 cores=$(nproc)
 rm -f "$out/slurm.jsonl"

@@ -30,6 +30,8 @@ cleanup() {
   rm -rf "$tmp"
 }
 trap cleanup EXIT
+# a timeout's SIGTERM (ctest) or ^C: stop the daemons too
+trap 'exit 1' INT TERM
 fail() {
   echo "FAIL: $*" >&2
   for f in "$tmp"/slurm/slurmctld.log "$tmp"/slurm/slurmd.log; do
