@@ -79,6 +79,7 @@ add_library(nhtrack
   src/io/scenario_load.cpp
   src/sim/sweep.cpp
   src/sim/sampled.cpp
+  src/sim/plant.cpp
   src/io/output.cpp
 )
 add_library(nhtrack::nhtrack ALIAS nhtrack)

@@ -47,13 +47,6 @@ std::string resolve_model_path(const PlantSpec& p) {
 namespace detail {
 namespace {
 
-// A command waiting for its application time (control.latency_s): a ring sized once.
-struct PendingCommand {
-  double apply_s;
-  Vec2 tau_bar;
-  WheelTorques wheels;
-};
-
 // The internal model (20) over a hold interval h with its forcing b = P^{-1} F^T e held:
 // tau_m_hat(t + h) = Phi tau_m_hat + Psi b, Phi = e^{E h}, Psi = int_0^h e^{E s} ds (from the
 // exponential of the augmented matrix [[E, I], [0, 0]] h). docs/derivation.md section 13.
@@ -101,10 +94,7 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
   SharedTrig trig_m;  // of the measured pose (sensing other than truth)
   // what the motors do: quantisation here, lag and friction in the plant, latency below
   const double resolution = sc.actuator.torque_resolution_n_m;
-  const double latency = sc.control.latency_s;
-  std::vector<PendingCommand> queue(static_cast<std::size_t>(std::ceil(latency * rate + 1e-9)) + 2);
-  std::size_t q_head = 0, q_size = 0;
-  PendingCommand applied{0.0, Vec2::Zero(), WheelTorques{}};  // zero torque until the first arrives
+  CommandDelay delay(sc.control.latency_s, rate);
   const bool exact_hold = sc.control.estimator_update == EstimatorUpdate::kExactHold;
   HoldMap hold;
   if (opt.record_trace)
@@ -129,13 +119,7 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
       torque.compute(meas.x2, o.cmd, theta_hat, tau_m_hat, o.torque);
     }
     o.saturated = saturate_wheels(sc.robot, limit, o.torque.tau_bar, o.wheels);
-    if (resolution > 0.0) {
-      o.wheels = {quantise_torque(o.wheels.right_n_m, resolution),
-                  quantise_torque(o.wheels.left_n_m, resolution)};
-      if (std::abs(o.wheels.right_n_m) > limit) o.wheels.right_n_m = std::copysign(limit, o.wheels.right_n_m);
-      if (std::abs(o.wheels.left_n_m) > limit) o.wheels.left_n_m = std::copysign(limit, o.wheels.left_n_m);
-      o.torque.tau_bar = generalized_from_wheel_torques(sc.robot, o.wheels);
-    }
+    if (resolution > 0.0) quantise_command(sc.robot, resolution, limit, o.wheels, o.torque.tau_bar);
     if (o.saturated && sc.actuator_limits.freeze_adaptation_when_saturated) {
       o.torque.theta_hat_dot.setZero();
       o.torque.tau_m_hat_dot.setZero();
@@ -178,26 +162,7 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
       tau_m_hat += h * o.torque.tau_m_hat_dot;  // forward Euler (the loop before exact_hold)
     }
     std::string err;
-    Status st1 = Status::kOk;
-    if (latency == 0.0) {
-      st1 = plant.advance(t, t1, o.torque.tau_bar, o.wheels, err);
-    } else {
-      // queue this command; apply each one from its time on, cutting the period there
-      queue[(q_head + q_size) % queue.size()] = {t + latency, o.torque.tau_bar, o.wheels};
-      ++q_size;
-      double cur = t;
-      while (st1 == Status::kOk && cur < t1) {
-        while (q_size > 0 && queue[q_head].apply_s <= cur + 1e-12 * (1.0 + cur)) {
-          applied = queue[q_head];
-          q_head = (q_head + 1) % queue.size();
-          --q_size;
-        }
-        double next = t1;
-        if (q_size > 0 && queue[q_head].apply_s < t1 - 1e-12 * (1.0 + t1)) next = queue[q_head].apply_s;
-        st1 = plant.advance(cur, next, applied.tau_bar, applied.wheels, err);
-        cur = next;
-      }
-    }
+    const Status st1 = delay.advance(plant, t, t1, o.torque.tau_bar, o.wheels, err);
     if (st1 != Status::kOk) {
       s.status = st1;
       s.message = err;

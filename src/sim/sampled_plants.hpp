@@ -12,11 +12,16 @@
 //   coulomb   Coulomb friction: the time-stepping scheme of actuator.hpp with step
 //             actuator.friction_step_s (or less, so that it divides the segment).
 // The integrator's message names the time of a failure.
+// Below the plants: the command path ahead of them (quantisation, latency), also shared.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
+#include <vector>
+
+#include <Eigen/LU>
 
 #include "nhtrack/core/error.hpp"
 #include "nhtrack/sensing/actuator.hpp"
@@ -281,5 +286,63 @@ class MujocoAdapter {
   long steps_ = 0;
 };
 #endif
+
+// The command path ahead of either plant, shared by the sampled-data loop (sampled.cpp) and
+// SampledPlant (plant.cpp, the Python nhtrack.Plant):
+//   quantise_command  actuator.torque_resolution_n_m: each wheel torque rounded to a multiple
+//                     of the resolution, clamped again to [-limit, limit] [N m], and tau_bar
+//                     [N, N m] made that of the quantised torques through (22);
+//   CommandDelay      control.latency_s: each command waits in a ring (sized once: the latency
+//                     in periods plus 2) and is applied from t_k + latency on, the period being
+//                     cut there; zero torque until the first command arrives.
+inline void quantise_command(const RobotParams& robot, double resolution, double limit,
+                             WheelTorques& wheels, Vec2& tau_bar) {
+  wheels = {quantise_torque(wheels.right_n_m, resolution), quantise_torque(wheels.left_n_m, resolution)};
+  if (std::abs(wheels.right_n_m) > limit) wheels.right_n_m = std::copysign(limit, wheels.right_n_m);
+  if (std::abs(wheels.left_n_m) > limit) wheels.left_n_m = std::copysign(limit, wheels.left_n_m);
+  tau_bar = generalized_from_wheel_torques(robot, wheels);
+}
+
+class CommandDelay {
+ public:
+  CommandDelay(double latency_s, double rate_hz)
+      : latency_(latency_s),
+        queue_(static_cast<std::size_t>(std::ceil(latency_s * rate_hz + 1e-9)) + 2) {}
+  // Holds the command computed at t over [t, t1] (after the latency), on the plant.
+  template <class Plant>
+  Status advance(Plant& plant, double t, double t1, const Vec2& tau_bar, const WheelTorques& wheels,
+                 std::string& err) {
+    if (latency_ == 0.0) return plant.advance(t, t1, tau_bar, wheels, err);
+    // queue this command; apply each one from its time on, cutting the period there
+    queue_[(head_ + size_) % queue_.size()] = {t + latency_, tau_bar, wheels};
+    ++size_;
+    Status st = Status::kOk;
+    double cur = t;
+    while (st == Status::kOk && cur < t1) {
+      while (size_ > 0 && queue_[head_].apply_s <= cur + 1e-12 * (1.0 + cur)) {
+        applied_ = queue_[head_];
+        head_ = (head_ + 1) % queue_.size();
+        --size_;
+      }
+      double next = t1;
+      if (size_ > 0 && queue_[head_].apply_s < t1 - 1e-12 * (1.0 + t1)) next = queue_[head_].apply_s;
+      st = plant.advance(cur, next, applied_.tau_bar, applied_.wheels, err);
+      cur = next;
+    }
+    return st;
+  }
+
+ private:
+  // a command waiting for its application time
+  struct Pending {
+    double apply_s;
+    Vec2 tau_bar;
+    WheelTorques wheels;
+  };
+  double latency_;
+  std::vector<Pending> queue_;
+  std::size_t head_ = 0, size_ = 0;
+  Pending applied_{0.0, Vec2::Zero(), WheelTorques{}};  // zero torque until the first arrives
+};
 
 }  // namespace nhtrack::detail
