@@ -74,7 +74,7 @@ if(NHTRACK_PYTHON)
   if(TARGET nhtrack_cli)
     list(APPEND NHTRACK_PYTEST_ENV "NHTRACK_CLI=$<TARGET_FILE:nhtrack_cli>")
   endif()
-  foreach(t api cli_agreement step_loop sweep docs)
+  foreach(t api cli_agreement step_loop plant_loop sweep docs)
     add_test(NAME python_${t}
       COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
               ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${t}.py)

@@ -23,6 +23,13 @@ Step API (your own simulator or robot loop)
     Scenario.reference(), .velocity_controller(), .torque_controller(), .robot() and
     .disturbance() give these objects with a scenario's parameters.
 
+Your own loop around the library's plant
+    Plant(scenario, set=None, plant=None): the sampled-data loop's plant (ideal or MuJoCo) with
+    the scenario's actuators and sensing; ``step(wheels)`` -> Measurement (what the controller
+    reads), ``truth`` -> PlantTruth (for judging only).
+    write_run(dir, scenario, trace, plant=None): a run directory (trace.csv, summary.json) of
+    such a loop's trace, for ``nhtrack replay``, ``compare`` and ``animate``.
+
 Errors
     Bad input raises InvalidInput (a ValueError) whose message is exactly the command's.
 
@@ -47,7 +54,9 @@ from ._nhtrack import (
     HandoverVelocityController,
     InvalidInput,
     KanayamaVelocityController,
+    Measurement,
     PaperVelocityController,
+    PlantTruth,
     PolarVelocityController,
     Pose,
     Reference,
@@ -81,11 +90,12 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = [
     "AdaptiveTorqueController", "Disturbance", "HandoverVelocityController", "InvalidInput",
-    "KanayamaVelocityController", "Note", "PaperVelocityController", "PolarVelocityController",
-    "Pose", "Reference", "ReferenceSample", "Result", "Robot",
+    "KanayamaVelocityController", "Measurement", "Note", "PaperVelocityController", "Plant",
+    "PlantTruth", "PolarVelocityController", "Pose", "Reference", "ReferenceSample", "Result",
+    "Robot",
     "Scenario", "TorqueOutput", "TrackingError", "Velocity", "VelocityCommand", "WheelTorques",
     "have_mujoco", "load", "load_text", "plot", "pose_rate", "scenario_dir", "scenarios",
-    "simulate", "sweep", "trace_columns", "tracking_error", "wrap_angle",
+    "simulate", "sweep", "trace_columns", "tracking_error", "wrap_angle", "write_run",
 ]
 
 __version__ = "0.1.0"
@@ -261,3 +271,54 @@ def sweep(scenario: ScenarioLike, runs: Optional[int] = None, seed: Optional[int
         _warn(n, UserWarning)
     return {k: (v if isinstance(v, _np.ndarray) else _np.array(v, dtype=str))
             for k, v in cols.items()}
+
+
+class Plant(_nhtrack.Plant):
+    """The plant of the sampled-data loop with the scenario's actuators and sensing, for a
+    controller of one's own (docs/python.md, "Your own loop").
+
+    Plant(scenario, set=None, plant=None): scenario, set, plant as for load(); the scenario
+    must have ``control.rate_hz`` > 0 (else InvalidInput naming it). The Plant copies it.
+
+    ``measurement`` is what the controller reads at the current sample ``t_s`` (Measurement:
+    t_s, pose, velocity, encoder_angles_rad, encoder_counts); ``step(wheels)`` applies the wheel
+    torques (right, left) [N m] for one control period ``period_s`` and returns the next
+    Measurement; ``truth`` is the plant's true state (PlantTruth), for judging only. The
+    commands pass through the scenario's actuator (clamped to ``torque_limit_n_m``, quantised,
+    delayed by control.latency_s, lagged, opposed by wheel friction) as in simulate().
+    """
+
+    def __init__(self, scenario: ScenarioLike, set: Optional[Mapping[str, Any]] = None,
+                 plant: Optional[str] = None) -> None:
+        if isinstance(scenario, Scenario) and not set and plant is None:
+            sc = scenario
+        else:
+            sc = load(scenario, set, plant)
+        super().__init__(sc)
+
+
+def write_run(dir: Union[str, "_os.PathLike[str]"], scenario: ScenarioLike,
+              trace: Mapping[str, Any], plant: Optional[Plant] = None) -> None:
+    """Write one's own loop's trace as a run directory: ``dir/trace.csv`` and
+    ``dir/summary.json`` (the library's summary and outcome, judged on the true pose), so that
+    ``nhtrack replay DIR``, ``nhtrack compare DIR ...`` and ``nhtrack animate DIR`` work on it.
+
+    trace: a dict (or DataFrame) of 1-D arrays named like trace.csv's columns, one entry per
+        recorded sample, t_s increasing. Required: t_s, x_m, y_m, theta_rad (the TRUE pose),
+        v_m_per_s, w_rad_per_s, tau_right_n_m, tau_left_n_m. Computed from the scenario when
+        absent: the reference and error columns, tau_bar_1_n, tau_bar_2_n_m ((22) from the
+        wheel torques), tau_d_1_n, tau_d_2_n_m. Written as 0 when absent: v_star_m_per_s,
+        w_star_rad_per_s, the estimates (M_hat_kg, ..., tau_m_hat_2), saturated.
+        x_believed_m, y_believed_m, theta_believed_rad (all three or none): the pose the
+        controller read; the replay draws it as the "believed" ghost.
+    plant: the Plant that ran, for summary.json's plant entries (else the scenario's robot).
+
+    Bad input (a missing or unknown column, rows of different lengths, t_s not increasing, an
+    unwritable dir) raises InvalidInput naming the field; nothing is written then.
+    """
+    sc = scenario if isinstance(scenario, Scenario) else load(scenario)
+    if not isinstance(trace, Mapping) and hasattr(trace, "to_dict"):  # a pandas DataFrame
+        trace = {k: _np.asarray(trace[k]) for k in trace.columns}
+    if not isinstance(trace, Mapping):
+        raise TypeError(f"trace must be a dict of columns, not {type(trace).__name__}")
+    _nhtrack._write_run(_os.fspath(dir), sc, dict(trace), plant)

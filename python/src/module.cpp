@@ -51,5 +51,6 @@ PYBIND11_MODULE(_nhtrack, m) {
   nhtrack::python::make_value_types(m);
   nhtrack::python::bind_step(m);
   nhtrack::python::bind_run(m);
+  nhtrack::python::bind_plant(m);
   nhtrack::python::bind_fast_methods(m);
 }
