@@ -1,13 +1,17 @@
-// One controller update and one ODE right-hand side allocate nothing: every operator new is
-// counted while they run.
+// One controller update, one ODE right-hand side, one Sensors::sample, one fused-filter update
+// and one SampledPlant period allocate nothing: every operator new is counted while they run.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstddef>
 #include <cstdlib>
 #include <new>
 
+#include "nhtrack/sensing/sensing.hpp"
 #include "nhtrack/sim/closed_loop.hpp"
+#include "nhtrack/sim/plant.hpp"
 #include "test_util.hpp"
 
 namespace {
@@ -170,5 +174,80 @@ TEST(NoAlloc, CustomReferencesAllocateNothing) {
       EXPECT_EQ(g_news - before, 0) << sc.name << " t=" << t;
       EXPECT_TRUE(std::isfinite(r.theta) && std::isfinite(ds[0])) << sc.name << " t=" << t;
     }
+  }
+}
+
+// The sensing layer at every control sample: Sensors::sample (encoders, odometry, a fix taken,
+// one arriving late and replayed through the fused filter, read noise) and one fused-filter
+// prediction and correction. Every sample of 2 s at 1 kHz is counted, so fixes taken, fixes
+// arriving (0.0123 s late, replayed) and the samples between them are all covered.
+TEST(NoAlloc, SensorsSampleAndFusedFilterUpdateAllocateNothing) {
+  SensingSpec spec;
+  spec.seed = 3;
+  spec.pose = PoseSource::kFused;
+  spec.velocity = VelocitySource::kEncoders;
+  spec.encoders = {4096, 0.002};
+  spec.odometry.wheel_radius_error = 0.002;
+  spec.localization = {50.0, 0.001, 0.0035, 0.0123};
+  spec.noise.position_sd_m = 0.0005;
+  spec.noise.velocity_relative_sd = 0.01;
+  const RobotParams robot = test::builtin("circle").robot;
+  const double h = 1e-3, v = 1.0, w = 0.2;
+  Sensors sensors(spec, robot, h);
+  Measurement m;
+  sensors.start({0.0, 0.0, 0.0}, {v, w}, {0.0, 0.0}, m);
+  long worst = 0;
+  for (long k = 1; k <= 2000; ++k) {
+    const double t = static_cast<double>(k) * h;
+    const double th = w * t;  // a closed-form arc
+    const Pose q{v / w * std::sin(th), v / w * (1.0 - std::cos(th)), th};
+    const double s = v * t, r = robot.wheel_radius_m, R = robot.half_track_m;
+    const WheelAngles phi{(s + R * th) / r, (s - R * th) / r};
+    const long before = g_news;
+    sensors.sample(t, q, {v, w}, phi, m);
+    worst = std::max(worst, g_news - before);
+  }
+  EXPECT_EQ(worst, 0);
+  EXPECT_LT(std::hypot(m.pose.x - v / w * std::sin(0.4), m.pose.y - v / w * (1 - std::cos(0.4))), 0.01);
+  // the filter alone: one prediction, one correction of a fix taken 5 predictions ago
+  PoseFilter f;
+  f.reset({0.0, 0.0, 0.0}, 16);
+  f.set_geometry(0.1, 0.1, 0.25, 1e-4, 0.01);
+  for (int i = 0; i < 10; ++i) f.predict(0.1, 0.09);
+  const Mat3 rm = Vec3(1e-6, 1e-6, 1e-5).asDiagonal();
+  const long before = g_news;
+  f.predict(0.1, 0.09);
+  const bool ok = f.correct(5, {0.05, 0.0, 0.0}, rm);
+  EXPECT_EQ(g_news - before, 0);
+  EXPECT_TRUE(ok);
+}
+
+// One period of the plant side of the sampled-data loop (SampledPlant::step: quantisation,
+// latency, lag, Coulomb and viscous friction, sensing) on the ideal plant, in each of its three
+// integrations.
+TEST(NoAlloc, SampledPlantStepAllocatesNothing) {
+  for (int mode = 0; mode < 3; ++mode) {
+    Scenario sc = test::builtin("circle");
+    sc.control.rate_hz = 1000.0;
+    sc.control.latency_s = 0.0025;
+    sc.actuator.torque_resolution_n_m = 0.001;
+    if (mode >= 1) {
+      sc.actuator.time_constant_s = 0.01;
+      sc.sensing.pose = PoseSource::kFused;
+      sc.sensing.encoders.counts_per_rev = 4096;
+      sc.sensing.localization = {50.0, 0.001, 0.0035, 0.0123};
+    }
+    if (mode == 2) sc.actuator.coulomb_friction_n_m = 0.05;
+    SampledPlant plant(sc);
+    std::string err;
+    long worst = 0;
+    for (int k = 0; k < 200; ++k) {
+      const long before = g_news;
+      const Status st = plant.step({1.0, 0.8}, err);
+      worst = std::max(worst, g_news - before);
+      ASSERT_EQ(st, Status::kOk) << err;
+    }
+    EXPECT_EQ(worst, 0) << "mode " << mode;
+    EXPECT_GT(plant.true_pose().x, 0.0);
   }
 }
