@@ -66,9 +66,12 @@ Vec2 Disturbance::tau_bar_d(double t, double s1, double c1) const {
   } else {
     sincos_of(om * t, sw, cw);
   }
-  // tau_l + F tau_m, with F = [[1, 0, 1], [0, 1, 1]]
-  return {p.transient_gain * std::exp(-t) * s1 + p.amplitude * sw + p.offset,
-          p.transient_gain * std::exp(-t * t) + p.amplitude * cw + p.offset};
+  // tau_l + F tau_m, with F = [[1, 0, 1], [0, 1, 1]]. e^{-x} is exactly 0 in double for
+  // x > 745.14, so beyond 746 the call is skipped (bit for bit the same; long runs are cheaper)
+  const double e1 = t > 746.0 ? 0.0 : std::exp(-t);
+  const double e2 = t * t > 746.0 ? 0.0 : std::exp(-t * t);
+  return {p.transient_gain * e1 * s1 + p.amplitude * sw + p.offset,
+          p.transient_gain * e2 + p.amplitude * cw + p.offset};
 }
 
 void VelocityDisturbanceParams::validate(const char* prefix) const {
