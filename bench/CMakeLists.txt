@@ -12,3 +12,8 @@ target_compile_definitions(nhtrack_work_precision PRIVATE NHTRACK_SOURCE_DIR="${
 
 add_executable(nhtrack_cold_start cold_start.cpp)
 target_link_libraries(nhtrack_cold_start PRIVATE nhtrack::nhtrack)
+
+# long sampled-data runs with sensing (docs/sensing.md, "Speed")
+add_executable(nhtrack_bench_sensing sensing_speed.cpp)
+target_link_libraries(nhtrack_bench_sensing PRIVATE nhtrack::nhtrack benchmark::benchmark)
+target_compile_definitions(nhtrack_bench_sensing PRIVATE NHTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
