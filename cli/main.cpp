@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "replay_html.hpp"
 #include "nhtrack/core/error.hpp"
 
 using namespace nhtrack;
@@ -29,6 +30,7 @@ const Subcommand kSubcommands[] = {
     {"sweep", "run many variants of a scenario on all cores; write runs.csv, sweep.json and report.html"},
     {"merge", "combine sweep shards into the result of the unsharded sweep"},
     {"animate", "render a finished run to a video (MP4 or GIF) with ffmpeg"},
+    {"replay", "write the replay page of a finished run directory (e.g. one's own loop's, nhtrack.write_run)"},
 };
 
 const char* describe(const std::string& name) {
@@ -146,6 +148,11 @@ int main(int argc, char** argv) {
   animate->add_option("--speed", aa.speed, "simulated seconds per video second");
   animate->add_option("--size", aa.size, "frame size WxH in pixels (even numbers)");
 
+  std::string replay_dir, replay_out;
+  auto* replay = app.add_subcommand("replay", describe("replay"));
+  replay->add_option("run_dir", replay_dir, "a finished run's directory (trace.csv, summary.json)")->required();
+  replay->add_option("--out", replay_out, "the page (default RUN_DIR/replay.html)");
+
   // unknown subcommand: suggest the nearest one
   if (argc > 1 && argv[1][0] != '-') {
     std::vector<std::string> names;
@@ -200,6 +207,7 @@ int main(int argc, char** argv) {
     if (*sweep) return cmd_sweep(sa);
     if (*merge) return cmd_merge(merge_dirs, merge_out);
     if (*animate) return cmd_animate(aa);
+    if (*replay) return cmd_replay(replay_dir, replay_out);
   } catch (const InvalidInput& e) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;

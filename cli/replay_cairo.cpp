@@ -104,6 +104,7 @@ struct ReplayFrames::Impl {
   double scale, offx, offy;
   std::vector<Body> bodies;  // robot, [ideal]; then the reference separately
   Body ref;
+  Body believed;  // the pose the controller read (sensing on): a purple ghost; t null if none
   Footprint fp;
   double radius;
   std::vector<double> pe_robot, pe_ideal;  // sqrt(x_e^2 + y_e^2)
@@ -242,6 +243,14 @@ struct ReplayFrames::Impl {
       culled_path(c, m, b, idx(*b.t, te), te, true, clip);
       cairo_stroke(c);
     }
+    if (believed.t) {  // dotted, close-up only (the overview keeps the robots' trails)
+      const double dot[] = {2, 3};
+      cairo_set_dash(c, dot, 2, 0);
+      colour(c, believed.col);
+      const double te = std::min(t, believed.t->back());
+      culled_path(c, m, believed, idx(*believed.t, te), te, true, clip);
+      cairo_stroke(c);
+    }
     cairo_restore(c);
   }
   // the overview's trails, drawn incrementally onto `layer` (a copy of the background) while
@@ -302,6 +311,7 @@ struct ReplayFrames::Impl {
   void robots(cairo_t* c, const Map& m, double t) const {
     robot(c, m, ref, t);
     for (std::size_t k = bodies.size(); k-- > 0;) robot(c, m, bodies[k], std::min(t, bodies[k].t->back()));
+    if (believed.t) robot(c, m, believed, std::min(t, believed.t->back()));  // on top: it is near the robot
   }
   void reference_path(cairo_t* c, const Map& m, double lw, const Rect& clip) const {
     cairo_save(c);
@@ -405,6 +415,9 @@ ReplayFrames::ReplayFrames(const ReplayRun& run, int width_px, int height_px) : 
     m.bodies.push_back({&id.t_s, &id.x_m, &id.y_m, &id.theta_rad, &id, rgb("#d62728"), true, "ideal model"});
   }
   m.ref = {&tr.t_s, &tr.x_r_m, &tr.y_r_m, &tr.theta_r_rad, nullptr, rgb("#888888"), true, "reference"};
+  m.believed = {nullptr, nullptr, nullptr, nullptr, nullptr, rgb("#7e57c2"), true, "believed"};
+  if (tr.has_believed())
+    m.believed = {&tr.t_s, &tr.x_believed_m, &tr.y_believed_m, &tr.theta_believed_rad, nullptr, rgb("#7e57c2"), true, "believed"};
   for (const Body& b : m.bodies) {
     auto& pe = b.tr == &tr ? m.pe_robot : m.pe_ideal;
     for (std::size_t i = 0; i < b.tr->size(); ++i)
@@ -454,6 +467,10 @@ ReplayFrames::ReplayFrames(const ReplayRun& run, int width_px, int height_px) : 
   cairo_restore(c);
   m.frame_rect(c, kClose);
   m.frame_rect(c, kReadout);
+  if (m.believed.t) {  // the ghost's legend entry, in the overview's free corner
+    colour(c, m.believed.col);
+    text(c, kView.x + 8, kView.y + 16, "believed (ghost): the pose the controller read", 11, true);
+  }
   // the panels
   using S = std::vector<std::pair<const std::vector<double>*, const Body*>>;
   const Body* rb = &m.bodies[0];

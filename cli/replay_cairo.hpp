@@ -7,7 +7,8 @@
 // torques and estimates; four panels with a time cursor: position error (log scale, with the
 // goal tolerance), heading error, wheel torques, estimates (with the plant's M and I).
 // Robots: the run's robot (filled), the reference (grey ghost) and, for a MuJoCo run, the
-// ideal model (red dashed ghost). Between output-grid points the pose is interpolated
+// ideal model (red dashed ghost); when the trace has the believed pose (sensing on), the pose
+// the controller read (purple dashed ghost, with a dotted trail in the close-up). Between output-grid points the pose is interpolated
 // linearly (the heading along the shorter way).
 #pragma once
 

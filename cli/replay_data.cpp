@@ -19,7 +19,9 @@ void ReplayTrack::decimate(std::size_t k) {
   const std::size_t n = size();
   for (std::vector<double>* c :
        {&t_s, &x_m, &y_m, &theta_rad, &x_r_m, &y_r_m, &theta_r_rad, &x_e_m, &y_e_m, &theta_e_rad,
-        &tau_right_n_m, &tau_left_n_m, &m_hat_kg, &i_hat_kg_m2}) {
+        &tau_right_n_m, &tau_left_n_m, &m_hat_kg, &i_hat_kg_m2, &x_believed_m, &y_believed_m,
+        &theta_believed_rad}) {
+    if (c->empty()) continue;  // believed columns of a trace without them
     std::vector<double> d;
     d.reserve(n / k + 2);
     for (std::size_t i = 0; i < n; i += k) d.push_back((*c)[i]);
@@ -37,7 +39,7 @@ ReplayTrack read_trace_csv(const std::string& path, const std::string& name) {
     std::vector<double>* out;
     long index = -1;
   };
-  Col cols[] = {{"t_s", &tr.t_s},
+  std::vector<Col> cols = {{"t_s", &tr.t_s},
                 {"x_m", &tr.x_m},
                 {"y_m", &tr.y_m},
                 {"theta_rad", &tr.theta_rad},
@@ -64,11 +66,27 @@ ReplayTrack read_trace_csv(const std::string& path, const std::string& name) {
     for (const Col& k : cols)
       if (k.index < 0)
         throw InvalidInput(k.name, "(missing)", "trace.csv must have this column", {name, 1, 1});
+    // the believed pose: optional, all three or none
+    Col believed[] = {{"x_believed_m", &tr.x_believed_m},
+                      {"y_believed_m", &tr.y_believed_m},
+                      {"theta_believed_rad", &tr.theta_believed_rad}};
+    std::stringstream hs(line);
+    for (long i = 0; std::getline(hs, c, ','); ++i)
+      for (Col& k : believed)
+        if (c == k.name) k.index = i;
+    const int nb = (believed[0].index >= 0) + (believed[1].index >= 0) + (believed[2].index >= 0);
+    if (nb == 3) cols.insert(cols.end(), std::begin(believed), std::end(believed));
+    else if (nb > 0)
+      for (const Col& k : believed)
+        if (k.index < 0)
+          throw InvalidInput(k.name, "(missing)",
+                             "trace.csv has some believed-pose columns: it must have all three",
+                             {name, 1, 1});
   }
   long max_index = 0;
   for (const Col& k : cols) max_index = std::max(max_index, k.index);
   std::vector<long> where(static_cast<std::size_t>(max_index) + 1, -1);  // column -> cols[]
-  for (std::size_t j = 0; j < std::size(cols); ++j) where[static_cast<std::size_t>(cols[j].index)] = static_cast<long>(j);
+  for (std::size_t j = 0; j < cols.size(); ++j) where[static_cast<std::size_t>(cols[j].index)] = static_cast<long>(j);
   int lineno = 1;
   while (std::getline(in, line)) {
     ++lineno;
@@ -88,16 +106,16 @@ ReplayTrack read_trace_csv(const std::string& path, const std::string& name) {
         const SourceLocation loc{name, lineno, static_cast<int>(start) + 1};
         const std::string text(b, e);
         if (r.ec != std::errc() || r.ptr != e)
-          throw InvalidInput(cols[j].name, text.empty() ? "(empty)" : text, "must be a number", loc);
-        if (!std::isfinite(v)) throw InvalidInput(cols[j].name, text, "must be finite", loc);
-        cols[j].out->push_back(v);
+          throw InvalidInput(cols[static_cast<std::size_t>(j)].name, text.empty() ? "(empty)" : text, "must be a number", loc);
+        if (!std::isfinite(v)) throw InvalidInput(cols[static_cast<std::size_t>(j)].name, text, "must be finite", loc);
+        cols[static_cast<std::size_t>(j)].out->push_back(v);
         ++found;
       }
       if (end == line.size()) break;
       start = end + 1;
       ++field;
     }
-    if (found != std::size(cols))
+    if (found != cols.size())
       throw InvalidInput("row", "(" + std::to_string(field + 1) + " fields)",
                          "must have the header's " + std::to_string(max_index + 1) +
                              " or more fields",

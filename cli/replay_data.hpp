@@ -4,7 +4,9 @@
 // Columns read from trace.csv, by header name (src/io/output.cpp):
 //   t_s; pose x_m, y_m, theta_rad; reference x_r_m, y_r_m, theta_r_rad; robot-frame error
 //   x_e_m, y_e_m, theta_e_rad (eq. 9, theta_e wrapped to (-pi, pi]); wheel torques
-//   tau_right_n_m, tau_left_n_m (eq. 22); estimates M_hat_kg, I_hat_kg_m2.
+//   tau_right_n_m, tau_left_n_m (eq. 22); estimates M_hat_kg, I_hat_kg_m2; and, when the
+//   header has all three (a run with sensing on, or an own loop's write_run), the pose the
+//   controller believed x_believed_m, y_believed_m, theta_believed_rad.
 // Fields read from summary.json: scenario, outcome, message, t_end, final_error.theta_e,
 // convergence.{final_position_error_m, position_tolerance_m}, plant.{type,
 // effective_mass_kg, effective_yaw_inertia_kg_m2, wheel_radius_m, half_track_m}, warnings.
@@ -24,7 +26,10 @@ struct ReplayTrack {
   std::vector<double> x_e_m, y_e_m, theta_e_rad;       // error (9)
   std::vector<double> tau_right_n_m, tau_left_n_m;     // wheel torques (22)
   std::vector<double> m_hat_kg, i_hat_kg_m2;           // estimates
+  // the pose the controller read (empty when the trace has no believed columns)
+  std::vector<double> x_believed_m, y_believed_m, theta_believed_rad;
   std::size_t size() const { return t_s.size(); }
+  bool has_believed() const { return !x_believed_m.empty(); }
   // Keeps rows 0, k, 2k, ... and always the last one.
   void decimate(std::size_t k);
 };

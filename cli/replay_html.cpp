@@ -2,10 +2,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "common.hpp"
 #include "footprint.hpp"
+#include "nhtrack/core/error.hpp"
+#include "nhtrack/io/output.hpp"
 
 namespace nhtrack::cli {
 namespace {
@@ -37,7 +41,7 @@ void put_array(std::string& out, const char* key, const std::vector<double>& v, 
   out += ']';
 }
 
-// columns of one track; the reference pose only where it is drawn
+// columns of one track; the reference pose only where it is drawn, the believed pose when read
 std::string track_json(const ReplayTrack& t, bool with_reference) {
   std::string o = "{";
   put_array(o, "t", t.t_s, 6);
@@ -62,6 +66,14 @@ std::string track_json(const ReplayTrack& t, bool with_reference) {
   for (const auto& [k, v] : rest) {
     o += ',';
     put_array(o, k, *v, 5);
+  }
+  if (t.has_believed()) {  // the pose the controller read: the "believed" ghost
+    o += ',';
+    put_array(o, "xb", t.x_believed_m, 6);
+    o += ',';
+    put_array(o, "yb", t.y_believed_m, 6);
+    o += ',';
+    put_array(o, "thb", t.theta_believed_rad, 5);
   }
   return o + "}";
 }
@@ -182,6 +194,20 @@ std::string replay_html(std::vector<ReplayRun> runs, ReplayKind kind, const std:
   html += kReplayJs;
   html += "</script>\n</body></html>\n";
   return html;
+}
+
+int cmd_replay(const std::string& run_dir, const std::string& out) {
+  namespace fs = std::filesystem;
+  const fs::path file = out.empty() ? fs::path(run_dir) / "replay.html" : fs::path(out);
+  if (file.extension() != ".html") throw InvalidInput("--out", out, "must end in .html");
+  ReplayRun run = load_run_dir(run_dir, "RUN_DIR");
+  const std::string title =
+      run.scenario + (run.ideal.size() ? " on MuJoCo, with the ideal model as a ghost" : "");
+  AtomicFileSet files(file.has_parent_path() ? file.parent_path().string() : ".");
+  files.write(file.filename().string(), replay_html({std::move(run)}, ReplayKind::kRun, title));
+  files.commit();
+  std::cout << "replay: " << file.string() << "\n";
+  return 0;
 }
 
 }  // namespace nhtrack::cli

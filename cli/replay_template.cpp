@@ -4,7 +4,9 @@
 // radius [m], R [m], footprint: {chassis, wheels: [left, right], nose} (robot frame [m],
 // footprint.hpp)}]}, tracks: [{robot: COLUMNS, ideal: COLUMNS or null}]} with COLUMNS the
 // arrays t [s], x, y [m], th [rad], (first track only) xr, yr [m], thr [rad], xe, ye [m],
-// the [rad], tr, tl [N m], M [kg], I [kg m^2].
+// the [rad], tr, tl [N m], M [kg], I [kg m^2], and, when the trace has the believed pose
+// (sensing on), xb, yb [m], thb [rad]: drawn as the "believed" ghost (body data-believed = how
+// many).
 // Screen mapping of a view: X = ox + s x, Y = oy - s y (s in px/m, y up).
 #include "replay_html.hpp"
 
@@ -54,6 +56,14 @@ D.tracks.forEach(function (tk, i) {
   bodies.push({run: r, tr: tk.robot, label: lab, colour: r.colour, ghost: false});
   if (tk.ideal) bodies.push({run: r, tr: tk.ideal, label: 'ideal model', colour: '#d62728', ghost: true});
 });
+// the pose each run's controller believed (sensing on): a purple dashed ghost, not in the panels
+const believed = [];
+D.tracks.forEach(function (tk, i) {
+  const r = tk.robot;
+  if (r.xb) believed.push({run: runs[i], tr: {t: r.t, x: r.xb, y: r.yb, th: r.thb}, colour: '#7e57c2', ghost: true,
+    label: meta.kind === 'run' ? 'believed' : 'believed by ' + runs[i].label});
+});
+body.dataset.believed = String(believed.length);
 const ref = D.tracks[0].robot;
 const refBody = {run: runs[0], tr: {t: ref.t, x: ref.xr, y: ref.yr, th: ref.thr}, colour: '#888888',
   label: meta.kind === 'run' ? 'reference' : 'reference of ' + runs[0].label};
@@ -196,10 +206,15 @@ function scene(ctx, T, t, w, h, trails) {
       ctx.strokeStyle = b.colour; ctx.setLineDash(b.ghost ? [5, 3] : []);
       path(ctx, T, b.tr, idx(b.tr.t, t), Math.min(t, b.tr.t[b.tr.t.length - 1]));
     });
+    believed.forEach(function (b) {
+      ctx.strokeStyle = b.colour; ctx.setLineDash([2, 3]);
+      path(ctx, T, b.tr, idx(b.tr.t, t), Math.min(t, b.tr.t[b.tr.t.length - 1]));
+    });
   }
   ctx.restore();
   robot(ctx, T, refBody, pose(refBody, t), true);
   for (let k = bodies.length - 1; k >= 0; --k) robot(ctx, T, bodies[k], pose(bodies[k], t), bodies[k].ghost);
+  believed.forEach(function (b) { robot(ctx, T, b, pose(b, t), true); });  // on top: it is near the robot
 }
 function drawClose(t) {
   const v = close, ctx = v.ctx, p = pose(bodies[0], t), s = v.w / spanClose;
@@ -313,7 +328,7 @@ runs.forEach(function (r) {
     $('warnings').appendChild(li);
   });
 });
-bodies.concat([refBody]).forEach(function (b) {
+bodies.concat(believed, [refBody]).forEach(function (b) {
   const s = document.createElement('span'); s.className = 'sw' + (b.ghost || b === refBody ? ' ghost' : '');
   s.style.borderTopColor = b.colour; $('legend').appendChild(s);
   $('legend').appendChild(document.createTextNode(b.label + (b.ghost || b === refBody ? ' (ghost)' : '')));

@@ -10,6 +10,10 @@
   image_stats.py frames A.rgb B.rgb W H
       A and B are raw rgb24 video frames of W x H; passes when they differ in the (x, y)
       view (the left part of the frame, below the header) by more than a threshold.
+  image_stats.py colour IMAGE RRGGBB MIN MAX [X0,Y0,X1,Y1]
+      IMAGE a PNG, or a raw rgb24 frame given as FILE.rgb:WxH; counts the pixels within 12
+      levels per channel of the colour (in the box, default the whole image); passes when the
+      count is in [MIN, MAX] (e.g. the believed ghost's purple drawn, or absent).
 Prints the statistics; exits 1 when a check fails.
 """
 import sys
@@ -55,6 +59,22 @@ def main():
         frac = (view.max(axis=2) > 40).mean()
         print(f"frames differ in {100 * frac:.2f} % of the (x, y) view's pixels (by more than 40 levels)")
         ok = frac > 0.001
+    elif mode == "colour":
+        path = sys.argv[2]
+        if ".rgb:" in path:
+            path, size = path.split(":")
+            w, h = (int(v) for v in size.split("x"))
+            img = np.fromfile(path, dtype=np.uint8).reshape(h, w, 3).astype(np.int32)
+        else:
+            img = read_png(path)
+        want = np.array([int(sys.argv[3][i:i + 2], 16) for i in (0, 2, 4)])
+        lo, hi = int(sys.argv[4]), int(sys.argv[5])
+        if len(sys.argv) > 6:
+            x0, y0, x1, y1 = (int(v) for v in sys.argv[6].split(","))
+            img = img[y0:y1, x0:x1]
+        n = int((np.abs(img - want).max(axis=2) <= 12).sum())
+        print(f"{n} pixels of colour #{sys.argv[3]} (want {lo} to {hi})")
+        ok = lo <= n <= hi
     else:
         raise SystemExit(f"unknown mode {mode}")
     if not ok:

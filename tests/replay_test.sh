@@ -23,7 +23,7 @@ finish() {
   exit 0
 }
 
-# --- animate: bad input, exit 2, the field named, nothing written ------------------------
+# --- animate and replay: bad input, exit 2, the field named, nothing written -------------
 if [ "$part" = bad_input ]; then
   "$bin" run circle --set duration_s=3 --out good --no-figure > /dev/null || fail "good run"
   [ -s good/replay.html ] || fail "run wrote no replay.html"
@@ -43,6 +43,19 @@ if [ "$part" = bad_input ]; then
   cp -r good nohead && sed -i '1s/x_m/x/' nohead/trace.csv
   expect 2 "nohead/trace.csv:1:1: x_m: (missing): trace.csv must have this column" -- "$bin" animate nohead --out v.mp4
   ls v.* > /dev/null 2>&1 && fail "a bad animate wrote a video"
+  # replay RUN_DIR: the same run-directory errors, its own --out; a trace with only some of the
+  # believed-pose columns
+  expect 2 "RUN_DIR: nodir: is not a directory" -- "$bin" replay nodir
+  expect 2 "RUN_DIR: empty: has no trace.csv (is it a finished run directory? \`nhtrack run SCENARIO --out DIR\` makes one)" -- "$bin" replay empty
+  expect 2 "--out: r.htm: must end in .html" -- "$bin" replay good --out r.htm
+  expect 2 "nohead/trace.csv:1:1: x_m: (missing): trace.csv must have this column" -- "$bin" replay nohead --out r.html
+  cp -r good halfbel && sed -i '1s/$/,x_believed_m/; 2,$s/$/,0/' halfbel/trace.csv
+  expect 2 "halfbel/trace.csv:1:1: y_believed_m: (missing): trace.csv has some believed-pose columns: it must have all three" -- "$bin" replay halfbel --out r.html
+  ls r.* > /dev/null 2>&1 && fail "a bad replay wrote a page"
+  rm good/replay.html
+  "$bin" replay good > /dev/null || fail "replay of a run directory"
+  [ -s good/replay.html ] || fail "replay wrote no good/replay.html"
+  "$bin" replay good --out page.html > /dev/null && [ -s page.html ] || fail "replay --out page.html"
   # run --no-replay removes an earlier replay.html; compare writes compare.html
   "$bin" run circle --set duration_s=3 --out good --no-figure --no-replay > /dev/null || fail "no-replay run"
   [ -e good/replay.html ] && fail "stale replay.html left by --no-replay"
@@ -129,6 +142,20 @@ if [ "$part" = browser ]; then
   console_clean mj.log "MuJoCo replay.html"
   grep -q 'ideal model (ghost)' mj.dom || fail "the MuJoCo replay's legend lacks the ideal-model ghost"
   grep -q '<th>MuJoCo robot</th><th>ideal model</th>' mj.dom || fail "the MuJoCo replay's readout lacks the ideal model"
+  # sensing on: the pose the controller believed as a second ghost (purple #7e57c2), in the
+  # legend and drawn; a truth run has none
+  "$bin" run circle --set duration_s=3 --set control.rate_hz=1000 --set sensing.pose=odometry \
+    --set sensing.odometry.half_track_error=0.2 --out bel --no-figure > /dev/null || fail "sensed run"
+  grep -q '"xb":\[' bel/replay.html || fail "the sensed replay lacks the believed pose"
+  grep -q '"xb":' par/replay.html && fail "a truth run's replay has a believed pose"
+  browse bel.dom bel.log --dump-dom "file://$work/bel/replay.html?t=2"
+  console_clean bel.log "sensed replay.html"
+  grep -q 'data-believed="1"' bel.dom || fail "the sensed replay draws no believed ghost"
+  grep -q 'believed (ghost)' bel.dom || fail "the sensed replay's legend lacks the believed ghost"
+  grep -q 'data-believed="0"' par/replay.html.0.dom || fail "a truth replay counts a believed ghost"
+  browse /dev/null bel.shot.log --window-size=1280,1000 --screenshot="$work/bel.png" "file://$work/bel/replay.html?t=2"
+  $py "$stats" colour bel.png 7e57c2 40 1000000 || fail "the believed ghost is not drawn in the sensed replay"
+  $py "$stats" colour par/replay.html.20.png 7e57c2 0 0 || fail "a truth replay has the believed ghost's colour"
   grep -q '"label":"gk"' cmp/compare.html || fail "compare.html lacks the second run"
   [ "$(grep -o 'class="sw"' cmp/compare.html.0.dom | wc -l)" = 2 ] || fail "compare legend: not two robots"
   # without ?t the page plays: time has advanced and the button offers pause
@@ -201,6 +228,14 @@ if [ "$part" = video ]; then
   ffmpeg -v error -i par.mp4 -vf 'select=eq(n\,0)' -frames:v 1 -f rawvideo -pix_fmt rgb24 first.rgb
   ffmpeg -v error -sseof -0.2 -i par.mp4 -frames:v 1 -f rawvideo -pix_fmt rgb24 last.rgb
   $py "$stats" frames first.rgb last.rgb 1280 720 || fail "the last frame does not differ from the first in the (x, y) view"
+  # sensing on: the believed ghost (purple #7e57c2) in the close-up (x 810-1270, y 64-364 of
+  # 1280x720) and its legend; none in a truth run's video
+  "$bin" run circle --set duration_s=3 --set control.rate_hz=1000 --set sensing.pose=odometry \
+    --set sensing.odometry.half_track_error=0.2 --out bel --no-figure --no-replay > /dev/null || fail "sensed run"
+  "$bin" animate bel --out bel.mp4 --fps 10 --speed 2 > /dev/null 2>&1 || fail "animate a sensed run"
+  ffmpeg -v error -sseof -0.2 -i bel.mp4 -frames:v 1 -f rawvideo -pix_fmt rgb24 bel.rgb
+  $py "$stats" colour bel.rgb:1280x720 7e57c2 30 1000000 810,64,1270,364 || fail "animate draws no believed ghost"
+  $py "$stats" colour last.rgb:1280x720 7e57c2 0 0 || fail "a truth run's video has the believed ghost's colour"
   # a 3 s run at 10 fps and 4x: ceil(3 * 10 / 4) + 1 = 9 frames, 0.9 s; GIF and MP4
   for ext in gif mp4; do
     "$bin" animate short --out "s.$ext" --fps 10 --speed 4 --size 640x360 > /dev/null 2>&1 || fail "animate $ext"
