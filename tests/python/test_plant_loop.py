@@ -203,9 +203,10 @@ def test_write_run_makes_a_run_directory_for_replay_compare_and_animate(cli, tmp
     # the command reads it: replay, compare against the library's run, animate
     run_cli(cli, ["run", "circle", *[a for k, v in sets.items() for a in ("--set", f"{k}={v}")],
                   "--out", str(tmp_path / "lib"), "--no-figure", "--no-replay"], tmp_path)
-    p = run_cli(cli, ["replay", str(own)], tmp_path)
+    run_cli(cli, ["replay", str(own)], tmp_path)
     html = (own / "replay.html").read_text()
-    assert "believed" in html, p.stdout
+    assert '"xb":[' in html  # the believed pose, drawn as the "believed" ghost
+    assert '"outcome":"' + want["outcome"] + '"' in html
     run_cli(cli, ["compare", str(own), str(tmp_path / "lib"), "--out", str(tmp_path / "cmp")],
             tmp_path)
     assert any((tmp_path / "cmp").iterdir())
