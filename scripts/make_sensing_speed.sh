@@ -10,8 +10,8 @@ build=${1:-build}
 shift || true
 cmake -S . -B "$build" -DNHTRACK_BUILD_BENCHMARKS=ON > /dev/null
 CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD} cmake --build "$build" -j2 --target nhtrack_bench_sensing > /dev/null
-out=$(mktemp)
-trap 'rm -f "$out"' EXIT
+out=${NHTRACK_BENCH_JSON:-$(mktemp)}  # NHTRACK_BENCH_JSON=FILE keeps the raw results
+[ -n "${NHTRACK_BENCH_JSON:-}" ] || trap 'rm -f "$out"' EXIT
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 "$build/bench/nhtrack_bench_sensing" --benchmark_format=json --benchmark_out="$out" \
   --benchmark_out_format=json "$@" > /dev/null
@@ -22,7 +22,7 @@ d = json.load(open(sys.argv[1]))
 rows = {}
 for b in d["benchmarks"]:
     if b.get("aggregate_name") in ("median", "max", "min"):
-        rows.setdefault(b["run_name"], {})[b["aggregate_name"]] = b
+        rows.setdefault(b["run_name"].split("/")[0], {})[b["aggregate_name"]] = b
 spec = {
     "BM_Circle1h_SensingOff": ("1 h `circle`, ideal plant, 1 kHz, every sensing key off", 3600, 2000),
     "BM_Circle1h_FusedEncodersFriction": ("1 h `circle`, ideal plant, 1 kHz, `pose: fused`, 4096-count encoders, Coulomb 0.05 N m + viscous 0.01 N m s", 3600, 1000),
@@ -30,8 +30,8 @@ spec = {
 }
 print(f"{d['context']['num_cpus']} CPUs, {d['context']['date']}; load average {sys.argv[2]} before, {sys.argv[3]} after")
 print()
-print("| run (summary only, 1 s output grid) | median wall time | fastest / slowest of 5 | × real time (median) | target | |")
-print("|---|---|---|---|---|---|")
+print("| run (summary only, 1 s output grid) | median wall time | fastest / slowest of 5 | median CPU time | × real time (median wall; CPU) | target | |")
+print("|---|---|---|---|---|---|---|")
 for name, (label, sim_s, target) in spec.items():
     r = rows.get(name)
     if not r:
@@ -40,7 +40,8 @@ for name, (label, sim_s, target) in spec.items():
     med = r["median"]["real_time"] * unit
     lo = r.get("min", r["median"])["real_time"] * unit
     hi = r.get("max", r["median"])["real_time"] * unit
+    cpu = r["median"]["cpu_time"] * unit
     ratio = sim_s / med
     ok = "**met**" if ratio >= target else "**not met**"
-    print(f"| {label} | {med:.3f} s | {lo:.3f} / {hi:.3f} s | {ratio:.0f}× | ≥ {target}× | {ok} |")
+    print(f"| {label} | {med:.3f} s | {lo:.3f} / {hi:.3f} s | {cpu:.3f} s | {ratio:.0f}×; {sim_s / cpu:.0f}× | ≥ {target}× | {ok} |")
 PY
