@@ -80,6 +80,7 @@ add_library(nhtrack
   src/sim/sweep.cpp
   src/sim/sweep_merge.cpp
   src/sim/sampled.cpp
+  src/sim/plant.cpp
   src/io/output.cpp
 )
 add_library(nhtrack::nhtrack ALIAS nhtrack)
