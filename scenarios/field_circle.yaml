@@ -39,7 +39,7 @@ torque_controller:
   projection: {enabled: true, mass_kg: [5, 30], yaw_inertia_kg_m2: [2.5, 15]}
   robust:
     leakage: sigma
-    sigma_per_s: 0.01
+    sigma_per_s: 0.02
     theta0: [12, 6, 0, 0]
     excitation_threshold: [0.05, 0.05]
     regressor_velocity_time_constant_s: 0.02

@@ -41,7 +41,7 @@ torque_controller:
   theta_hat0: [12, 6, 0, 0]
   tau_m_hat0: [0, 0, 0]
   projection: {enabled: true, mass_kg: [5, 30], yaw_inertia_kg_m2: [2.5, 15]}
-  robust: {leakage: sigma, sigma_per_s: 0.01, theta0: [12, 6, 0, 0], regressor_velocity_time_constant_s: 0.02}
+  robust: {leakage: sigma, sigma_per_s: 0.02, theta0: [12, 6, 0, 0], regressor_velocity_time_constant_s: 0.02}
 robot: {mass_kg: 10, yaw_inertia_kg_m2: 5, wheel_radius_m: 0.1, half_track_m: 0.25}
 disturbance: {enabled: true, amplitude: 0.1, frequency_rad_per_s: 3, offset: 1, transient_gain: 1}
 goal: {position_tolerance_m: 0.01, heading_tolerance_rad: 0.01, window_s: 2}
