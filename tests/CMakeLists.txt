@@ -49,6 +49,11 @@ if(TARGET nhtrack_cli)
     set_tests_properties(replay_${part} PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77
       ENVIRONMENT "NHTRACK_SANITIZED=$<BOOL:${NHTRACK_SANITIZE}>")
   endforeach()
+  # two processes, address-space randomisation on: byte-identical reference.csv and trace.csv
+  add_test(NAME expression_reference_is_the_same_in_two_processes
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reference_determinism_test.sh $<TARGET_FILE:nhtrack_cli> 3)
+  set_tests_properties(expression_reference_is_the_same_in_two_processes PROPERTIES TIMEOUT 120
+    SKIP_RETURN_CODE 77)
   add_test(NAME sweep_shards_merge_to_the_unsharded_result
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_shards_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(sweep_shards_merge_to_the_unsharded_result PROPERTIES TIMEOUT 600)
