@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 
@@ -131,7 +132,13 @@ ReferenceSample ExpressionCurve::sample(double tau) const {
     while (k + 1 < table_t_.size() && table_t_[k + 1] <= tau) ++k;
     theta_ref = table_theta_[k];
   } else {
-    // past the table: unwrap by stepping from its end (no allocation)
+    // past the table: unwrap by stepping from its end (no allocation), a bounded distance
+    if (!(tau - table_t_.back() <= kMaxPastTable_s))
+      throw InvalidInput("t_s", format_number(tau),
+                         "is past the expression's heading table, which ends at t = " +
+                             format_number(table_t_.back()) + " s (at most " +
+                             format_number(kMaxPastTable_s) +
+                             " s further are followed); a run's duration_s extends the table");
     double t = table_t_.back();
     theta_ref = table_theta_.back();
     derivatives(t, d);
@@ -139,7 +146,7 @@ ReferenceSample ExpressionCurve::sample(double tau) const {
       const double w = std::abs(turn_rate(d));
       double h = std::min(kMaxStep, tau - t);
       if (w > 0.0) h = std::min(h, kStepTurn / w);
-      if (!(h > 0.0)) break;  // non-finite rates: leave it to the simulator's finiteness check
+      if (!(h > 1e-9)) break;  // non-finite rates: leave it to the simulator's finiteness check
       t = std::min(tau, t + h);
       derivatives(t, d);
       theta_ref = detail::unwrap_near(std::atan2(sigma_ * d[5], sigma_ * d[1]), theta_ref);
@@ -149,8 +156,11 @@ ReferenceSample ExpressionCurve::sample(double tau) const {
   return kinematics(d, theta_ref);
 }
 
-void ExpressionCurve::build_table(double horizon_s, const std::string& field) {
-  const double end = std::isfinite(horizon_s) ? horizon_s : kDefaultHorizon;
+void ExpressionCurve::build_table(double horizon_s, const std::string& field,
+                                  const std::string& duration_field) {
+  // an unbounded curve gets kDefaultHorizon, or as much of it as kMaxTableEntries allow
+  const bool best_effort = !std::isfinite(horizon_s);
+  const double end = best_effort ? kDefaultHorizon : horizon_s;
   const std::string both = "x = " + spec_.x + ", y = " + spec_.y;
   auto eval = [&](double t, double* d) {
     derivatives(t, d);
@@ -181,13 +191,56 @@ void ExpressionCurve::build_table(double horizon_s, const std::string& field) {
     }
     eval(0.5 * (a + b), d);
   };
+  // the position must follow from the velocity over a step (Simpson's rule on p', exact to
+  // O(h^5)); a pole or a jump between two samples breaks this however short the step is.
+  // Returns 0 if it holds, else 1 (x) or 2 (y).
+  auto inconsistent = [](const double* a, const double* m, const double* b, double h) {
+    for (int c : {0, 4}) {
+      const double chord = b[c] - a[c];
+      const double simpson = h / 6.0 * (a[c + 1] + 4.0 * m[c + 1] + b[c + 1]);
+      const double scale =
+          h / 6.0 * (std::abs(a[c + 1]) + 4.0 * std::abs(m[c + 1]) + std::abs(b[c + 1]));
+      if (!(std::abs(chord - simpson) <=
+            0.1 * scale + 1e-9 * (1.0 + std::abs(a[c]) + std::abs(b[c]))))
+        return c == 0 ? 1 : 2;
+    }
+    return 0;
+  };
   double d0[8], dm[8], de[8];
-  eval(0.0, d0);
-  double t = 0.0;
-  double theta = std::atan2(sigma_ * d0[5], sigma_ * d0[1]);
-  table_t_.assign(1, 0.0);
-  table_theta_.assign(1, theta);
+  double t;
+  double theta;
+  if (table_t_.empty()) {
+    eval(0.0, d0);
+    t = 0.0;
+    theta = std::atan2(sigma_ * d0[5], sigma_ * d0[1]);
+    table_t_.assign(1, 0.0);
+    table_theta_.assign(1, theta);
+  } else {
+    // extending: continue from the last entry
+    t = table_t_.back();
+    theta = table_theta_.back();
+    eval(t, d0);
+  }
+  const double per_entry = 2.0 * static_cast<double>(code_.size() + 1);
+  const std::size_t max_entries = static_cast<std::size_t>(
+      std::min(static_cast<double>(kMaxTableEntries), kMaxTableWork / per_entry));
+  // every step is at most kMaxStep: a horizon beyond max_entries of them is rejected at once
+  if (!best_effort && (end - t) / kMaxStep > static_cast<double>(max_entries - table_t_.size()))
+    throw InvalidInput(duration_field, format_number(horizon_s),
+                       "needs more than " + format_number(double(max_entries)) +
+                           " heading-table entries of " + std::to_string(code_.size()) +
+                           " operations each (one per 0.25 s at least); at most 1e7 entries and "
+                           "4e9 operations are supported");
   while (t < end) {
+    if (table_t_.size() >= max_entries) {
+      if (best_effort) break;
+      throw InvalidInput(duration_field, format_number(horizon_s),
+                         "needs more than " + format_number(double(max_entries)) +
+                             " heading-table entries of " + std::to_string(code_.size()) +
+                             " operations each (the table reaches t = " + format_number(t) +
+                             " s with them); at most 1e7 entries and 4e9 operations are "
+                             "supported");
+    }
     const double w = std::abs(turn_rate(d0));
     double h = std::min(kMaxStep, end - t);
     if (w > 0.0) h = std::min(h, kStepTurn / w);
@@ -197,17 +250,23 @@ void ExpressionCurve::build_table(double horizon_s, const std::string& field) {
       eval(h < end - t ? t + h : end, de);
       theta_m = detail::unwrap_near(std::atan2(sigma_ * dm[5], sigma_ * dm[1]), theta);
       theta_e = detail::unwrap_near(std::atan2(sigma_ * de[5], sigma_ * de[1]), theta_m);
-      if (std::abs(theta_m - theta) <= kMaxHalfTurn &&
+      const int jump = inconsistent(d0, dm, de, h < end - t ? h : end - t);
+      if (jump == 0 && std::abs(theta_m - theta) <= kMaxHalfTurn &&
           std::abs(theta_e - theta_m) <= kMaxHalfTurn &&
           std::abs(turn_rate(dm)) * h <= 2.0 * kMaxHalfTurn &&
           std::abs(turn_rate(de)) * h <= 2.0 * kMaxHalfTurn)
         break;
       h *= 0.5;
-      if (h < 1e-12 * std::max(1.0, t))
-        throw InvalidInput(
-            field, both,
-            "the heading turns faster than the table can follow near t = " + format_number(t) +
-                " s (w_r = " + format_number(turn_rate(dm)) + " rad/s)");
+      if (h >= 1e-12 * std::max(1.0, t)) continue;
+      if (jump != 0)
+        throw InvalidInput(field + (jump == 1 ? ".x" : ".y"), jump == 1 ? spec_.x : spec_.y,
+                           "has a pole or a jump near t = " + format_number(t) +
+                               " s (the position does not follow from the velocity there); "
+                               "it must be smooth and finite over the run");
+      throw InvalidInput(
+          field, both,
+          "the heading turns faster than the table can follow near t = " + format_number(t) +
+              " s (w_r = " + format_number(turn_rate(dm)) + " rad/s)");
     }
     if (speed_slope(d0) < 0.0 && speed_slope(dm) >= 0.0) check_minimum(t, t + 0.5 * h);
     if (speed_slope(dm) < 0.0 && speed_slope(de) >= 0.0) check_minimum(t + 0.5 * h, t + h);
@@ -223,8 +282,18 @@ void ExpressionCurve::build_table(double horizon_s, const std::string& field) {
   std::size_t i = 0;
   for (std::size_t k = 0; k < nb; ++k) {
     while (i + 1 < table_t_.size() && table_t_[i + 1] <= static_cast<double>(k) * kMaxStep) ++i;
-    bucket_[k] = i;
+    bucket_[k] = static_cast<std::uint32_t>(i);
   }
+}
+
+std::shared_ptr<const ExpressionCurve> ExpressionCurve::covering(
+    double horizon_s, const std::string& field, const std::string& duration_field) const {
+  if (!(horizon_s > table_t_.back())) return nullptr;
+  if (!std::isfinite(horizon_s))
+    throw InvalidInput(duration_field, format_number(horizon_s), "must be finite");
+  std::shared_ptr<ExpressionCurve> c(new ExpressionCurve(*this));
+  c->build_table(horizon_s, field, duration_field);
+  return c;
 }
 
 std::shared_ptr<const ExpressionCurve> ExpressionCurve::compile(const ExpressionSpec& spec,
@@ -251,7 +320,7 @@ std::shared_ptr<const ExpressionCurve> ExpressionCurve::compile(const Expression
                                " s); add parentheses, e.g. 2^(-1) or (-t)^2");
     }
   }
-  c->build_table(horizon_s, field);
+  c->build_table(horizon_s, field, field + ".duration_s");
   return c;
 }
 

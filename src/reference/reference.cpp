@@ -280,6 +280,25 @@ std::size_t Reference::piece_at(double t) const {
   return static_cast<std::size_t>(it - starts_.begin()) - 1;
 }
 
+void Reference::bad_piece(std::size_t piece) const {
+  throw InvalidInput("piece", std::to_string(piece),
+                     "must be < " + std::to_string(pieces_.size()) + " (the number of pieces)");
+}
+
+Reference Reference::covering(double t_end_s, const std::string& duration_field) const {
+  Reference out = *this;
+  for (std::size_t k = 0; k < out.pieces_.size(); ++k) {
+    auto* e = std::get_if<ExpressionPrimitive>(&out.pieces_[k].shape);
+    if (!e || !e->curve) continue;
+    const double need = std::min(out.pieces_[k].duration_s, t_end_s - out.starts_[k]);
+    if (!(need > 0.0)) continue;
+    const std::string field =
+        pieces_.size() == 1 ? "reference" : "reference.pieces[" + std::to_string(k) + "]";
+    if (auto c = e->curve->covering(need, field, duration_field)) e->curve = std::move(c);
+  }
+  return out;
+}
+
 bool Reference::has_speed_profile() const {
   for (const Piece& p : pieces_)
     if (std::holds_alternative<WaypointsPrimitive>(p.shape) ||
@@ -369,7 +388,15 @@ Reference Reference::maneuver(std::shared_ptr<const ManeuverPlan> plan) {
   }
   const auto e = plan->end_pose();
   pieces.push_back(Piece{HoldPrimitive{e[0], e[1], e[2]}, std::numeric_limits<double>::infinity()});
-  return Reference(std::move(pieces), "reference");
+  try {
+    return Reference(std::move(pieces), "reference");
+  } catch (const InvalidInput& err) {
+    // the pieces are ours, not the user's: name the keys that shape them
+    throw InvalidInput("reference", "maneuver " + plan->word(),
+                       "the planned path does not join up where its pieces meet (" + err.rule() +
+                           "); turning_radius_m, goal or the speed, acceleration and jerk "
+                           "limits are outside what the planner resolves");
+  }
 }
 
 Reference Reference::fixed_pose(const HoldPrimitive& p) {

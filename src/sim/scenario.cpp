@@ -117,7 +117,10 @@ Reference ReferenceSpec::build(const std::array<double, 3>& default_start) const
 }
 
 Reference Scenario::build_reference() const {
-  return reference.build({initial_state.x_m, initial_state.y_m, initial_state.theta_rad});
+  // an expression's heading table reaches the end of the run (duration_s is checked later)
+  const Reference r =
+      reference.build({initial_state.x_m, initial_state.y_m, initial_state.theta_rad});
+  return std::isfinite(duration_s) && duration_s > 0.0 ? r.covering(duration_s) : r;
 }
 
 void VelocityControllerSpec::validate(const Reference& ref) const {

@@ -172,7 +172,9 @@ class Reference {
   // Right-continuous sample: at a breakpoint, the later piece is used.
   ReferenceSample sample(double t) const { return sample(t, piece_at(t)); }
   // Sample of piece k's formula at absolute time t (valid on the piece's closed interval).
+  // Throws InvalidInput (field "piece") unless piece < num_pieces().
   ReferenceSample sample(double t, std::size_t piece) const {
+    if (piece >= pieces_.size()) bad_piece(piece);
     return sample_primitive(pieces_[piece].shape, t - starts_[piece]);
   }
   std::size_t piece_at(double t) const;
@@ -190,8 +192,13 @@ class Reference {
   // C^1 in t with kinks at three times per profile cell (speed_profile.hpp), hundreds per
   // stretch, where an 8th-order method's error estimate misses the error.
   bool has_speed_profile() const;
+  // The same reference with the heading table of every expression piece reaching t_end_s [s]
+  // (ExpressionCurve::covering, at most kMaxTableEntries entries: InvalidInput on
+  // duration_field beyond).
+  Reference covering(double t_end_s, const std::string& duration_field = "duration_s") const;
 
  private:
+  [[noreturn]] void bad_piece(std::size_t piece) const;
   std::vector<Piece> pieces_;
   std::vector<double> starts_;  // starts_[k] = t_k, starts_[0] = 0
 };
