@@ -30,6 +30,36 @@ void ManeuverSpec::validate(const std::string& field) const {
   positive("max_accel_m_per_s2", max_accel_m_per_s2);
   positive("max_lateral_accel_m_per_s2", max_lateral_accel_m_per_s2);
   positive("max_jerk_m_per_s3", max_jerk_m_per_s3);
+  if (turning_radius_m < kMinTurningRadius_m)
+    throw InvalidInput(field + ".turning_radius_m", format_number(turning_radius_m),
+                       "must be >= " + format_number(kMinTurningRadius_m) + " m");
+  const double jmax = 2.0 * max_accel_m_per_s2 / SpeedProfile::kMinWindow_s;
+  if (max_jerk_m_per_s3 > jmax)
+    throw InvalidInput(field + ".max_jerk_m_per_s3", format_number(max_jerk_m_per_s3),
+                       "must be <= 2 max_accel_m_per_s2 / 0.01 s = " + format_number(jmax) +
+                           " (the speed profile's smoothing window 2a/j must be at least 10 ms)");
+}
+
+void ManeuverSpec::validate_against(const std::array<double, 3>& from,
+                                    const std::string& field) const {
+  validate(field);
+  for (std::size_t i = 0; i < 3; ++i)
+    if (!std::isfinite(from[i]))
+      throw InvalidInput(field + ".start[" + std::to_string(i) + "]", format_number(from[i]),
+                         "must be finite");
+  // the planner works in units of the radius: keep the goal within kMaxDistanceInRadii of them
+  const double d = std::hypot(goal[0] - from[0], goal[1] - from[1]);
+  if (d > kMaxDistanceInRadii * turning_radius_m)
+    throw InvalidInput(field + ".turning_radius_m", format_number(turning_radius_m),
+                       "must be >= 1/" + format_number(kMaxDistanceInRadii) +
+                           " of the distance from start to goal (" + format_number(d) +
+                           " m), i.e. >= " + format_number(d / kMaxDistanceInRadii) + " m");
+  if (d > kMaxDistance_m)
+    throw InvalidInput(field + ".goal",
+                       "[" + format_number(goal[0]) + ", " + format_number(goal[1]) + ", " +
+                           format_number(goal[2]) + "]",
+                       "is " + format_number(d) + " m from the start; at most " +
+                           format_number(kMaxDistance_m) + " m are supported");
 }
 
 namespace {
@@ -120,7 +150,7 @@ double time_at(const SpeedProfile& p, double s) {
 std::shared_ptr<const ManeuverPlan> ManeuverPlan::plan(const ManeuverSpec& spec,
                                                        const std::array<double, 3>& start,
                                                        const std::string& field) {
-  spec.validate(field);
+  spec.validate_against(start, field);
   auto plan = std::shared_ptr<ManeuverPlan>(new ManeuverPlan());
   plan->rho_ = spec.turning_radius_m;
   const double rho = spec.turning_radius_m;
@@ -147,6 +177,18 @@ std::shared_ptr<const ManeuverPlan> ManeuverPlan::plan(const ManeuverSpec& spec,
   plan->end_ = {x, y, th};
   // one rest-to-rest profile per stretch; the speed limit on arcs keeps a_lat bounded
   const double v_arc = std::min(spec.max_speed_m_per_s, std::sqrt(spec.max_lateral_accel_m_per_s2 * rho));
+  // the grid of 5 cm nodes, counted before it is made
+  {
+    double nodes = 0.0;
+    for (const Stretch& st : plan->stretches_)
+      for (const Segment& seg : st.segments) nodes += std::max(2.0, std::ceil(seg.length_m / 0.05));
+    if (!(nodes <= static_cast<double>(SpeedProfile::kMaxNodes - 1)))
+      throw InvalidInput(field + ".goal",
+                         "[" + format_number(spec.goal[0]) + ", " + format_number(spec.goal[1]) +
+                             ", " + format_number(spec.goal[2]) + "]",
+                         "needs a path of " + format_number(nodes * 0.05) +
+                             " m; at most 1e5 m are supported");
+  }
   for (Stretch& st : plan->stretches_) {
     std::vector<double> s_grid, limit;
     for (const Segment& seg : st.segments) {

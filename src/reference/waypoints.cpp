@@ -61,6 +61,11 @@ void check_limits(const WaypointsSpec& sp, const std::string& f) {
   for (const auto& [name, v] : lims)
     if (!(std::isfinite(v) && v > 0.0))
       throw InvalidInput(f + "." + name, format_number(v), "must be finite and > 0");
+  const double jmax = 2.0 * sp.max_accel_m_per_s2 / SpeedProfile::kMinWindow_s;
+  if (sp.max_jerk_m_per_s3 > jmax)
+    throw InvalidInput(f + ".max_jerk_m_per_s3", format_number(sp.max_jerk_m_per_s3),
+                       "must be <= 2 max_accel_m_per_s2 / 0.01 s = " + format_number(jmax) +
+                           " (the speed profile's smoothing window 2a/j must be at least 10 ms)");
 }
 
 }  // namespace
@@ -191,6 +196,21 @@ std::shared_ptr<const WaypointPath> WaypointPath::build(const WaypointsSpec& sp,
     }
   }
 
+  // the number of arc-length cells, before any is made (an overflow of int would be silent)
+  {
+    double cells = 0.0, length = 0.0;
+    for (const QuinticSegment& g : w->segs_) {
+      const double len = arc(g, g.u0, g.u1);
+      length += len;
+      cells += std::max(2.0, std::ceil(len / kCell_m));
+    }
+    if (!(cells <= static_cast<double>(kMaxCells)))
+      throw InvalidInput(f + ".points", std::to_string(pts.size()) + " points",
+                         "make a path " + format_number(length) + " m long, " +
+                             format_number(cells) + " arc-length cells of 0.05 m; at most " +
+                             format_number(static_cast<double>(kMaxCells)) +
+                             " cells (a path of about 5e4 m) are supported");
+  }
   // arc-length cells and the Hermite inverse u(s)
   w->cs_.assign(1, 0.0);
   std::vector<double> nu(1, w->segs_[0].u0);

@@ -48,9 +48,19 @@ struct ManeuverSpec {
   double max_lateral_accel_m_per_s2 = 0.5;
   double max_jerk_m_per_s3 = 1.0;
 
+  // Limits (docs/scenarios.md), checked before OMPL is called: turning_radius_m >= 0.01 m and
+  // >= 1/1000 of the start-goal distance (OMPL's Reeds-Shepp code asserts on far goals in
+  // units of the radius, and its path then misses the goal by more than 1e-9), the goal at
+  // most 1e4 m away, max_jerk_m_per_s3 <= 200 max_accel_m_per_s2 (SpeedProfile::kMinWindow_s).
+  static constexpr double kMinTurningRadius_m = 0.01;
+  static constexpr double kMaxDistanceInRadii = 1000.0;
+  static constexpr double kMaxDistance_m = 1e4;
+
   bool operator==(const ManeuverSpec&) const = default;
   // Throws InvalidInput (fields under `field`) for non-finite values and non-positive limits.
   void validate(const std::string& field) const;
+  // validate(), and the limits that need the start pose `from`.
+  void validate_against(const std::array<double, 3>& from, const std::string& field) const;
 };
 
 class ManeuverPlan {

@@ -27,6 +27,7 @@
 // enough). F and G are kept in double-double, so s(t) keeps full precision.
 #pragma once
 
+#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -41,6 +42,11 @@ struct ProfileState {
 
 class SpeedProfile {
  public:
+  // Limits (docs/scenarios.md): the window T = 2a/j must be at least kMinWindow_s (so
+  // j <= 200 a for T >= 10 ms; shorter windows lose the pose continuity between the pieces
+  // cut at the kinks), and the grid at most kMaxNodes nodes.
+  static constexpr double kMinWindow_s = 0.01;
+  static constexpr std::size_t kMaxNodes = 2'000'001;
   SpeedProfile() = default;
   // Throws std::invalid_argument on a bad grid or non-positive bounds (callers validate first).
   SpeedProfile(std::span<const double> s_m, std::span<const double> limit_m_per_s,

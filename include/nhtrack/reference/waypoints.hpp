@@ -46,6 +46,8 @@ struct WaypointsSpec {
 class WaypointPath {
  public:
   static constexpr double kCell_m = 0.05;  // longest arc-length cell
+  // at most this many arc-length cells (a path of at most 5e4 m), checked before any is made
+  static constexpr std::size_t kMaxCells = 1'000'000;
 
   // Builds and checks the path; errors are InvalidInput under field (field.points[i], ...).
   static std::shared_ptr<const WaypointPath> build(const WaypointsSpec& spec,
