@@ -276,7 +276,16 @@ bool split_index(const std::string& key, std::string& base, std::size_t& index) 
 // `index`.
 YAML::Node list_with_entry(const Scenario& sc, const std::string& key, const std::string& base,
                            std::size_t index) {
-  const YAML::Node cur = node_at(sc, base);
+  YAML::Node cur;
+  if (base == "reference.start" && sc.reference.kind == ReferenceKind::kManeuver &&
+      !sc.reference.maneuver.start) {
+    // an unset start is the initial_state pose (docs/scenarios.md): its entries can be set
+    cur = YAML::Node(YAML::NodeType::Sequence);
+    for (double v : {sc.initial_state.x_m, sc.initial_state.y_m, sc.initial_state.theta_rad})
+      cur.push_back(format_number(v));
+  } else {
+    cur = node_at(sc, base);
+  }
   if (!cur.IsSequence())
     throw InvalidInput(key, node_text(cur), "is not a list, so it has no entry [" + std::to_string(index) + "]");
   if (index >= cur.size())
@@ -390,6 +399,15 @@ double scenario_number(const Scenario& sc, const std::string& key) {
 }
 
 Override parse_override(const std::string& text) {
+  // a NUL byte would cut the message (and YAML reads it as something else): shown as \x00
+  const auto nul = text.find('\0');
+  if (nul != std::string::npos) {
+    std::string shown;
+    for (char c : text) shown += c == '\0' ? std::string("\\x00") : std::string(1, c);
+    throw InvalidInput("--set", shown,
+                       "contains a NUL byte at character " + std::to_string(nul + 1) +
+                           "; remove it");
+  }
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
     throw InvalidInput("--set", text, "must have the form KEY=VALUE (e.g. robot.mass_kg=12)");

@@ -65,9 +65,15 @@ void read_samples_key(Reader& r, const std::string& k, const YAML::Node& v,
   else if (k == "columns")
     s.columns = r.choice(v, path, {"robot", "reference"}) == "robot" ? SampleColumns::kRobot
                                                                      : SampleColumns::kReference;
-  else if (k == "max_heading_mismatch_rad") s.max_heading_mismatch_rad = r.number(v, path);
-  else if (k == "max_speed_mismatch_m_per_s") s.max_speed_mismatch_m_per_s = r.number(v, path);
-  else s.max_turn_rate_mismatch_rad_per_s = r.number(v, path);
+  else {
+    // a NaN tolerance would switch the check off without a word
+    const double x = r.number(v, path);
+    if (std::isnan(x) || x < 0.0)
+      r.fail(v, path, node_text(v), "must be >= 0 (.inf switches the check off)");
+    if (k == "max_heading_mismatch_rad") s.max_heading_mismatch_rad = x;
+    else if (k == "max_speed_mismatch_m_per_s") s.max_speed_mismatch_m_per_s = x;
+    else s.max_turn_rate_mismatch_rad_per_s = x;
+  }
 }
 
 void read_waypoints_key(Reader& r, const std::string& k, const YAML::Node& v,
@@ -413,6 +419,7 @@ void change_type(Reader& r, const YAML::Node& type_node, const std::string& f, R
 }  // namespace
 
 void read_reference(Reader& r, const YAML::Node& n, const std::string& f, ReferenceSpec& s) {
+  bool fresh = false;  // a whole new reference: its required keys must be in this layer
   if (n.IsMap() && n["type"]) {
     const std::string t = r.choice(n["type"], f + ".type", kReferenceTypes);
     for (std::size_t i = 0; i < kReferenceTypes.size(); ++i) {
@@ -422,6 +429,7 @@ void read_reference(Reader& r, const YAML::Node& n, const std::string& f, Refere
       if (n.size() > 1) {
         s = ReferenceSpec{};
         s.kind = to;
+        fresh = true;
       } else {
         change_type(r, n["type"], f, to, s);
       }
@@ -444,7 +452,7 @@ void read_reference(Reader& r, const YAML::Node& n, const std::string& f, Refere
     bool all = true;
     for (const char* k : keys) {
       const bool has = std::find(s.keys_set.begin(), s.keys_set.end(), k) != s.keys_set.end();
-      if (!has && !r.is_override())
+      if (!has && (!r.is_override() || fresh))
         r.fail(n, f + "." + k, "(missing)",
                std::string("is required when type is ") + to_string(s.kind));
       all = all && has;

@@ -105,10 +105,23 @@ std::shared_ptr<const SampledCurve> SampledCurve::load(const SamplesSpec& spec) 
 std::shared_ptr<const SampledCurve> SampledCurve::fit(const SampleTable& r,
                                                       const SamplesSpec& spec) {
   const std::size_t n = r.t_s.size();
+  // a NaN tolerance would switch its check off without a word
+  for (const auto& [key, tol] :
+       {std::pair<const char*, double>{"max_heading_mismatch_rad", spec.max_heading_mismatch_rad},
+        {"max_speed_mismatch_m_per_s", spec.max_speed_mismatch_m_per_s},
+        {"max_turn_rate_mismatch_rad_per_s", spec.max_turn_rate_mismatch_rad_per_s}})
+    if (std::isnan(tol) || tol < 0.0)
+      throw InvalidInput(key, format_number(tol), "must be >= 0 (.inf switches the check off)");
   if (n < kMinRows)
     throw InvalidInput("rows", std::to_string(n),
                        "a quintic spline needs at least " + std::to_string(kMinRows) + " rows",
                        where(r, n ? n - 1 : 0, kT));
+  // the first row is t = 0 of the reference; a file starting later is not shifted silently
+  if (r.t_s[0] != 0.0)
+    fail(r, 0, kT, format_number(r.t_s[0]),
+         "the first row must be t = 0, where the reference starts (nothing is shifted: subtract " +
+             format_number(r.t_s[0]) + " s from every t, or start the reference with a hold "
+             "piece of that duration)");
   const bool has_theta = !r.theta_rad.empty(), has_v = !r.v_m_per_s.empty(),
              has_w = !r.w_rad_per_s.empty();
   std::vector<double> t(n);
