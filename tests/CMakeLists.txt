@@ -23,6 +23,7 @@ add_executable(nhtrack_tests
   test_shared_trig.cpp
   test_sensing.cpp
   test_long_run.cpp
+  test_reference_limits.cpp
 )
 target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json
   ${NHTRACK_OMPL_LIBRARY})
@@ -54,6 +55,9 @@ if(TARGET nhtrack_cli)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reference_determinism_test.sh $<TARGET_FILE:nhtrack_cli> 3)
   set_tests_properties(expression_reference_is_the_same_in_two_processes PROPERTIES TIMEOUT 120
     SKIP_RETURN_CODE 77)
+  add_test(NAME reference_limits_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reference_limits_cli_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(reference_limits_cli PROPERTIES TIMEOUT 120)
   add_test(NAME sweep_shards_merge_to_the_unsharded_result
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_shards_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(sweep_shards_merge_to_the_unsharded_result PROPERTIES TIMEOUT 600)

@@ -119,9 +119,11 @@ TEST(ExpressionReference, HeadingIsUnwrappedAndReverseFlipsIt) {
   // a figure-eight winds back: after one period the heading is where it started
   const Reference f = expression("2*sin(t/2)", "sin(t)");
   EXPECT_NEAR(f.sample(4 * kPi).theta, f.sample(0.0).theta, 1e-12);
-  // a circle winds on: theta = pi/2 + w t, also past the 3600 s table (stepped unwrapping)
-  const Reference c = expression("a*cos(k*t)", "a*sin(k*t)", false, {{"a", 2.0}, {"k", 0.5}});
-  for (double t : {0.0, 10.0, 100.0, 3599.0, 3700.0, 4000.5}) {
+  // a circle winds on: theta = pi/2 + w t, in the table covering() extends to 4000 s and
+  // past its end (stepped unwrapping)
+  const Reference c = expression("a*cos(k*t)", "a*sin(k*t)", false, {{"a", 2.0}, {"k", 0.5}})
+                          .covering(4000.0);
+  for (double t : {0.0, 10.0, 100.0, 3599.0, 3700.0, 4000.5, 4059.0}) {
     EXPECT_NEAR(c.sample(t).theta, kPi / 2 + 0.5 * t, 1e-9 * (1 + t)) << t;
     EXPECT_NEAR(c.sample(t).v, 1.0, 1e-12);
     EXPECT_NEAR(c.sample(t).w, 0.5, 1e-12);
