@@ -98,3 +98,11 @@ else()
     "echo 'skipped: the Python module is not built: ${NHTRACK_PYTHON_WHY}'; exit 77")
   set_tests_properties(python_tests PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# a short libFuzzer run (fuzz/run_short.sh: build, then 25 s per target), only where clang is
+find_program(NHTRACK_CLANGXX_FUZZ clang++-14)
+if(NHTRACK_CLANGXX_FUZZ)
+  add_test(NAME fuzz_short
+    COMMAND bash ${PROJECT_SOURCE_DIR}/fuzz/run_short.sh ${PROJECT_BINARY_DIR}/fuzz 25)
+  set_tests_properties(fuzz_short PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+endif()

@@ -22,7 +22,7 @@ expect 2 'nul.yaml:3:34: reference.x: sin(t)\x00abc: contains a NUL byte; remove
 
 # the table of a very long run is bounded, and the error names duration_s
 printf 'name: t\nduration_s: 1e9\nreference: {type: expression, x: t, y: 0.1*t}\n%s\n' "$init" > long.yaml
-expect 2 "long.yaml:2:13: duration_s: 1e+09: needs more than 1e+07 heading-table entries of 4 operations each (one per 0.25 s at least); at most 1e7 entries and 4e9 operations are supported" -- timeout 10 "$bin" validate long.yaml
+expect 2 "long.yaml:2:13: duration_s: 1e+09: needs more than 1e+07 heading-table entries of 4 operations each (one per 0.25 s at least); at most 1e7 entries and 2e8 operations are supported" -- timeout 10 "$bin" validate long.yaml
 
 # a manoeuvre's radius is checked before OMPL (1e-12 m aborted the process)
 printf 'name: t\nduration_s: 5\nreference: {type: maneuver, goal: [0, -1.5, 0], turning_radius_m: 1e-12}\n%s\n' "$init" > radius.yaml

@@ -99,6 +99,21 @@ TEST(ExpressionLimits, TheTableCoversTheRunAndIsBounded) {
   EXPECT_LT(s, 30.0);
 }
 
+TEST(ExpressionLimits, AFastChirpCostsBoundedTime) {
+  // found by fuzz/fuzz_expression: the heading of cos(2024 t^2) turns ever faster, and the
+  // table took 50 s; refused steps now count against the 2e8-operation budget
+  double s = 0.0;
+  const std::string m = rejection(
+      [&] {
+        const auto c = ExpressionCurve::compile(
+            {"a*cos(02024.0527*t*t)", "t", {{"a", 1.5}}, false}, kInf, "reference");
+        (void)Reference::expression(c).covering(60.0);
+      },
+      &s);
+  EXPECT_TRUE(contains(m, "duration_s: 60: needs more than 2e+08 program operations")) << m;
+  EXPECT_LT(s, 30.0);
+}
+
 TEST(ExpressionLimits, NulBytesAreShownAndTheRuleKept) {
   const std::string x = std::string("sin(t)") + '\0' + "abc";
   EXPECT_EQ(compile_error(x, "t"),

@@ -162,7 +162,12 @@ void ExpressionCurve::build_table(double horizon_s, const std::string& field,
   const bool best_effort = !std::isfinite(horizon_s);
   const double end = best_effort ? kDefaultHorizon : horizon_s;
   const std::string both = "x = " + spec_.x + ", y = " + spec_.y;
+  // the work budget, in evaluations of the program (refused steps count too)
+  const double per_eval = static_cast<double>(code_.size() + 1);
+  const double max_evals = kMaxTableWork / per_eval;
+  double evals = 0.0;
   auto eval = [&](double t, double* d) {
+    evals += 1.0;
     derivatives(t, d);
     for (int k = 0; k < 8; ++k) {
       if (std::isfinite(d[k])) continue;
@@ -183,6 +188,7 @@ void ExpressionCurve::build_table(double horizon_s, const std::string& field,
     double d[8];
     for (int i = 0; i < 60 && b - a > 1e-15 * std::max(1.0, b); ++i) {
       const double m = 0.5 * (a + b);
+      evals += 1.0;
       derivatives(m, d);
       if (speed_slope(d) < 0.0)
         a = m;
@@ -221,24 +227,32 @@ void ExpressionCurve::build_table(double horizon_s, const std::string& field,
     theta = table_theta_.back();
     eval(t, d0);
   }
-  const double per_entry = 2.0 * static_cast<double>(code_.size() + 1);
   const std::size_t max_entries = static_cast<std::size_t>(
-      std::min(static_cast<double>(kMaxTableEntries), kMaxTableWork / per_entry));
+      std::min(static_cast<double>(kMaxTableEntries), max_evals / 2.0));
+  auto over_budget = [&](double t_reached) {
+    if (best_effort) return true;  // the table ends here; covering() may extend it later
+    throw InvalidInput(duration_field, format_number(horizon_s),
+                       "needs more than " + format_number(kMaxTableWork) +
+                           " program operations for its heading table (the table reaches t = " +
+                           format_number(t_reached) + " s with them, the heading turning fast); "
+                           "at most 1e7 entries and 2e8 operations are supported");
+  };
   // every step is at most kMaxStep: a horizon beyond max_entries of them is rejected at once
   if (!best_effort && (end - t) / kMaxStep > static_cast<double>(max_entries - table_t_.size()))
     throw InvalidInput(duration_field, format_number(horizon_s),
                        "needs more than " + format_number(double(max_entries)) +
                            " heading-table entries of " + std::to_string(code_.size()) +
                            " operations each (one per 0.25 s at least); at most 1e7 entries and "
-                           "4e9 operations are supported");
-  while (t < end) {
+                           "2e8 operations are supported");
+  bool stop = false;
+  while (t < end && !stop) {
     if (table_t_.size() >= max_entries) {
       if (best_effort) break;
       throw InvalidInput(duration_field, format_number(horizon_s),
                          "needs more than " + format_number(double(max_entries)) +
                              " heading-table entries of " + std::to_string(code_.size()) +
                              " operations each (the table reaches t = " + format_number(t) +
-                             " s with them); at most 1e7 entries and 4e9 operations are "
+                             " s with them); at most 1e7 entries and 2e8 operations are "
                              "supported");
     }
     const double w = std::abs(turn_rate(d0));
@@ -246,6 +260,10 @@ void ExpressionCurve::build_table(double horizon_s, const std::string& field,
     if (w > 0.0) h = std::min(h, kStepTurn / w);
     double theta_m = theta, theta_e = theta;
     for (;;) {
+      if (evals + 2.0 > max_evals && over_budget(t)) {
+        stop = true;
+        break;
+      }
       eval(t + 0.5 * h, dm);
       eval(h < end - t ? t + h : end, de);
       theta_m = detail::unwrap_near(std::atan2(sigma_ * dm[5], sigma_ * dm[1]), theta);
@@ -268,6 +286,7 @@ void ExpressionCurve::build_table(double horizon_s, const std::string& field,
           "the heading turns faster than the table can follow near t = " + format_number(t) +
               " s (w_r = " + format_number(turn_rate(dm)) + " rad/s)");
     }
+    if (stop) break;
     if (speed_slope(d0) < 0.0 && speed_slope(dm) >= 0.0) check_minimum(t, t + 0.5 * h);
     if (speed_slope(dm) < 0.0 && speed_slope(de) >= 0.0) check_minimum(t + 0.5 * h, t + h);
     t = h < end - t ? t + h : end;

@@ -61,10 +61,10 @@ class ExpressionCurve {
   // stepping from the table's end, for at most kMaxPastTable_s.
   static constexpr double kDefaultHorizon = 60.0;
   static constexpr double kMaxPastTable_s = 60.0;
-  // at most kMaxTableEntries entries, and at most kMaxTableWork program operations to fill
-  // them (about 2 (num_operations + 1) per entry): the table costs at most a few seconds
+  // at most kMaxTableEntries entries, and at most kMaxTableWork program operations spent on
+  // them (every evaluation counts, refused steps too): the table costs at most a few seconds
   static constexpr std::size_t kMaxTableEntries = 10'000'000;
-  static constexpr double kMaxTableWork = 4e9;
+  static constexpr double kMaxTableWork = 2e8;
   static constexpr int kMaxRegisters = 4096;
 
   // Compiles and checks the curve on [0, horizon_s] (horizon_s = +inf: kDefaultHorizon).
