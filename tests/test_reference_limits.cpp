@@ -114,6 +114,15 @@ TEST(ExpressionLimits, AFastChirpCostsBoundedTime) {
   EXPECT_LT(s, 30.0);
 }
 
+TEST(ExpressionLimits, GinacErrorsWhileDifferentiatingAreBadInput) {
+  // found by fuzz/fuzz_expression: GiNaC threw out of diff() and the process aborted
+  const std::string x =
+      "7--27-75+444-57^-2-44-27-75^-2+7-75^-2+45+444-5744-57^-2-444-57^8888888-5244*log(t/t)^-2-"
+      "444-57^8888888-5244";
+  const std::string m = compile_error(x, "t");
+  EXPECT_TRUE(contains(m, "reference.x: " + x + ": ")) << m;
+}
+
 TEST(ExpressionLimits, NulBytesAreShownAndTheRuleKept) {
   const std::string x = std::string("sin(t)") + '\0' + "abc";
   EXPECT_EQ(compile_error(x, "t"),

@@ -633,7 +633,12 @@ void compile_expression_program(const ExpressionSpec& spec, const std::string& f
                                std::to_string(kMaxTreeNodes) +
                                " terms; at most that many are supported (write a shorter "
                                "expression, or use a samples reference)");
-      trees[4 * k + d] = trees[4 * k + d - 1].diff(t);
+      try {
+        trees[4 * k + d] = trees[4 * k + d - 1].diff(t);
+      } catch (const std::exception& e) {
+        // e.g. a 0^-2 that appears while differentiating (found by fuzz/fuzz_expression)
+        throw InvalidInput(f, text, std::string("cannot be differentiated: ") + e.what());
+      }
     }
   }
   code.clear();
