@@ -14,7 +14,8 @@ fails=0
 for t in expression; do
   corpus=$(mktemp -d)
   cp "$src/fuzz/corpus/$t/"* "$corpus/"
-  "$out/fuzz_$t" -max_total_time="$secs" -max_len=400 -timeout=60 \
+  LSAN_OPTIONS="suppressions=$src/fuzz/lsan.supp" "$out/fuzz_$t" -artifact_prefix="$out/" \
+    -max_total_time="$secs" -max_len=400 -timeout=60 \
     -rss_limit_mb=2048 -print_final_stats=1 "$corpus" > "$out/fuzz_$t.log" 2>&1 ||
     { echo "FAIL: fuzz_$t found something:"; tail -40 "$out/fuzz_$t.log"; fails=$((fails + 1)); }
   grep -E "stat::number_of_executed_units" "$out/fuzz_$t.log"
