@@ -27,6 +27,7 @@ add_executable(nhtrack_tests
   test_sensing.cpp
   test_long_run.cpp
   test_robust_adaptation.cpp
+  test_reference_limits.cpp
 )
 target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json
   ${NHTRACK_OMPL_LIBRARY})
@@ -53,6 +54,14 @@ if(TARGET nhtrack_cli)
     set_tests_properties(replay_${part} PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77
       ENVIRONMENT "NHTRACK_SANITIZED=$<BOOL:${NHTRACK_SANITIZE}>")
   endforeach()
+  # two processes, address-space randomisation on: byte-identical reference.csv and trace.csv
+  add_test(NAME expression_reference_is_the_same_in_two_processes
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reference_determinism_test.sh $<TARGET_FILE:nhtrack_cli> 3)
+  set_tests_properties(expression_reference_is_the_same_in_two_processes PROPERTIES TIMEOUT 120
+    SKIP_RETURN_CODE 77)
+  add_test(NAME reference_limits_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reference_limits_cli_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(reference_limits_cli PROPERTIES TIMEOUT 120)
   add_test(NAME sweep_shards_merge_to_the_unsharded_result
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_shards_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(sweep_shards_merge_to_the_unsharded_result PROPERTIES TIMEOUT 600)
@@ -103,4 +112,12 @@ else()
   add_test(NAME python_tests COMMAND sh -c
     "echo 'skipped: the Python module is not built: ${NHTRACK_PYTHON_WHY}'; exit 77")
   set_tests_properties(python_tests PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+
+# a short libFuzzer run (fuzz/run_short.sh: build, then 25 s per target), only where clang is
+find_program(NHTRACK_CLANGXX_FUZZ clang++-14)
+if(NHTRACK_CLANGXX_FUZZ)
+  add_test(NAME fuzz_short
+    COMMAND bash ${PROJECT_SOURCE_DIR}/fuzz/run_short.sh ${PROJECT_BINARY_DIR}/fuzz 25)
+  set_tests_properties(fuzz_short PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 endif()
