@@ -219,18 +219,22 @@ def rates():
     names = ["line", "garage", "parallel", "circle", "regulation", "figure_eight", "waypoints_loop",
              "park_parallel", "park_garage", "dock"]
     rs = [10, 20, 50, 100, 250, 1000]
-    jobs = [(n, [f"control.rate_hz={r}", f"control.estimator_update={u}"], f"rate-{n}-{r}-{u}")
-            for n in names for u in ("euler", "exact_hold") for r in rs]
+    jobs = [(n, [], f"rate-{n}-continuous") for n in names]
+    jobs += [(n, [f"control.rate_hz={r}", f"control.estimator_update={u}"], f"rate-{n}-{r}-{u}")
+             for n in names for u in ("euler", "exact_hold") for r in rs]
     res = dict(zip([j[2] for j in jobs], parallel(jobs)))
-    print("| built-in (its own duration and goal) | lowest rate from which every higher rate converges: euler | exact_hold |")
-    print("|---|---|---|")
+    print("| built-in (its own duration and goal) | continuous time (the paper's loop): outcome, final error | "
+          "lowest rate from which every higher rate ends with the continuous outcome: euler | exact_hold |")
+    print("|---|---|---|---|")
     for n in names:
+        c = res[f"rate-{n}-continuous"]
         cells = []
         for u in ("euler", "exact_hold"):
-            ok = [res[f"rate-{n}-{r}-{u}"]["outcome"] == "converged" for r in rs]
+            ok = [res[f"rate-{n}-{r}-{u}"]["outcome"] == c["outcome"] for r in rs]
             low = next((rs[i] for i in range(len(rs)) if all(ok[i:])), None)
             cells.append(f"{low} Hz" if low else "none of 10 Hz-1 kHz")
-        print(f"| {n} | {cells[0]} | {cells[1]} |")
+        fe = c["convergence"]["final_position_error_m"]
+        print(f"| {n} | {outcome(c)}, {g(fe)} m | {cells[0]} | {cells[1]} |")
 
 
 for sec in SECTIONS:

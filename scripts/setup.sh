@@ -27,6 +27,8 @@ packages=(
 if [ ${#target[@]} -eq 0 ]; then packages+=(chromium python3-pil); fi
 # tests/slurm_test.sh runs the Slurm job array on a one-node Slurm (not needed for the command)
 if [ ${#target[@]} -eq 0 ]; then packages+=(slurm-wlm munge); fi
+# fuzz/run_short.sh (ctest fuzz_short): libFuzzer with clang 14 (not needed for the command)
+if [ ${#target[@]} -eq 0 ]; then packages+=(clang-14 libclang-rt-14-dev); fi
 # scripts/make_performance.sh counts instructions with callgrind
 case " $* " in *NHTRACK_BUILD_BENCHMARKS=ON*) packages+=(valgrind) ;; esac
 missing=()
