@@ -120,6 +120,7 @@ if(NHTRACK_BUILD_CLI)
   target_link_libraries(nhtrack_cli PRIVATE nhtrack CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::CAIRO
     PkgConfig::FONTCONFIG)
   target_compile_options(nhtrack_cli PRIVATE ${NHTRACK_WARNINGS})
+  target_compile_definitions(nhtrack_cli PRIVATE NHTRACK_VERSION_STRING="${PROJECT_VERSION}")
   install(TARGETS nhtrack_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 

@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.option_defaults()->always_capture_default();
   app.set_help_all_flag("--help-all", "help for every subcommand");
+  app.set_version_flag("--version", "nhtrack " NHTRACK_VERSION_STRING);
 
   if (argc < 2) {
     std::cerr << "nhtrack: a subcommand is required\n";

@@ -37,6 +37,10 @@ expect 2 "dur.yaml:2:13: duration_s: 0: must be finite and > 0" -- "$bin" run du
 printf '%s\nrobot: [1, 2\n' "$base" > malformed.yaml
 expect 2 "malformed.yaml:6:1: (document): (end of file): malformed YAML: end of sequence flow not found" -- "$bin" run malformed.yaml --out o1
 
+# --version: the project's version from CMake, on stdout, exit 0
+v=$("$bin" --version 2>&1); rc=$?
+[ "$rc" = 0 ] && [ "$v" = "nhtrack $(sed -n 's/^project(nhtrack VERSION \([0-9.]*\).*/\1/p' "$src/CMakeLists.txt")" ] ||
+  fail "--version: exit $rc, printed '$v'"
 expect 2 "scenario: nope.yaml: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, dock, field_circle, field_park)" -- "$bin" validate nope.yaml
 expect 2 "scenario: nope.yaml: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, dock, field_circle, field_park)" -- "$bin" run nope.yaml
 expect 2 "scenario: circel: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, dock, field_circle, field_park); did you mean 'circle'?" -- "$bin" run circel
