@@ -6,7 +6,7 @@
 # high), the decorrelated regressor velocity, projection, and estimates starting at the
 # nominal instead of 0. Within 1 cm and 0.01 rad over the last 2 s. docs/robustness.md.
 name: field_park
-duration_s: 39.15
+duration_s: auto  # the rest time + 18 s + goal.window_s: 20 s after the stop
 output_dt_s: 0.01
 reference:
   type: maneuver
@@ -44,7 +44,7 @@ torque_controller:
   robust: {leakage: sigma, sigma_per_s: 0.01, theta0: [12, 6, 0, 0], regressor_velocity_time_constant_s: 0.02}
 robot: {mass_kg: 10, yaw_inertia_kg_m2: 5, wheel_radius_m: 0.1, half_track_m: 0.25}
 disturbance: {enabled: true, amplitude: 0.1, frequency_rad_per_s: 3, offset: 1, transient_gain: 1}
-goal: {position_tolerance_m: 0.01, heading_tolerance_rad: 0.01, window_s: 2}
+goal: {position_tolerance_m: 0.01, heading_tolerance_rad: 0.01, window_s: 2, corridor_m: 0.05, max_swing_rad: 0.2}
 control: {rate_hz: 1000, estimator_update: exact_hold, latency_s: 0.005}
 sensing:
   seed: 0

@@ -9,7 +9,7 @@
 # The goal section is the ideal-model target: within 1 cm and 0.01 rad over the last 2 s
 # (the run ends 20 s after the reference stops).
 name: park_parallel
-duration_s: 39.15
+duration_s: auto  # the rest time + 18 s + goal.window_s: 20 s after the stop
 reference:
   type: maneuver
   planner: reeds_shepp
@@ -44,4 +44,4 @@ torque_controller:
   projection: {enabled: true, mass_kg: [0, 30], yaw_inertia_kg_m2: [0, 15]}
 robot: {mass_kg: 10, yaw_inertia_kg_m2: 5, wheel_radius_m: 0.1, half_track_m: 0.25}
 disturbance: {enabled: true, amplitude: 0.1, frequency_rad_per_s: 3, offset: 1, transient_gain: 1}
-goal: {position_tolerance_m: 0.01, heading_tolerance_rad: 0.01, window_s: 2}
+goal: {position_tolerance_m: 0.01, heading_tolerance_rad: 0.01, window_s: 2, corridor_m: 0.05, max_swing_rad: 0.2}

@@ -285,7 +285,13 @@ Reeds–Shepp or Dubins path, timed rest to rest) tracked by the paper's law, wi
 [derivation.md](derivation.md) §9–13 beyond the paper. Change the pose with `--set
 reference.goal=[x, y, theta]` and `--set initial_state.x_m=...` (the start follows the initial
 pose). All runs: zero initial estimates, the paper's disturbance scaled by 1/10 (`amplitude
-0.1, offset 1, transient_gain 1`), judged at the end of the run, 20 s after the reference stops.
+0.1, offset 1, transient_gain 1`), judged at the end of the run, 20 s after the reference stops
+(`duration_s: auto`: the rest time + 18 s + the 2 s judgement window, resolved per goal and
+reported as `duration_s_resolved` in `summary.json`). The built-ins also set `goal.corridor_m:
+0.05` and `goal.max_swing_rad: 0.2`: a run that leaves the planned path by more than 5 cm while
+the reference moves, or turns more than 0.2 rad away from the goal heading after the stop, is
+reported with the warnings `left_corridor` and `swing` (`corridor.max_path_distance_m` and
+`swing.max_heading_excursion_rad` in `summary.json`; the tables below predate these columns).
 
 Targets (issue 10): ideal model ≤ 1 cm and 0.01 rad with no wheel torque above the shipped
 model's 3 N m; shipped MuJoCo model at 1 kHz ≤ 3 cm and 0.03 rad; the tug (models/tug.xml) at

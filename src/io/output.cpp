@@ -106,6 +106,9 @@ std::string summary_json(const Summary& s) {
                       {"final_position_error_m", c.final_position_error_m},
                       {"position_tolerance_m", c.position_tolerance_m},
                       {"heading_tolerance_rad", c.heading_tolerance_rad}};
+  if (!std::isnan(s.duration_s_resolved)) j["duration_s_resolved"] = s.duration_s_resolved;
+  j["corridor"] = {{"max_path_distance_m", or_null(true, s.corridor_max_path_distance_m)}};
+  j["swing"] = {{"max_heading_excursion_rad", or_null(true, s.swing_max_heading_excursion_rad)}};
   j["min_theta_hat"] = {s.min_theta_hat(0), s.min_theta_hat(1)};
   j["long_run"] = {{"drift_window_start_s", s.drift_window_start_s},
                    {"estimate_drift_per_h", {{"M_hat_kg", s.estimate_drift_per_h(0)},

@@ -15,7 +15,8 @@ std::string scenario_to_yaml(const Scenario& sc) {
   em << YAML::BeginMap;
   em << YAML::Key << "name" << YAML::Value << sc.name;
   em << YAML::Key << "plant_mode" << YAML::Value << to_string(sc.plant_mode);
-  emit_num(em, "duration_s", sc.duration_s);
+  if (sc.duration_auto) em << YAML::Key << "duration_s" << YAML::Value << "auto";
+  else emit_num(em, "duration_s", sc.duration_s);
   emit_num(em, "output_dt_s", sc.output_dt_s);
 
   em << YAML::Key << "robot" << YAML::Value << YAML::BeginMap;
@@ -100,6 +101,9 @@ std::string scenario_to_yaml(const Scenario& sc) {
   em << YAML::Key << "plausible_wheel_torque_n_m" << YAML::Value
      << (g.plausible_wheel_torque_n_m > 0 ? format_number(g.plausible_wheel_torque_n_m)
                                           : std::string("auto"));
+  for (const auto& [key, val] : {std::pair{"corridor_m", g.corridor_m}, std::pair{"max_swing_rad", g.max_swing_rad}})
+    em << YAML::Key << key << YAML::Value
+       << (std::isfinite(val) ? format_number(val) : std::string("off"));
   em << YAML::EndMap;
   emit_sensing(em, sc.sensing);
   emit_actuator(em, sc.actuator);

@@ -148,8 +148,15 @@ void read_plant(Reader& r, const YAML::Node& n, const std::string& f, PlantSpec&
 void read_goal(Reader& r, const YAML::Node& n, const std::string& f, GoalSpec& g) {
   r.map(n, f,
         {"position_tolerance_m", "heading_tolerance_rad", "window_s", "max_saturated_fraction",
-         "max_tilt_rad", "plausible_wheel_torque_n_m", "drift_window_s", "max_estimate_drift_per_h"},
+         "max_tilt_rad", "plausible_wheel_torque_n_m", "drift_window_s", "max_estimate_drift_per_h",
+         "corridor_m", "max_swing_rad"},
         [&](const std::string& k, const YAML::Node& v, const std::string& path) {
+          if ((k == "corridor_m" || k == "max_swing_rad") && v.IsScalar() && v.Scalar() == "off") {
+            r.note(path, v);
+            (k == "corridor_m" ? g.corridor_m : g.max_swing_rad) =
+                std::numeric_limits<double>::quiet_NaN();
+            return;
+          }
           if (k == "plausible_wheel_torque_n_m" && v.IsScalar() && v.Scalar() == "auto") {
             r.note(path, v);
             g.plausible_wheel_torque_n_m = 0.0;
@@ -163,6 +170,10 @@ void read_goal(Reader& r, const YAML::Node& n, const std::string& f, GoalSpec& g
           else if (k == "max_tilt_rad") g.max_tilt_rad = x;
           else if (k == "drift_window_s") g.drift_window_s = x;
           else if (k == "max_estimate_drift_per_h") g.max_estimate_drift_per_h = x;
+          else if (k == "corridor_m" || k == "max_swing_rad") {
+            if (!(std::isfinite(x) && x > 0.0)) r.fail(v, path, node_text(v), "must be > 0 (or off)");
+            (k == "corridor_m" ? g.corridor_m : g.max_swing_rad) = x;
+          }
           else {
             if (x == 0.0) r.fail(v, path, node_text(v), "must be > 0 (or auto)");
             g.plausible_wheel_torque_n_m = x;
@@ -184,7 +195,11 @@ void read_scenario(Reader& r, const YAML::Node& n, Scenario& sc, bool is_file) {
       sc.plant_mode = r.choice(v, path, {"dynamic", "kinematic"}) == "dynamic"
                           ? PlantMode::kDynamic
                           : PlantMode::kKinematic;
-    else if (k == "duration_s") sc.duration_s = r.number(v, path);
+    else if (k == "duration_s") {
+      sc.duration_auto = v.IsScalar() && v.Scalar() == "auto";
+      if (sc.duration_auto) r.note(path, v);
+      else sc.duration_s = r.number(v, path);
+    }
     else if (k == "output_dt_s") sc.output_dt_s = r.number(v, path);
     else if (k == "robot") read_robot(r, v, path, sc.robot);
     else if (k == "reference") read_reference(r, v, path, sc.reference);
@@ -334,6 +349,7 @@ Scenario load(const YAML::Node& root, const std::string& source, std::span<const
   }
   apply_layer(sc, ov, where);
   try {
+    sc.resolve_duration();
     sc.validate();
   } catch (const InvalidInput& e) {
     relocate(e, where, source);
@@ -368,6 +384,7 @@ void apply_overrides(Scenario& sc, std::span<const Override> overrides) {
   LocationMap where;
   apply_layer(sc, overrides, where);
   try {
+    sc.resolve_duration();
     sc.validate();
   } catch (const InvalidInput& e) {
     relocate(e, where, "");

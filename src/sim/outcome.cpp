@@ -77,6 +77,19 @@ void judge_outcome(const Scenario& sc, Summary& s) {
     if (s.min_theta_hat(1) < 0.0) m += " min I_hat = " + num(s.min_theta_hat(1)) + " kg m^2";
     s.warnings.push_back({"estimate_negative", m});
   }
+  // corridor and swing: judged when the goal sets them and the reference stops
+  if (std::isfinite(g.corridor_m) && std::isfinite(s.corridor_max_path_distance_m) &&
+      s.corridor_max_path_distance_m > g.corridor_m)
+    s.warnings.push_back({"left_corridor", "the robot was " + num(s.corridor_max_path_distance_m) +
+                                               " m from the planned path while the reference "
+                                               "moved (goal.corridor_m = " +
+                                               num(g.corridor_m) + " m)"});
+  if (std::isfinite(g.max_swing_rad) && std::isfinite(s.swing_max_heading_excursion_rad) &&
+      s.swing_max_heading_excursion_rad > g.max_swing_rad)
+    s.warnings.push_back({"swing", "after the reference stopped the heading turned " +
+                                       num(s.swing_max_heading_excursion_rad) +
+                                       " rad away from the goal heading (goal.max_swing_rad = " +
+                                       num(g.max_swing_rad) + " rad)"});
   // drift: judged only on runs long enough to hold the window twice (a start-up transient
   // is not drift)
   if (s.status == Status::kOk && s.t_end >= 2.0 * g.drift_window_s - 1e-9) {

@@ -134,7 +134,7 @@ const Scenario& SampledPlant::scenario() const { return impl_->sc; }
 Summary summarize_own_loop(const Scenario& sc, const Trace& rows, int num_params, bool believed,
                            const PlantInfo& plant, double rate_hz) {
   const Reference ref = sc.build_reference();
-  SummaryAccumulator acc(sc, num_params, ref.rest_time_s());
+  SummaryAccumulator acc(sc, num_params, ref);
   Summary s;
   Observation o, last;
   State last_state{};

@@ -73,7 +73,7 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
   const AdaptiveTorqueController& torque = loop.torque_controller();
   const Disturbance dist{sc.disturbance};
   const double limit = std::min(sc.actuator_limits.wheel_torque_n_m, plant_limit);
-  SummaryAccumulator acc(sc, torque.num_params(), ref.rest_time_s());
+  SummaryAccumulator acc(sc, torque.num_params(), ref);
   double tipped_at = std::numeric_limits<double>::quiet_NaN();
   SimResult res;
   Summary& s = res.summary;

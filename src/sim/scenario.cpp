@@ -116,6 +116,17 @@ Reference ReferenceSpec::build(const std::array<double, 3>& default_start) const
   return Reference::maneuver(ManeuverPlan::plan(maneuver, default_start, "reference"));
 }
 
+void Scenario::resolve_duration() {
+  if (!duration_auto) return;
+  const double rest = build_reference().rest_time_s();
+  if (!std::isfinite(rest))
+    throw InvalidInput("duration_s", "auto",
+                       "needs a reference that comes to rest (this " +
+                           std::string(to_string(reference.kind)) +
+                           " reference never stops); give the duration in seconds");
+  duration_s = rest + kAutoSettleS + goal.window_s;
+}
+
 Reference Scenario::build_reference() const {
   return reference.build({initial_state.x_m, initial_state.y_m, initial_state.theta_rad});
 }
@@ -260,6 +271,10 @@ void Scenario::validate() const {
   positive("goal.max_tilt_rad", goal.max_tilt_rad);
   positive("goal.drift_window_s", goal.drift_window_s);
   positive("goal.max_estimate_drift_per_h", goal.max_estimate_drift_per_h);
+  for (const auto& [f, v] : {std::pair{"goal.corridor_m", goal.corridor_m},
+                             std::pair{"goal.max_swing_rad", goal.max_swing_rad}})
+    if (!std::isnan(v) && !(std::isfinite(v) && v > 0.0))
+      throw InvalidInput(f, format_number(v), "must be > 0 (or off)");
   if (!(std::isfinite(goal.plausible_wheel_torque_n_m) && goal.plausible_wheel_torque_n_m >= 0.0))
     throw InvalidInput("goal.plausible_wheel_torque_n_m",
                        format_number(goal.plausible_wheel_torque_n_m), "must be > 0 (or auto)");

@@ -18,7 +18,7 @@ namespace {
 class Run {
  public:
   Run(const Scenario& sc, const SimOptions& opt)
-      : sc_(sc), loop_(sc), opt_(opt), acc_(sc, loop_.torque_controller().num_params(), loop_.reference().rest_time_s()) {
+      : sc_(sc), loop_(sc), opt_(opt), acc_(sc, loop_.torque_controller().num_params(), loop_.reference()) {
     const double dt = sc.output_dt_s;
     n_grid_ = static_cast<long>(std::floor(sc.duration_s / dt * (1.0 + 1e-12))) + 1;
     if (grid_time(n_grid_ - 1) < sc.duration_s - 1e-9 * dt) ++n_grid_;  // final point
@@ -247,7 +247,14 @@ class Run {
 
 }  // namespace
 
-SimResult simulate(const Scenario& sc, const SimOptions& opt) {
+SimResult simulate(const Scenario& sc_in, const SimOptions& opt) {
+  // duration_s: auto is resolved on a copy (a scenario loaded from YAML already is)
+  Scenario resolved;
+  if (sc_in.duration_auto) {
+    resolved = sc_in;
+    resolved.resolve_duration();
+  }
+  const Scenario& sc = sc_in.duration_auto ? resolved : sc_in;
   SimResult r;
   if (sc.control.rate_hz > 0.0) {
     r = detail::simulate_sampled(sc, opt);
@@ -257,6 +264,7 @@ SimResult simulate(const Scenario& sc, const SimOptions& opt) {
   }
   r.summary.plant.wheel_radius_m = sc.robot.wheel_radius_m;
   r.summary.plant.half_track_m = sc.robot.half_track_m;
+  if (sc.duration_auto) r.summary.duration_s_resolved = sc.duration_s;
   judge_outcome(sc, r.summary);
   return r;
 }

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "nhtrack/sim/simulator.hpp"
+#include "path_corridor.hpp"
 #include "step_peaks.hpp"
 
 namespace nhtrack {
@@ -49,9 +50,10 @@ inline const char* non_finite(const State& s, const Observation& o) {
 
 class SummaryAccumulator {
  public:
-  // rest_time_s: when the reference comes to rest (Reference::rest_time_s)
-  SummaryAccumulator(const Scenario& sc, int num_params, double rest_time_s)
-      : name_(sc.name), last5_from_(sc.duration_s - 5.0), num_params_(num_params) {
+  // ref: the run's reference (its rest time, Reference::rest_time_s, and its path)
+  SummaryAccumulator(const Scenario& sc, int num_params, const Reference& ref)
+      : name_(sc.name), last5_from_(sc.duration_s - 5.0), num_params_(num_params), corridor_(ref) {
+    const double rest_time_s = ref.rest_time_s();
     conv_.rest_time_s = rest_time_s;
     conv_.window_start_s = sc.duration_s - sc.goal.window_s;
     if (rest_time_s > conv_.window_start_s && rest_time_s < sc.duration_s)
@@ -137,6 +139,7 @@ class SummaryAccumulator {
     }
     if (!sampled_ && t >= conv_.window_start_s - 1e-12)
       window_peak_ = std::max({window_peak_, std::abs(o.wheels.right_n_m), std::abs(o.wheels.left_n_m)});
+    corridor_.add(t, x[0], x[1], x[2]);
     if (t >= conv_.window_start_s - 1e-12) {
       conv_.window_reached = true;
       conv_.max_position_error_m = std::max(conv_.max_position_error_m, std::hypot(ex, ey));
@@ -177,6 +180,8 @@ class SummaryAccumulator {
     s.torque_chatter_rms_n_m = chatter_n_ > 0 ? std::sqrt(chatter_sq_ / static_cast<double>(chatter_n_))
                                : sampled_   ? 0.0
                                             : std::numeric_limits<double>::quiet_NaN();
+    s.corridor_max_path_distance_m = corridor_.max_path_distance_m();
+    s.swing_max_heading_excursion_rad = corridor_.max_heading_excursion_rad();
     s.sensed = sensed_;
     if (sensed_) {
       const double nb = b_n_ > 0 ? static_cast<double>(b_n_) : 1.0;
@@ -215,6 +220,7 @@ class SummaryAccumulator {
   ErrorTriple b_sq_;
   long b_n_ = 0;
   double b_final_ = 0.0, b_window_ = 0.0;
+  detail::PathCorridor corridor_;
 };
 
 }  // namespace nhtrack

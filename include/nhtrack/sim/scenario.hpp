@@ -183,7 +183,13 @@ struct ActuatorLimits {
 //   estimate_negative   M_hat or I_hat < 0 at any output-grid point;
 //   estimate_drift      a run of at least 2 drift_window_s whose M_hat or I_hat moves, over
 //                       the last drift_window_s (least-squares slope), faster than
-//                       max_estimate_drift_per_h times the plant's effective M or I per hour.
+//                       max_estimate_drift_per_h times the plant's effective M or I per hour;
+//   left_corridor       the true position was farther than corridor_m [m] from the planned
+//                       path while the reference moved (Summary::corridor_max_path_distance_m);
+//   swing               the heading turned more than max_swing_rad [rad] away from the goal
+//                       heading after the reference stopped (swing_max_heading_excursion_rad).
+// corridor_m and max_swing_rad are NaN by default (off: not judged; YAML `off`); they are
+// judged only on a reference that stops.
 struct GoalSpec {
   double drift_window_s = 600.0;
   double max_estimate_drift_per_h = 0.05;
@@ -193,6 +199,8 @@ struct GoalSpec {
   double max_saturated_fraction = 0.1;
   double max_tilt_rad = 0.5;
   double plausible_wheel_torque_n_m = 0.0;  // 0 = auto
+  double corridor_m = std::numeric_limits<double>::quiet_NaN();     // NaN = off
+  double max_swing_rad = std::numeric_limits<double>::quiet_NaN();  // NaN = off
 
   // The bound implausible_torque uses when the actuators are unlimited [N m].
   double plausible_torque_bound_n_m(double mass_kg, double wheel_radius_m) const;
@@ -213,6 +221,11 @@ struct Scenario {
   VelocityDisturbanceParams kinematic_disturbance;
   InitialState initial_state;
   double duration_s = 30.0;
+  // duration_s: auto (YAML): duration_s is resolved to the reference's rest time
+  // + kAutoSettleS + goal.window_s (resolve_duration), i.e. the final approach has 18 s after
+  // the stop before the judgement window; with window_s = 2 s the run ends 20 s after the stop.
+  bool duration_auto = false;
+  static constexpr double kAutoSettleS = 18.0;
   IntegratorOptions integrator;
   double output_dt_s = 0.01;
   ControlOptions control;
@@ -227,6 +240,9 @@ struct Scenario {
     return sensing.is_truth() && actuator.is_ideal() && control.latency_s == 0.0;
   }
 
+  // With duration_auto, sets duration_s from the reference's rest time (see duration_auto);
+  // throws InvalidInput (field duration_s) if the reference never stops. Otherwise nothing.
+  void resolve_duration();
   // Throws InvalidInput for the first invalid field.
   void validate() const;
   // The reference; a maneuver without `start` starts at the initial_state pose.

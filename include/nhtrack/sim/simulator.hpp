@@ -95,7 +95,7 @@ const char* to_string(Outcome o);                  // converged, not_converged, 
 std::string outcome_words(Outcome o);              // converged, not converged, diverged
 
 struct RunWarning {
-  std::string code;     // saturated, tipped, implausible_torque, estimate_negative
+  std::string code;     // saturated, tipped, implausible_torque, estimate_negative, ... (GoalSpec)
   std::string message;  // one sentence with the numbers
 };
 
@@ -157,6 +157,14 @@ struct Summary {
   ErrorTriple believed_rms_error;
   double believed_max_position_error_window_m = 0.0;
   double believed_final_position_error_m = 0.0;
+  // Corridor and swing (src/sim/path_corridor.hpp; NaN when the reference never stops): the
+  // largest distance of the true position from the planned path over the grid points while the
+  // reference moves (t <= rest time) [m], and the largest |wrap(theta - theta_goal)| over the
+  // grid points from the rest time on [rad].
+  // duration_s: auto: what it resolved to [s] (NaN when the scenario gave a number)
+  double duration_s_resolved = std::numeric_limits<double>::quiet_NaN();
+  double corridor_max_path_distance_m = std::numeric_limits<double>::quiet_NaN();
+  double swing_max_heading_excursion_rad = std::numeric_limits<double>::quiet_NaN();
   Outcome outcome = Outcome::kConverged;
   std::vector<RunWarning> warnings;
 };
