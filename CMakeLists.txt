@@ -78,6 +78,7 @@ add_library(nhtrack
   src/io/builtin_scenarios.cpp
   src/io/scenario_load.cpp
   src/sim/sweep.cpp
+  src/sim/collision.cpp
   src/sim/sweep_merge.cpp
   src/sim/sampled.cpp
   src/sim/plant.cpp

@@ -28,6 +28,7 @@ add_executable(nhtrack_tests
   test_long_run.cpp
   test_robust_adaptation.cpp
   test_corridor.cpp
+  test_collision.cpp
 )
 target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json
   ${NHTRACK_OMPL_LIBRARY})

@@ -110,7 +110,11 @@ TEST(Simulator, AllBuiltinScenariosRunToCompletion) {
     const SimResult r = simulate(test::builtin(name));
     EXPECT_EQ(r.summary.status, Status::kOk) << name << ": " << r.summary.message;
     EXPECT_DOUBLE_EQ(r.summary.t_end, test::builtin(name).duration_s) << name;
-    EXPECT_EQ(r.trace.size(), static_cast<std::size_t>(std::lround(r.summary.t_end / 0.01)) + 1);
+    // the grid points k * 0.01 <= T, and T itself when it is off the grid (duration_s: auto)
+    const double cells = r.summary.t_end / 0.01;
+    const bool on_grid = std::abs(cells - std::round(cells)) < 1e-9;
+    EXPECT_EQ(r.trace.size(), static_cast<std::size_t>(std::floor(cells + 1e-9)) + (on_grid ? 1 : 2))
+        << name;
     EXPECT_GT(r.summary.integrator.steps, 50);
     const IntegratorStats& is = r.summary.integrator;
     if (test::builtin(name).build_reference().has_speed_profile()) {
