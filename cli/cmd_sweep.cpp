@@ -46,6 +46,8 @@ std::string percentile_line(const std::string& sweep_json_text) {
   const auto& oc = j["outcomes"];
   return l + std::to_string(oc["converged"].get<long>()) + " converged, " +
          std::to_string(oc["not_converged"].get<long>()) + " not converged, " +
+         (oc.value("collided", 0L) > 0 ? std::to_string(oc["collided"].get<long>()) + " collided, "
+                                       : std::string()) +
          std::to_string(oc["diverged"].get<long>()) + " diverged, " +
          std::to_string(oc["invalid_input"].get<long>()) + " rejected as bad input";
 }
@@ -119,12 +121,13 @@ int cmd_sweep(const SweepArgs& a) {
   files.commit();
   long failed = 0;
   std::vector<const SweepRow*> invalid;
-  bool any_diverged = false, any_not_converged = false, any_warning = false;
+  bool any_diverged = false, any_not_converged = false, any_warning = false, any_collided = false;
   for (const auto& row : r.rows) {
     failed += row.status != "ok";
     if (row.status == "invalid_input") invalid.push_back(&row);
     any_diverged |= row.outcome == "diverged";
     any_not_converged |= row.outcome == "not_converged";
+    any_collided |= row.outcome == "collided";
     any_warning |= !row.warnings.empty();
   }
   std::cout << "sweep " << base.name << ": " << r.rows.size() << " runs (shard " << a.shard << "), "
@@ -146,6 +149,7 @@ int cmd_sweep(const SweepArgs& a) {
   }
   if (!a.strict) return kExitOk;
   if (any_diverged) return kExitDiverged;
+  if (any_collided) return kExitCollided;
   if (any_not_converged) return kExitNotConverged;
   if (any_warning) return kExitWarning;
   return kExitOk;

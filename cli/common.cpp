@@ -42,6 +42,7 @@ Scenario load_with_plant(const std::string& scenario, const std::vector<std::str
 int run_exit_code(const Summary& s, bool strict) {
   if (s.outcome == Outcome::kDiverged) return kExitDiverged;
   if (!strict) return kExitOk;
+  if (s.outcome == Outcome::kCollided) return kExitCollided;
   if (s.outcome == Outcome::kNotConverged) return kExitNotConverged;
   if (!s.warnings.empty()) return kExitWarning;
   return kExitOk;

@@ -5,7 +5,8 @@
 //   0 success; 1 internal error; 2 bad input (scenario, flag, file, directory);
 //   3 the run did not reach its end (diverged numerically, or the step budget ran out);
 //   4 with --strict: the run did not converge (outcome not_converged);
-//   5 with --strict: the run converged but raised a warning.
+//   5 with --strict: the run converged but raised a warning;
+//   6 with --strict: the footprint met an obstacle (outcome collided).
 #pragma once
 
 #include <string>
@@ -22,6 +23,7 @@ constexpr int kExitBadInput = 2;
 constexpr int kExitDiverged = 3;
 constexpr int kExitNotConverged = 4;
 constexpr int kExitWarning = 5;
+constexpr int kExitCollided = 6;
 
 // printf("%.*g")
 std::string fmt(double v, int prec = 4);

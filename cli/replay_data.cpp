@@ -181,6 +181,7 @@ void read_summary_json(const std::string& text, const std::string& sname, Replay
   if (run.outcome == "converged") s.outcome = Outcome::kConverged;
   else if (run.outcome == "not_converged") s.outcome = Outcome::kNotConverged;
   else if (run.outcome == "diverged") s.outcome = Outcome::kDiverged;
+  else if (run.outcome == "collided") s.outcome = Outcome::kCollided;
   else
     throw InvalidInput("outcome", run.outcome, "must be converged, not_converged or diverged",
                        {sname, 0, 0});

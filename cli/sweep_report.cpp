@@ -215,7 +215,8 @@ std::string sweep_report_html(const SweepReportInput& in, const std::string& png
   h << "<p>made by <code id=\"sweep-command\">" << html(in.command) << "</code></p>\n";
   const auto& oc = j["outcomes"];
   h << "<p id=\"outcomes\"><b class=\"converged\">" << oc["converged"].get<long>() << " converged</b>, <b class=\"not_converged\">"
-    << oc["not_converged"].get<long>() << " not converged</b>, <b class=\"diverged\">" << oc["diverged"].get<long>()
+    << oc["not_converged"].get<long>() << " not converged</b>, <b class=\"diverged\">"
+    << (oc.contains("collided") ? oc["collided"].get<long>() : 0L) << " collided</b>, <b class=\"diverged\">" << oc["diverged"].get<long>()
     << " diverged</b>, <b class=\"invalid_input\">" << oc["invalid_input"].get<long>()
     << " rejected as bad input</b> (goal: " << html(goal_text(in)) << "; see summary.json's convergence)</p>\n";
   h << "<h2>Percentiles</h2>\n<p>Over the " << j["ok_runs"].get<long>()

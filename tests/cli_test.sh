@@ -160,6 +160,23 @@ grep -q '^  warning: estimate_negative: ' ln.out || fail "warning not printed"
 printf 'name: rest\nduration_s: 2\nreference: {type: fixed_pose, x_m: 1, y_m: 2, theta_rad: 0.5}\ninitial_state: {x_m: 1, y_m: 2, theta_rad: 0.5, v_m_per_s: 0, w_rad_per_s: 0}\ndisturbance: {enabled: false}\n' > rest.yaml
 "$bin" run rest.yaml --out rest --no-figure --strict > /dev/null; rc=$?
 [ "$rc" = 0 ] || fail "clean converged run --strict exited $rc"
+# a wall across the line 30 m along it: outcome collided, --strict exits 6; a sweep counts it
+wall='obstacles=[{center: [21.2, 21.2], size: [0.5, 40], yaw_rad: pi/4}]'
+"$bin" run line --set "$wall" --set duration_s=10 --out lbox --no-figure --strict > lbox.out; rc=$?
+[ "$rc" = 6 ] || fail "line into a box --strict exited $rc (want 6)"
+grep -q '"outcome": "collided"' lbox/summary.json || fail "line into a box: outcome $(grep outcome lbox/summary.json)"
+grep -Eq '^line: collided: the footprint met obstacles\[0\] at t = [0-9.]+ s$' lbox.out || fail "collided line: $(head -1 lbox.out)"
+"$bin" sweep line --runs 2 --seed 1 --vary 'robot.mass_kg=rel(10%)' --set "$wall" --set duration_s=10 --out lboxsw --strict > /dev/null 2>&1; rc=$?
+[ "$rc" = 6 ] || fail "sweep into a box --strict exited $rc (want 6)"
+grep -q '"collided": 2' lboxsw/sweep.json || fail "sweep.json lacks the collided count"
+# a box on a straight 0.5 m/s reference, started on it: the front (0.2 m ahead of the axle)
+# reaches the box's face at x = 2 at (2 - 0.2) / 0.5 = 3.6 s, on both plants
+printf 'name: boxline\nduration_s: 5\nreference: {type: line, x0_m: 0, y0_m: 0, heading_rad: 0, speed_m_per_s: 0.5}\ninitial_state: {x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0.5, w_rad_per_s: 0}\ndisturbance: {enabled: false}\nobstacles:\n  - {center: [2.5, 0], size: [1, 1], yaw_rad: 0}\n' > boxline.yaml
+for p in ideal mujoco; do
+  "$bin" run boxline.yaml --plant $p --out bl-$p --no-figure > /dev/null 2>&1 || fail "boxline on $p failed"
+  /usr/bin/python3 -c "import json,sys; j=json.load(open('bl-$p/summary.json')); sys.exit(0 if j['outcome']=='collided' and abs(j['collided_at_s']-3.6)<1e-5 else 1)" ||
+    fail "boxline on $p: $(grep -E 'outcome|collided_at' bl-$p/summary.json)"
+done
 "$bin" run garage --set velocity_controller.type=kanayama --out kg --no-figure > /dev/null
 grep -q '"code": "implausible_torque"' kg/summary.json || fail "kanayama garage lacks implausible_torque"
 # the goal section: show prints it, and it is applied

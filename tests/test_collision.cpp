@@ -4,8 +4,11 @@
 
 #include <cmath>
 
+#include "nhtrack/io/output.hpp"
+#include "nhtrack/io/scenario_io.hpp"
 #include "nhtrack/model/footprint.hpp"
 #include "nhtrack/sim/collision.hpp"
+#include "nhtrack/sim/simulator.hpp"
 
 namespace nhtrack {
 namespace {
@@ -111,6 +114,140 @@ TEST(Collision, PolygonRules) {
   const Polygon2 in_notch = box(1.2, 1.5, 1.2, 1.5);
   EXPECT_FALSE(polygons_intersect(in_notch, ell));
   EXPECT_NEAR(polygon_distance(in_notch, ell), 0.2, 1e-12);
+}
+
+// the robot on a straight reference at 0.5 m/s along x, started on it at its speed, no
+// disturbance: it stays on it (checked from the trace), so its front (x = 0.2 m ahead of the
+// axle) is at 0.2 + 0.5 t
+Scenario straight_run(double rate_hz, double output_dt_s, double duration_s) {
+  Scenario sc;
+  sc.name = "obstacle";
+  sc.reference.kind = ReferenceKind::kLine;
+  sc.reference.line = LinePrimitive{0, 0, 0, 0.5};
+  sc.initial_state = {0, 0, 0, 0.5, 0};
+  sc.disturbance.enabled = false;
+  sc.duration_s = duration_s;
+  sc.output_dt_s = output_dt_s;
+  sc.control.rate_hz = rate_hz;
+  return sc;
+}
+
+ObstacleSpec rect(double cx, double cy, double l, double w) {
+  ObstacleSpec o;
+  o.center_x_m = cx;
+  o.center_y_m = cy;
+  o.length_m = l;
+  o.width_m = w;
+  return o;
+}
+
+void expect_on_the_line(const SimResult& r) {
+  for (const TraceRow& row : r.trace) {
+    ASSERT_NEAR(row.pose.x, 0.5 * row.t, 1e-9) << row.t;
+    ASSERT_NEAR(row.pose.y, 0.0, 1e-9) << row.t;
+  }
+}
+
+TEST(Collision, LineIntoABoxIsCollidedWhenTheFrontReachesIt) {
+  for (double rate : {0.0, 100.0}) {
+    // the box's near face at x = 2: contact at (2 - 0.2) / 0.5 = 3.6 s
+    Scenario sc = straight_run(rate, 0.01, 6.0);
+    sc.obstacles = {rect(2.5, 0.0, 1.0, 1.0)};
+    const SimResult r = simulate(sc);
+    expect_on_the_line(r);
+    EXPECT_EQ(r.summary.outcome, Outcome::kCollided) << rate;
+    EXPECT_NEAR(r.summary.collided_at_s, 3.6, 1e-8) << rate;
+    EXPECT_EQ(r.summary.collided_with, 0);
+    EXPECT_EQ(r.summary.min_clearance_m, 0.0);
+    const std::string j = summary_json(r.summary);
+    EXPECT_NE(j.find("\"outcome\": \"collided\""), std::string::npos);
+    EXPECT_NE(j.find("\"collided_at_s\": 3."), std::string::npos);  // 3.6 to 1e-8 (above)
+    EXPECT_EQ(outcome_line(r.summary), "obstacle: collided: the footprint met obstacles[0] at t = 3.6 s");
+  }
+}
+
+TEST(Collision, ThinWallBetweenTwoGridPointsOfARunIsCaught) {
+  // grid points 1 s (0.5 m) apart, the footprint 0.4 m long: a 1 mm wall at x in
+  // [0.25, 0.251] is in no grid pose's footprint; contact at (0.25 - 0.2) / 0.5 = 0.1 s
+  Scenario sc = straight_run(0.0, 1.0, 3.0);
+  ObstacleSpec wall;
+  wall.rectangle = false;
+  wall.points = {{0.25, -1}, {0.251, -1}, {0.251, 1}, {0.25, 1}};
+  sc.obstacles = {wall};
+  const SimResult r = simulate(sc);
+  expect_on_the_line(r);
+  EXPECT_EQ(r.summary.outcome, Outcome::kCollided);
+  EXPECT_NEAR(r.summary.collided_at_s, 0.1, 1e-8);
+}
+
+TEST(Collision, ClearRunHasTheClosedFormClearanceAndNoCollision) {
+  // a box beside the path, 0.5 m to the left: the wheels' outer side is at y = 0.27
+  Scenario sc = straight_run(0.0, 0.01, 6.0);
+  sc.obstacles = {rect(2.0, 0.6, 2.0, 0.2)};
+  const SimResult r = simulate(sc);
+  expect_on_the_line(r);
+  EXPECT_NE(r.summary.outcome, Outcome::kCollided);
+  EXPECT_TRUE(std::isnan(r.summary.collided_at_s));
+  EXPECT_NEAR(r.summary.min_clearance_m, 0.23, 1e-9);
+  EXPECT_NE(summary_json(r.summary).find("\"collided_at_s\": null"), std::string::npos);
+  // a rectangular footprint 1.2 m wide reaches 0.6 m to the left: it touches the box
+  sc.footprint = {{-0.3, -0.6}, {0.3, -0.6}, {0.3, 0.6}, {-0.3, 0.6}};
+  EXPECT_EQ(simulate(sc, {false}).summary.outcome, Outcome::kCollided);
+  // without obstacles the keys are absent
+  EXPECT_EQ(summary_json(simulate(straight_run(0.0, 0.01, 1.0), {false}).summary).find("min_clearance_m"),
+            std::string::npos);
+}
+
+const char* kBase =
+    "duration_s: 2\n"
+    "reference: {type: circle}\n"
+    "initial_state: {x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0, w_rad_per_s: 0}\n";
+
+std::string error_of(const std::string& extra) {
+  try {
+    load_scenario_text(std::string(kBase) + extra, "s.yaml");
+  } catch (const InvalidInput& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+TEST(Collision, ObstaclesAndFootprintFromYaml) {
+  const Scenario sc = load_scenario_text(
+      std::string(kBase) +
+          "obstacles:\n"
+          "  - {center: [1, 2], size: [2, 1], yaw_rad: pi/2}\n"
+          "  - {points: [[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]]}\n"
+          "robot: {footprint: {size: [0.6, 0.4], center: [0.1, 0]}}\n",
+      "s.yaml");
+  ASSERT_EQ(sc.obstacles.size(), 2u);
+  const Polygon2 p = sc.obstacles[0].polygon();  // 2 long along +y, 1 wide
+  EXPECT_NEAR(p[0][0], 1.5, 1e-12);
+  EXPECT_NEAR(p[0][1], 1.0, 1e-12);
+  EXPECT_NEAR(p[2][0], 0.5, 1e-12);
+  EXPECT_NEAR(p[2][1], 3.0, 1e-12);
+  EXPECT_EQ(sc.obstacles[1].points.size(), 6u);
+  ASSERT_EQ(sc.footprint.size(), 4u);
+  EXPECT_DOUBLE_EQ(sc.footprint[0][0], -0.2);
+  EXPECT_DOUBLE_EQ(sc.footprint[2][0], 0.4);
+  // nhtrack show round-trips them
+  const Scenario back = load_scenario_text(scenario_to_yaml(sc), "shown.yaml");
+  ASSERT_EQ(back.obstacles.size(), 2u);
+  EXPECT_TRUE(back.obstacles[0].rectangle);
+  EXPECT_DOUBLE_EQ(back.obstacles[0].yaw_rad, kPi / 2);
+  EXPECT_EQ(back.obstacles[1].points, sc.obstacles[1].points);
+  EXPECT_EQ(back.footprint, sc.footprint);
+  // bad input, located
+  EXPECT_EQ(error_of("obstacles:\n  - {points: [[0, 0], [2, 2], [2, 0], [0, 1]]}\n"),
+            "s.yaml:5:14: obstacles[0].points: [[0, 0], [2, 2], [2, 0], [0, 1]]: edges 0 and 2 cross "
+            "(the polygon must not intersect itself)");
+  EXPECT_EQ(error_of("obstacles:\n  - {center: [0, 0], size: [1, -1]}\n"),
+            "s.yaml:5:28: obstacles[0].size: [1, -1]: length and width must be finite and > 0");
+  EXPECT_EQ(error_of("obstacles:\n  - {size: [1, 1]}\n"),
+            "s.yaml:5:5: obstacles[0].center: (missing): is required for a rectangle (or give points)");
+  EXPECT_EQ(error_of("robot: {footprint: {points: [[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]]}}\n"),
+            "s.yaml:4:29: robot.footprint.points: [[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]]: must "
+            "be convex (the swept check covers each step by a convex hull)");
 }
 
 }  // namespace

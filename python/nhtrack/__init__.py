@@ -208,7 +208,7 @@ class Result:
 
     @property
     def outcome(self) -> str:
-        """``converged``, ``not_converged`` or ``diverged``."""
+        """``converged``, ``not_converged``, ``collided`` or ``diverged``."""
         return self.summary["outcome"]
 
     def to_pandas(self) -> "pandas.DataFrame":

@@ -106,6 +106,11 @@ std::string summary_json(const Summary& s) {
                       {"final_position_error_m", c.final_position_error_m},
                       {"position_tolerance_m", c.position_tolerance_m},
                       {"heading_tolerance_rad", c.heading_tolerance_rad}};
+  if (s.has_obstacles) {
+    j["min_clearance_m"] = s.min_clearance_m;
+    j["collided_at_s"] = or_null(true, s.collided_at_s);
+    j["collided_with"] = s.collided_with >= 0 ? json(s.collided_with) : json(nullptr);
+  }
   if (!std::isnan(s.duration_s_resolved)) j["duration_s_resolved"] = s.duration_s_resolved;
   j["corridor"] = {{"max_path_distance_m", or_null(true, s.corridor_max_path_distance_m)}};
   j["swing"] = {{"max_heading_excursion_rad", or_null(true, s.swing_max_heading_excursion_rad)}};

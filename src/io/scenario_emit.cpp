@@ -26,7 +26,35 @@ std::string scenario_to_yaml(const Scenario& sc) {
   emit_num(em, "half_track_m", sc.robot.half_track_m);
   emit_num(em, "friction_v_n_s_per_m", sc.robot.friction_v_n_s_per_m);
   emit_num(em, "friction_w_n_m_s", sc.robot.friction_w_n_m_s);
+  auto emit_points = [&](const Polygon2& pts) {
+    em << YAML::Flow << YAML::BeginSeq;
+    for (const Point2& q : pts) em << YAML::Flow << YAML::BeginSeq << format_number(q[0]) << format_number(q[1]) << YAML::EndSeq;
+    em << YAML::EndSeq;
+  };
+  if (!sc.footprint.empty()) {
+    em << YAML::Key << "footprint" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "points" << YAML::Value;
+    emit_points(sc.footprint);
+    em << YAML::EndMap;
+  }
   em << YAML::EndMap;
+  if (!sc.obstacles.empty()) {
+    em << YAML::Key << "obstacles" << YAML::Value << YAML::BeginSeq;
+    for (const ObstacleSpec& o : sc.obstacles) {
+      em << YAML::Flow << YAML::BeginMap;
+      if (o.rectangle) {
+        em << YAML::Key << "center" << YAML::Value;
+        em << YAML::Flow << YAML::BeginSeq << format_number(o.center_x_m) << format_number(o.center_y_m) << YAML::EndSeq;
+        em << YAML::Key << "size" << YAML::Value;
+        em << YAML::Flow << YAML::BeginSeq << format_number(o.length_m) << format_number(o.width_m) << YAML::EndSeq;
+        em << YAML::Key << "yaw_rad" << YAML::Value << format_number(o.yaw_rad);
+      } else {
+        em << YAML::Key << "points" << YAML::Value;
+        emit_points(o.points);
+      }
+      em << YAML::EndMap;
+    }
+    em << YAML::EndSeq;
+  }
 
   emit_reference(em, sc.reference);
 

@@ -14,6 +14,7 @@
 
 #include "nhtrack/core/error.hpp"
 #include "nhtrack/io/scenario_io.hpp"
+#include "nhtrack/sim/collision.hpp"
 #include "yaml_reader.hpp"
 
 
@@ -24,11 +25,104 @@ namespace {
 using namespace detail;
 
 // --- sections ----------------------------------------------------------------------------
-void read_robot(Reader& r, const YAML::Node& n, const std::string& f, RobotParams& p) {
+// [x, y] at `path`
+Point2 read_point(Reader& r, const YAML::Node& v, const std::string& path) {
+  r.note(path, v);
+  if (!v.IsSequence() || v.size() != 2) r.fail(v, path, node_text(v), "must be a point [x, y]");
+  return {r.number(v[0], path + "[0]"), r.number(v[1], path + "[1]")};
+}
+
+// [[x, y], ...]: a simple polygon (simple_polygon_error); convex when `convex`
+Polygon2 read_polygon(Reader& r, const YAML::Node& v, const std::string& path, bool convex) {
+  r.note(path, v);
+  if (!v.IsSequence()) r.fail(v, path, node_text(v), "must be a list of points [[x, y], ...]");
+  Polygon2 p;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    p.push_back(read_point(r, v[i], path + "[" + std::to_string(i) + "]"));
+  if (const std::string e = simple_polygon_error(p); !e.empty()) r.fail(v, path, node_text(v), e);
+  if (convex && !is_convex(p))
+    r.fail(v, path, node_text(v), "must be convex (the swept check covers each step by a convex hull)");
+  return p;
+}
+
+// robot.footprint: {size: [length, width], center: [x, y]} (a rectangle, centre default the
+// axle midpoint), {points: [[x, y], ...]} (convex), or `default`
+void read_footprint(Reader& r, const YAML::Node& n, const std::string& f, Polygon2& fp) {
+  r.note(f, n);
+  if (n.IsScalar() && n.Scalar() == "default") {
+    fp.clear();
+    return;
+  }
+  if (!n.IsMap() || (!n["points"] && !n["size"]))
+    r.fail(n, f, node_text(n), "must be {size: [length, width], center: [x, y]}, {points: [[x, y], ...]} or default");
+  if (n["points"]) {
+    r.map(n, f, {"points"}, [&](const std::string&, const YAML::Node& v, const std::string& path) {
+      fp = read_polygon(r, v, path, true);
+    });
+    return;
+  }
+  Point2 c{0, 0}, s{0, 0};
+  r.map(n, f, {"size", "center"}, [&](const std::string& k, const YAML::Node& v, const std::string& path) {
+    const Point2 q = read_point(r, v, path);
+    if (k == "center") c = q;
+    else if (!(q[0] > 0 && q[1] > 0 && std::isfinite(q[0]) && std::isfinite(q[1])))
+      r.fail(v, path, node_text(v), "length and width must be finite and > 0");
+    else s = q;
+  });
+  fp = {{c[0] - s[0] / 2, c[1] - s[1] / 2}, {c[0] + s[0] / 2, c[1] - s[1] / 2},
+        {c[0] + s[0] / 2, c[1] + s[1] / 2}, {c[0] - s[0] / 2, c[1] + s[1] / 2}};
+}
+
+void read_obstacles(Reader& r, const YAML::Node& n, const std::string& f, std::vector<ObstacleSpec>& out) {
+  r.note(f, n);
+  if (!n.IsSequence())
+    r.fail(n, f, node_text(n), "must be a list of {center: [x, y], size: [length, width], yaw_rad} or {points: [[x, y], ...]}");
+  out.clear();
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string pf = f + "[" + std::to_string(i) + "]";
+    const YAML::Node o = n[i];
+    r.note(pf, o);
+    if (!o.IsMap())
+      r.fail(o, pf, node_text(o), "must be {center: [x, y], size: [length, width], yaw_rad} or {points: [[x, y], ...]}");
+    ObstacleSpec ob;
+    ob.rectangle = !o["points"];
+    if (!ob.rectangle) {
+      r.map(o, pf, {"points"}, [&](const std::string&, const YAML::Node& v, const std::string& path) {
+        ob.points = read_polygon(r, v, path, false);
+      });
+    } else {
+      for (const char* req : {"center", "size"})
+        if (!o[req]) r.fail(o, pf + "." + req, "(missing)", "is required for a rectangle (or give points)");
+      r.map(o, pf, {"center", "size", "yaw_rad"}, [&](const std::string& k, const YAML::Node& v, const std::string& path) {
+        if (k == "yaw_rad") {
+          ob.yaw_rad = r.number(v, path);
+          return;
+        }
+        const Point2 q = read_point(r, v, path);
+        if (k == "center") {
+          ob.center_x_m = q[0];
+          ob.center_y_m = q[1];
+        } else if (!(q[0] > 0 && q[1] > 0 && std::isfinite(q[0]) && std::isfinite(q[1]))) {
+          r.fail(v, path, node_text(v), "length and width must be finite and > 0");
+        } else {
+          ob.length_m = q[0];
+          ob.width_m = q[1];
+        }
+      });
+    }
+    out.push_back(ob);
+  }
+}
+
+void read_robot(Reader& r, const YAML::Node& n, const std::string& f, RobotParams& p, Polygon2& fp) {
   r.map(n, f,
         {"mass_kg", "yaw_inertia_kg_m2", "wheel_radius_m", "half_track_m", "friction_v_n_s_per_m",
-         "friction_w_n_m_s"},
+         "friction_w_n_m_s", "footprint"},
         [&](const std::string& k, const YAML::Node& v, const std::string& path) {
+          if (k == "footprint") {
+            read_footprint(r, v, path, fp);
+            return;
+          }
           double x = r.number(v, path);
           if (k == "mass_kg") p.mass_kg = x;
           else if (k == "yaw_inertia_kg_m2") p.yaw_inertia_kg_m2 = x;
@@ -99,7 +193,7 @@ const std::vector<std::string> kTopKeys = {
     "robot",         "reference",          "velocity_controller", "torque_controller",
     "disturbance",   "kinematic_disturbance", "initial_state", "integrator",
     "control",       "actuator_limits",    "plant",           "goal",
-    "sensing",       "actuator"};
+    "sensing",       "actuator",           "obstacles"};
 
 void read_control(Reader& r, const YAML::Node& n, const std::string& f, ControlOptions& c) {
   r.map(n, f, {"rate_hz", "latency_s", "estimator_update"}, [&](const std::string& k, const YAML::Node& v, const std::string& path) {
@@ -201,7 +295,8 @@ void read_scenario(Reader& r, const YAML::Node& n, Scenario& sc, bool is_file) {
       else sc.duration_s = r.number(v, path);
     }
     else if (k == "output_dt_s") sc.output_dt_s = r.number(v, path);
-    else if (k == "robot") read_robot(r, v, path, sc.robot);
+    else if (k == "robot") read_robot(r, v, path, sc.robot, sc.footprint);
+    else if (k == "obstacles") read_obstacles(r, v, path, sc.obstacles);
     else if (k == "reference") read_reference(r, v, path, sc.reference);
     else if (k == "velocity_controller") read_velocity_controller(r, v, path, sc.velocity_controller);
     else if (k == "torque_controller") read_torque(r, v, path, sc.torque_controller);

@@ -11,6 +11,7 @@ const char* to_string(Outcome o) {
     case Outcome::kConverged: return "converged";
     case Outcome::kNotConverged: return "not_converged";
     case Outcome::kDiverged: return "diverged";
+    case Outcome::kCollided: return "collided";
   }
   return "?";
 }
@@ -36,6 +37,7 @@ void judge_outcome(const Scenario& sc, Summary& s) {
   c.position_tolerance_m = g.position_tolerance_m;
   c.heading_tolerance_rad = g.heading_tolerance_rad;
   if (s.status != Status::kOk) s.outcome = Outcome::kDiverged;
+  else if (!std::isnan(s.collided_at_s)) s.outcome = Outcome::kCollided;
   else if (c.window_reached && c.max_position_error_m <= g.position_tolerance_m &&
            c.max_heading_error_rad <= g.heading_tolerance_rad)
     s.outcome = Outcome::kConverged;
@@ -111,6 +113,9 @@ void judge_outcome(const Scenario& sc, Summary& s) {
 std::string outcome_line(const Summary& s) {
   std::string l = s.scenario + ": " + outcome_words(s.outcome) + ": ";
   if (s.outcome == Outcome::kDiverged) return l + s.message;
+  if (s.outcome == Outcome::kCollided)
+    return l + "the footprint met obstacles[" + std::to_string(s.collided_with) + "] at t = " +
+           num(s.collided_at_s, 6) + " s";
   return l + num(s.convergence.final_position_error_m) + " m and " +
          num(std::abs(s.final_error.theta_e)) + " rad from the reference at t = " + num(s.t_end, 6) +
          " s";

@@ -1,5 +1,7 @@
 #include "nhtrack/sim/scenario.hpp"
 
+#include "nhtrack/sim/collision.hpp"
+
 #include <cmath>
 #include <limits>
 #include <string>
@@ -114,6 +116,15 @@ Reference ReferenceSpec::build() const {
 Reference ReferenceSpec::build(const std::array<double, 3>& default_start) const {
   if (kind != ReferenceKind::kManeuver || maneuver.start) return build();
   return Reference::maneuver(ManeuverPlan::plan(maneuver, default_start, "reference"));
+}
+
+Polygon2 ObstacleSpec::polygon() const {
+  if (!rectangle) return points;
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad), a = 0.5 * length_m, b = 0.5 * width_m;
+  Polygon2 p;
+  for (const auto& [u, v] : {std::pair{-a, -b}, std::pair{a, -b}, std::pair{a, b}, std::pair{-a, b}})
+    p.push_back({center_x_m + c * u - s * v, center_y_m + s * u + c * v});
+  return p;
 }
 
 void Scenario::resolve_duration() {
@@ -271,6 +282,26 @@ void Scenario::validate() const {
   positive("goal.max_tilt_rad", goal.max_tilt_rad);
   positive("goal.drift_window_s", goal.drift_window_s);
   positive("goal.max_estimate_drift_per_h", goal.max_estimate_drift_per_h);
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    const ObstacleSpec& o = obstacles[i];
+    const std::string f = "obstacles[" + std::to_string(i) + "]";
+    if (o.rectangle) {
+      for (double v : {o.center_x_m, o.center_y_m, o.yaw_rad})
+        if (!std::isfinite(v)) throw InvalidInput(f, format_number(v), "must be finite");
+      if (!(std::isfinite(o.length_m) && o.length_m > 0 && std::isfinite(o.width_m) && o.width_m > 0))
+        throw InvalidInput(f + ".size", "[" + format_number(o.length_m) + ", " + format_number(o.width_m) + "]",
+                           "length and width must be finite and > 0");
+    } else if (const std::string e = simple_polygon_error(o.points); !e.empty()) {
+      throw InvalidInput(f + ".points", std::to_string(o.points.size()) + " points", e);
+    }
+  }
+  if (!footprint.empty()) {
+    if (const std::string e = simple_polygon_error(footprint); !e.empty())
+      throw InvalidInput("robot.footprint", std::to_string(footprint.size()) + " points", e);
+    if (!is_convex(footprint))
+      throw InvalidInput("robot.footprint", std::to_string(footprint.size()) + " points",
+                         "must be convex (the swept check covers each step by a convex hull)");
+  }
   for (const auto& [f, v] : {std::pair{"goal.corridor_m", goal.corridor_m},
                              std::pair{"goal.max_swing_rad", goal.max_swing_rad}})
     if (!std::isnan(v) && !(std::isfinite(v) && v > 0.0))

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "nhtrack/sim/collision.hpp"
 #include "nhtrack/sim/simulator.hpp"
 #include "path_corridor.hpp"
 #include "step_peaks.hpp"
@@ -52,7 +53,8 @@ class SummaryAccumulator {
  public:
   // ref: the run's reference (its rest time, Reference::rest_time_s, and its path)
   SummaryAccumulator(const Scenario& sc, int num_params, const Reference& ref)
-      : name_(sc.name), last5_from_(sc.duration_s - 5.0), num_params_(num_params), corridor_(ref) {
+      : name_(sc.name), last5_from_(sc.duration_s - 5.0), num_params_(num_params), corridor_(ref),
+        collision_(sc.footprint_polygon(), obstacle_polygons(sc)) {
     const double rest_time_s = ref.rest_time_s();
     conv_.rest_time_s = rest_time_s;
     conv_.window_start_s = sc.duration_s - sc.goal.window_s;
@@ -140,6 +142,7 @@ class SummaryAccumulator {
     if (!sampled_ && t >= conv_.window_start_s - 1e-12)
       window_peak_ = std::max({window_peak_, std::abs(o.wheels.right_n_m), std::abs(o.wheels.left_n_m)});
     corridor_.add(t, x[0], x[1], x[2]);
+    collision_.add_pose(t, Pose{x[0], x[1], x[2]});
     if (t >= conv_.window_start_s - 1e-12) {
       conv_.window_reached = true;
       conv_.max_position_error_m = std::max(conv_.max_position_error_m, std::hypot(ex, ey));
@@ -182,6 +185,12 @@ class SummaryAccumulator {
                                             : std::numeric_limits<double>::quiet_NaN();
     s.corridor_max_path_distance_m = corridor_.max_path_distance_m();
     s.swing_max_heading_excursion_rad = corridor_.max_heading_excursion_rad();
+    if (!collision_.empty()) {
+      s.has_obstacles = true;
+      s.min_clearance_m = collision_.min_clearance_m();
+      s.collided_at_s = collision_.collided_at_s();
+      s.collided_with = collision_.collided_with();
+    }
     s.sensed = sensed_;
     if (sensed_) {
       const double nb = b_n_ > 0 ? static_cast<double>(b_n_) : 1.0;
@@ -221,6 +230,13 @@ class SummaryAccumulator {
   long b_n_ = 0;
   double b_final_ = 0.0, b_window_ = 0.0;
   detail::PathCorridor corridor_;
+  CollisionChecker collision_;
+
+  static std::vector<Polygon2> obstacle_polygons(const Scenario& sc) {
+    std::vector<Polygon2> out;
+    for (const ObstacleSpec& o : sc.obstacles) out.push_back(o.polygon());
+    return out;
+  }
 };
 
 }  // namespace nhtrack

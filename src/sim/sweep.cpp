@@ -171,7 +171,7 @@ nlohmann::json sweep_stats_json(const std::vector<std::vector<double>>& columns,
   nlohmann::json j;
   j["runs"] = total;
   nlohmann::json oc;
-  for (const char* k : {"converged", "not_converged", "diverged", "invalid_input"}) {
+  for (const char* k : {"converged", "not_converged", "collided", "diverged", "invalid_input"}) {
     const auto it = outcomes.find(k);
     oc[k] = it == outcomes.end() ? 0L : it->second;
   }

@@ -306,9 +306,9 @@ void merge_sweeps(const std::vector<std::string>& dirs, std::string& runs_csv,
       if (st != "ok" && st != "diverged" && st != "step_limit" && st != "invalid_input")
         throw InvalidInput("status", st, "must be ok, diverged, step_limit or invalid_input", rec.at[status_col]);
       const bool invalid = st == "invalid_input";
-      if (invalid ? !oc.empty() : (oc != "converged" && oc != "not_converged" && oc != "diverged"))
+      if (invalid ? !oc.empty() : (oc != "converged" && oc != "not_converged" && oc != "diverged" && oc != "collided"))
         throw InvalidInput("outcome", oc.empty() ? "(empty)" : oc,
-                           invalid ? "must be empty for invalid_input" : "must be converged, not_converged or diverged",
+                           invalid ? "must be empty for invalid_input" : "must be converged, not_converged, collided or diverged",
                            rec.at[status_col + 1]);
       for (std::size_t c = metric0; c + 1 < n_cols; ++c)
         if (invalid ? !rec.fields[c].empty() : !parse_number(rec.fields[c], v))

@@ -12,6 +12,7 @@
 #include "nhtrack/control/adaptive_torque.hpp"
 #include "nhtrack/control/velocity_controller.hpp"
 #include "nhtrack/disturbance/disturbance.hpp"
+#include "nhtrack/model/footprint.hpp"
 #include "nhtrack/model/robot.hpp"
 #include "nhtrack/reference/expression.hpp"
 #include "nhtrack/reference/reference.hpp"
@@ -206,6 +207,16 @@ struct GoalSpec {
   double plausible_torque_bound_n_m(double mass_kg, double wheel_radius_m) const;
 };
 
+// An obstacle in the world frame [m, rad] (issue 18; checked along the run, collision.hpp):
+//   rectangle  {center: [x, y], size: [length, width], yaw_rad}: length along yaw_rad;
+//   polygon    {points: [[x, y], ...]}: a simple polygon, convex or not (not self-intersecting).
+struct ObstacleSpec {
+  bool rectangle = true;
+  double center_x_m = 0.0, center_y_m = 0.0, length_m = 0.0, width_m = 0.0, yaw_rad = 0.0;
+  Polygon2 points;  // polygon
+  Polygon2 polygon() const;
+};
+
 struct InitialState {
   double x_m = 0.0, y_m = 0.0, theta_rad = 0.0, v_m_per_s = 0.0, w_rad_per_s = 0.0;
 };
@@ -233,6 +244,13 @@ struct Scenario {
   PlantSpec plant;
   GoalSpec goal;
   SensingSpec sensing;    // what the controller reads (default: the plant's state)
+  // Obstacles (none by default) and robot.footprint: a convex polygon in the robot frame
+  // (footprint.hpp), empty = default_footprint(r, R), the outline of what the replay draws.
+  std::vector<ObstacleSpec> obstacles;
+  Polygon2 footprint;
+  Polygon2 footprint_polygon() const {
+    return footprint.empty() ? default_footprint(robot.wheel_radius_m, robot.half_track_m) : footprint;
+  }
   ActuatorSpec actuator;  // what the motors do (default: ideal)
 
   // true when sensing, actuator and latency are all at their defaults (the loop is exact)

@@ -90,9 +90,10 @@ struct PlantInfo {
   double tipped_at_s = std::numeric_limits<double>::quiet_NaN();
 };
 
-enum class Outcome { kConverged, kNotConverged, kDiverged };
-const char* to_string(Outcome o);                  // converged, not_converged, diverged
-std::string outcome_words(Outcome o);              // converged, not converged, diverged
+// collided: the footprint met an obstacle (true pose; worse than not_converged)
+enum class Outcome { kConverged, kNotConverged, kDiverged, kCollided };
+const char* to_string(Outcome o);                  // converged, not_converged, diverged, collided
+std::string outcome_words(Outcome o);              // converged, not converged, diverged, collided
 
 struct RunWarning {
   std::string code;     // saturated, tipped, implausible_torque, estimate_negative, ... (GoalSpec)
@@ -161,6 +162,13 @@ struct Summary {
   // largest distance of the true position from the planned path over the grid points while the
   // reference moves (t <= rest time) [m], and the largest |wrap(theta - theta_goal)| over the
   // grid points from the rest time on [rad].
+  // Obstacles (collision.hpp; only with scenario obstacles): min clearance of the footprint at
+  // the grid poses [m], first contact of the swept footprint [s] (NaN: none) and with which
+  // obstacle (index into Scenario::obstacles, -1: none).
+  bool has_obstacles = false;
+  double min_clearance_m = std::numeric_limits<double>::quiet_NaN();
+  double collided_at_s = std::numeric_limits<double>::quiet_NaN();
+  int collided_with = -1;
   // duration_s: auto: what it resolved to [s] (NaN when the scenario gave a number)
   double duration_s_resolved = std::numeric_limits<double>::quiet_NaN();
   double corridor_max_path_distance_m = std::numeric_limits<double>::quiet_NaN();
