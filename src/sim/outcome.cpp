@@ -11,6 +11,7 @@ const char* to_string(Outcome o) {
     case Outcome::kConverged: return "converged";
     case Outcome::kNotConverged: return "not_converged";
     case Outcome::kDiverged: return "diverged";
+    case Outcome::kCollided: return "collided";
   }
   return "?";
 }
@@ -36,6 +37,7 @@ void judge_outcome(const Scenario& sc, Summary& s) {
   c.position_tolerance_m = g.position_tolerance_m;
   c.heading_tolerance_rad = g.heading_tolerance_rad;
   if (s.status != Status::kOk) s.outcome = Outcome::kDiverged;
+  else if (!std::isnan(s.collided_at_s)) s.outcome = Outcome::kCollided;
   else if (c.window_reached && c.max_position_error_m <= g.position_tolerance_m &&
            c.max_heading_error_rad <= g.heading_tolerance_rad)
     s.outcome = Outcome::kConverged;
@@ -77,6 +79,19 @@ void judge_outcome(const Scenario& sc, Summary& s) {
     if (s.min_theta_hat(1) < 0.0) m += " min I_hat = " + num(s.min_theta_hat(1)) + " kg m^2";
     s.warnings.push_back({"estimate_negative", m});
   }
+  // corridor and swing: judged when the goal sets them and the reference stops
+  if (std::isfinite(g.corridor_m) && std::isfinite(s.corridor_max_path_distance_m) &&
+      s.corridor_max_path_distance_m > g.corridor_m)
+    s.warnings.push_back({"left_corridor", "the robot was " + num(s.corridor_max_path_distance_m) +
+                                               " m from the planned path while the reference "
+                                               "moved (goal.corridor_m = " +
+                                               num(g.corridor_m) + " m)"});
+  if (std::isfinite(g.max_swing_rad) && std::isfinite(s.swing_max_heading_excursion_rad) &&
+      s.swing_max_heading_excursion_rad > g.max_swing_rad)
+    s.warnings.push_back({"swing", "after the reference stopped the heading turned " +
+                                       num(s.swing_max_heading_excursion_rad) +
+                                       " rad away from the goal heading (goal.max_swing_rad = " +
+                                       num(g.max_swing_rad) + " rad)"});
   // drift: judged only on runs long enough to hold the window twice (a start-up transient
   // is not drift)
   if (s.status == Status::kOk && s.t_end >= 2.0 * g.drift_window_s - 1e-9) {
@@ -98,6 +113,9 @@ void judge_outcome(const Scenario& sc, Summary& s) {
 std::string outcome_line(const Summary& s) {
   std::string l = s.scenario + ": " + outcome_words(s.outcome) + ": ";
   if (s.outcome == Outcome::kDiverged) return l + s.message;
+  if (s.outcome == Outcome::kCollided)
+    return l + "the footprint met obstacles[" + std::to_string(s.collided_with) + "] at t = " +
+           num(s.collided_at_s, 6) + " s";
   return l + num(s.convergence.final_position_error_m) + " m and " +
          num(std::abs(s.final_error.theta_e)) + " rad from the reference at t = " + num(s.t_end, 6) +
          " s";
