@@ -180,6 +180,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);  // the version on stdout, exit 0
   } catch (const CLI::ExtrasError& e) {
     const CLI::App* sub = app.get_subcommands().empty() ? &app : app.get_subcommands().front();
     std::string msg = e.what();
