@@ -135,15 +135,19 @@ def park():
         jobs.append((sc, sets, "park-" + sc))
         jobs.append((sc, sets + hi, "park-hi-" + sc))
     res = parallel(jobs)
-    print("| scenario | friction per wheel | outcome | max error over the last 2 s | final M_hat, I_hat, c_hat, d_hat |")
-    print("|---|---|---|---|---|")
+    print("| scenario | friction per wheel | outcome | max error over the last 2 s | corridor (max distance from the path while moving) | swing (max heading excursion after the stop) | warnings | final M_hat, I_hat, c_hat, d_hat |")
+    print("|---|---|---|---|---|---|---|---|")
     for k, s in enumerate(res):
         label = cases[k // 2][0]
         fr = "Coulomb 0.1 N m, viscous 0.02 N m s" if k % 2 == 0 else "Coulomb 0.3 N m, viscous 0.05 N m s"
         c = s["convergence"]
         th = ", ".join(g(x) for x in s["final_theta_hat"])
+        cor = s.get("corridor", {}).get("max_path_distance_m")
+        sw = s.get("swing", {}).get("max_heading_excursion_rad")
+        warn = ", ".join(w["code"] for w in s["warnings"]) or "-"
         print(f"| {label} | {fr} | {outcome(s)} | {g(c['max_position_error_m'] * 100)} cm, "
-              f"{g(c['max_heading_error_rad'])} rad | {th} |")
+              f"{g(c['max_heading_error_rad'])} rad | {g(cor * 100) + ' cm' if cor is not None else '-'} "
+              f"| {g(sw) + ' rad' if sw is not None else '-'} | {warn} | {th} |")
 
 
 def stable(theta, tau_m, latency, name):
