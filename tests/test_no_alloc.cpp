@@ -160,6 +160,9 @@ TEST(NoAlloc, CustomReferencesAllocateNothing) {
   Scenario cusp = scenarios[2];
   cusp.reference.samples.file = data + "cusp_v.csv";  // build() fits it afresh
   scenarios.push_back(cusp);
+  // a run of 3650 s: the expression's heading table covers it, and t = 3700 s is sampled 50 s
+  // past the table's end (within the 60 s that sample() follows)
+  for (Scenario& sc : scenarios) sc.duration_s = 3650.0;
   for (const Scenario& sc : scenarios) {
     const ClosedLoop loop(sc);
     for (double t : {0.5, 1.5, 12.0, 3700.0}) {
