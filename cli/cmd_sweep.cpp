@@ -62,7 +62,8 @@ int cmd_sweep(const SweepArgs& a) {
   const std::vector<VarySpec>& specs = plan.specs;
   SweepOptions& opt = plan.options;
   parse_shard(a.shard, opt);
-  sweep_shard_runs(opt);  // M <= N and the shard's size, before anything runs or is written
+  // M <= N and the shard's size, before anything runs or is written
+  const std::size_t n_runs = sweep_shard_runs(opt);
   for (const auto& w : plan.warnings) std::cerr << "nhtrack: warning: " << w << "\n";
   const std::string out = a.out.empty() ? "out/sweep-" + base.name : a.out;
   AtomicFileSet files(out);
@@ -77,10 +78,37 @@ int cmd_sweep(const SweepArgs& a) {
                  std::string(width - fill, ' ').c_str(), done, total, tty ? "" : "\n");
     std::fflush(stderr);
   };
-  const SweepResult r = run_sweep(base, specs, opt, progress);
+  // runs.csv is written as the rows come, in run order; sweep.json and the report keep only
+  // what they need of each row (SweepStats, SweepDigest)
+  const bool out_existed = std::filesystem::exists(out);
+  SweepStats stats;
+  stats.reserve(n_runs);
+  SweepDigest digest(specs.size(), n_runs);
+  SweepTiming timing;
+  {
+    const std::string csv_path = files.temp_path("runs.csv");
+    std::ofstream csv(csv_path, std::ios::binary | std::ios::trunc);
+    try {
+      csv << sweep_runs_csv_header(specs);
+      timing = run_sweep_streamed(base, specs, opt, [&](SweepRow&& row) {
+        csv << sweep_runs_csv_line(row);
+        if (!csv) throw InvalidInput("--out", out, "cannot write runs.csv");
+        stats.add(row);
+        digest.add(row);
+      }, progress);
+      csv.close();
+      if (!csv) throw InvalidInput("--out", out, "cannot write runs.csv");
+    } catch (...) {
+      // nothing written: the staged file goes with `files`, the directory if this made it
+      csv.close();
+      std::error_code ec;
+      std::filesystem::remove(csv_path, ec);
+      if (!out_existed) std::filesystem::remove(out, ec);  // only when empty
+      throw;
+    }
+  }
   if (tty) std::fprintf(stderr, "\n");
-  files.write("runs.csv", sweep_runs_csv(specs, r.rows));
-  const std::string sj = sweep_json(base, specs, opt, r);
+  const std::string sj = stats.json(base, specs, opt, timing);
   files.write("sweep.json", sj);
   // sweep.png and report.html
   SweepReportInput ri;
@@ -88,7 +116,7 @@ int cmd_sweep(const SweepArgs& a) {
   ri.sets = a.sets;
   ri.plant = a.plant;
   ri.specs = &specs;
-  ri.result = &r;
+  ri.digest = &digest;
   ri.sweep_json = sj;
   ri.position_tolerance_m = base.goal.position_tolerance_m;
   ri.heading_tolerance_rad = base.goal.heading_tolerance_rad;
@@ -119,39 +147,29 @@ int cmd_sweep(const SweepArgs& a) {
   if (!png_note.empty()) files.remove_on_commit("sweep.png");
   files.write("report.html", sweep_report_html(ri, png_bytes, png_note));
   files.commit();
-  long failed = 0;
-  std::vector<const SweepRow*> invalid;
-  bool any_diverged = false, any_not_converged = false, any_warning = false, any_collided = false;
-  for (const auto& row : r.rows) {
-    failed += row.status != "ok";
-    if (row.status == "invalid_input") invalid.push_back(&row);
-    any_diverged |= row.outcome == "diverged";
-    any_not_converged |= row.outcome == "not_converged";
-    any_collided |= row.outcome == "collided";
-    any_warning |= !row.warnings.empty();
-  }
-  std::cout << "sweep " << base.name << ": " << r.rows.size() << " runs (shard " << a.shard << "), "
-            << failed << " failed, " << fmt(r.wall_time_s, 4) << " s on " << r.threads
-            << " threads, " << fmt(static_cast<double>(r.rows.size()) / r.wall_time_s, 4)
+  const long n_rows = digest.rows;
+  std::cout << "sweep " << base.name << ": " << n_rows << " runs (shard " << a.shard << "), "
+            << digest.failed << " failed, " << fmt(timing.wall_time_s, 4) << " s on " << timing.threads
+            << " threads, " << fmt(static_cast<double>(n_rows) / timing.wall_time_s, 4)
             << " runs/s\n  " << percentile_line(sj) << "\n  wrote " << out
             << "/{runs.csv, sweep.json, " << (png_note.empty() ? "sweep.png, " : "") << "report.html}\n";
   if (!png_note.empty()) std::cout << "  " << png_note << "\n";
-  if (!invalid.empty()) {
+  if (digest.invalid > 0) {
     std::string seeds;
-    for (std::size_t i = 0; i < invalid.size() && i < 10; ++i)
-      seeds += (i ? ", " : "") + std::to_string(invalid[i]->run) + " (seed " +
-               std::to_string(invalid[i]->seed) + ")";
-    if (invalid.size() > 10) seeds += ", ...";
-    std::cerr << "nhtrack: sweep: " << invalid.size() << " of " << r.rows.size()
+    for (std::size_t i = 0; i < digest.first_invalid.size(); ++i)
+      seeds += (i ? ", " : "") + std::to_string(digest.first_invalid[i].first) + " (seed " +
+               std::to_string(digest.first_invalid[i].second) + ")";
+    if (digest.invalid > 10) seeds += ", ...";
+    std::cerr << "nhtrack: sweep: " << digest.invalid << " of " << n_rows
               << " runs were rejected as bad input: runs " << seeds << "; the first: "
-              << invalid.front()->message << "\n";
+              << digest.first_invalid_message << "\n";
     return kExitBadInput;
   }
   if (!a.strict) return kExitOk;
-  if (any_diverged) return kExitDiverged;
-  if (any_collided) return kExitCollided;
-  if (any_not_converged) return kExitNotConverged;
-  if (any_warning) return kExitWarning;
+  if (digest.any_diverged) return kExitDiverged;
+  if (digest.any_collided) return kExitCollided;
+  if (digest.any_not_converged) return kExitNotConverged;
+  if (digest.any_warning) return kExitWarning;
   return kExitOk;
 }
 

@@ -82,6 +82,54 @@ std::string gp_quote(const std::string& s) {
 
 }  // namespace
 
+// report.html's order of the runs that did not converge: diverged and rejected first, then the
+// largest final errors; ties in run order
+namespace {
+int worst_rank(const SweepRow& r) { return r.status == "ok" ? 2 : r.status == "invalid_input" ? 1 : 0; }
+bool worse(const SweepRow& x, const SweepRow& y) {
+  if (worst_rank(x) != worst_rank(y)) return worst_rank(x) < worst_rank(y);
+  return worst_rank(x) == 2 && final_error(x) > final_error(y);
+}
+constexpr std::size_t kWorstShown = 100;
+}  // namespace
+
+void SweepDigest::add(const SweepRow& r) {
+  ++rows;
+  failed += r.status != "ok";
+  any_diverged |= r.outcome == "diverged";
+  any_not_converged |= r.outcome == "not_converged";
+  any_collided |= r.outcome == "collided";
+  any_warning |= !r.warnings.empty();
+  if (r.status == "invalid_input") {
+    if (invalid++ == 0) first_invalid_message = r.message;
+    if (first_invalid.size() < 10) first_invalid.emplace_back(r.run, r.seed);
+  } else {
+    SweepPoint p;
+    p.kind = !reached_end(r) ? 2 : r.outcome == "converged" ? 0 : 1;
+    if (reached_end(r)) p.ratio = judged_ratio(r), p.final_error_m = final_error(r);
+    points.push_back(p);
+    values.insert(values.end(), r.values.begin(), r.values.begin() + static_cast<long>(n_specs_));
+  }
+  if (r.status != "ok" || r.outcome != "converged") {
+    ++bad_;
+    worst_.push_back(r);
+    if (worst_.size() >= 2 * kWorstShown) trim();
+  }
+}
+
+// a stable sort keeps run order among ties, so dropping all but the first 100 as rows come
+// keeps the first 100 of the whole sorted list
+void SweepDigest::trim() const {
+  std::stable_sort(worst_.begin(), worst_.end(), worse);
+  if (worst_.size() > kWorstShown) worst_.resize(kWorstShown);
+  sorted_ = worst_.size();
+}
+
+const std::vector<SweepRow>& SweepDigest::worst() const {
+  if (sorted_ != worst_.size()) trim();
+  return worst_;
+}
+
 std::string rerun_command(const SweepReportInput& in, const SweepRow& row) {
   std::string c = "nhtrack run " + shell_word(in.scenario_arg);
   if (!in.plant.empty()) c += " --plant " + shell_word(in.plant);
@@ -106,17 +154,15 @@ std::string goal_text(const SweepReportInput& in) {
 }  // namespace
 
 std::string sweep_png_script(const SweepReportInput& in, const std::string& png_path) {
-  const auto& rows = in.result->rows;
+  const SweepDigest& dg = *in.digest;
+  const auto& pts = dg.points;
   const auto& specs = *in.specs;
   double lo = 1e300, hi = -1e300;
-  long n_ok = 0, n_div = 0, n_bad = 0;
-  for (const auto& r : rows) {
-    if (r.status == "invalid_input") ++n_bad;
-    else if (!reached_end(r)) ++n_div;
-    else {
-      const double e = judged_ratio(r);
-      lo = std::min(lo, e), hi = std::max(hi, e), ++n_ok;
-    }
+  long n_ok = 0, n_div = 0;
+  const long n_bad = dg.invalid;
+  for (const auto& p : pts) {
+    if (p.kind == 2) ++n_div;
+    else lo = std::min(lo, p.ratio), hi = std::max(hi, p.ratio), ++n_ok;
   }
   // the tolerance is 1 on this axis
   const double tol = 1.0;
@@ -131,11 +177,11 @@ std::string sweep_png_script(const SweepReportInput& in, const std::string& png_
   auto unlog = [&](double v) { return log ? std::pow(10.0, v) : v; };
   const int bins = 20;
   std::vector<long> conv(bins, 0), notc(bins, 0);
-  for (const auto& r : rows) {
-    if (!reached_end(r)) continue;
-    const double e = judged_ratio(r), q = log ? std::log10(std::max(e, 1e-300)) : e;
+  for (const auto& p : pts) {
+    if (p.kind == 2) continue;
+    const double e = p.ratio, q = log ? std::log10(std::max(e, 1e-300)) : e;
     const int k = std::clamp(static_cast<int>((q - a) / (b - a) * bins), 0, bins - 1);
-    (r.outcome == "converged" ? conv : notc)[static_cast<std::size_t>(k)]++;
+    (p.kind == 0 ? conv : notc)[static_cast<std::size_t>(k)]++;
   }
   long tallest = 1;
   for (int k = 0; k < bins; ++k)
@@ -154,15 +200,14 @@ std::string sweep_png_script(const SweepReportInput& in, const std::string& png_
   s << "EOD\n";
   for (std::size_t j = 0; j < specs.size(); ++j) {
     s << "$S" << j << " << EOD\n";
-    for (const auto& r : rows) {
-      if (r.status == "invalid_input") continue;
-      const int o = !reached_end(r) ? 2 : r.outcome == "converged" ? 0 : 1;
-      s << format_number(r.values[j]) << " " << (o == 2 ? format_number(unlog(ytop)) : format_number(judged_ratio(r)))
-        << " " << o << "\n";
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const int o = pts[i].kind;
+      s << format_number(dg.values[i * specs.size() + j]) << " "
+        << (o == 2 ? format_number(unlog(ytop)) : format_number(pts[i].ratio)) << " " << o << "\n";
     }
     s << "EOD\n";
   }
-  std::string title = std::to_string(rows.size()) + " runs: " + std::to_string(n_ok) + " reached their end";
+  std::string title = std::to_string(dg.rows) + " runs: " + std::to_string(n_ok) + " reached their end";
   if (n_div) title += ", " + std::to_string(n_div) + " diverged (red crosses at the top)";
   if (n_bad) title += ", " + std::to_string(n_bad) + " rejected as bad input (not shown)";
   title += "\\ngoal: " + goal_text(in) + "; error / tolerance is the worse of the two ratios";
@@ -234,17 +279,11 @@ std::string sweep_report_html(const SweepReportInput& in, const std::string& png
          "(sweep.png).</p>\n<img id=\"plots\" alt=\"sweep.png\" src=\"data:image/png;base64,"
       << base64(png_bytes) << "\">\n";
   // the runs that did not converge: diverged and rejected first, then the largest errors
-  std::vector<const SweepRow*> bad;
-  for (const auto& r : in.result->rows)
-    if (r.status != "ok" || r.outcome != "converged") bad.push_back(&r);
-  auto rank = [](const SweepRow* r) { return r->status == "ok" ? 2 : r->status == "invalid_input" ? 1 : 0; };
-  std::stable_sort(bad.begin(), bad.end(), [&](const SweepRow* x, const SweepRow* y) {
-    if (rank(x) != rank(y)) return rank(x) < rank(y);
-    return rank(x) == 2 && final_error(*x) > final_error(*y);
-  });
-  const std::size_t shown = std::min<std::size_t>(bad.size(), 100);
-  h << "<h2>Runs that did not converge</h2>\n<p>" << bad.size() << " of " << in.result->rows.size() << " runs"
-    << (shown < bad.size() ? "; the " + std::to_string(shown) + " worst are listed, all are in runs.csv" : std::string())
+  const std::vector<SweepRow>& bad = in.digest->worst();
+  const std::size_t shown = bad.size();
+  const long n_bad = in.digest->not_converged();
+  h << "<h2>Runs that did not converge</h2>\n<p>" << n_bad << " of " << in.digest->rows << " runs"
+    << (static_cast<long>(shown) < n_bad ? "; the " + std::to_string(shown) + " worst are listed, all are in runs.csv" : std::string())
     << ". Each command re-runs that run alone, with its drawn values, and writes its trace, figure and replay.</p>\n";
   if (shown) {
     h << "<table id=\"failures\"><tr><th>run</th><th>seed</th>";
@@ -252,7 +291,7 @@ std::string sweep_report_html(const SweepReportInput& in, const std::string& png
     h << "<th class=\"l\">outcome</th><th>final position error [m]</th><th class=\"l\">warnings, message</th>"
          "<th class=\"l\">re-run with</th></tr>\n";
     for (std::size_t i = 0; i < shown; ++i) {
-      const SweepRow& r = *bad[i];
+      const SweepRow& r = bad[i];
       const std::string oc_name = r.status == "invalid_input" ? "invalid_input" : r.outcome;
       h << "<tr><td>" << r.run << "</td><td>" << r.seed << "</td>";
       for (double v : r.values) h << "<td>" << format_number(v) << "</td>";

@@ -139,8 +139,10 @@ sweep_bad "--shard 1/2000000000" '^--shard: 1/2000000000: M must be <= --runs \(
 sweep_bad "--shard 1/3000000000" '^--shard: 1/3000000000: must be K/M with 1 <= K <= M \(e.g. 2/8\)$' --runs 7 --shard 1/3000000000
 sweep_bad "--shard +1/2" '^--shard: \+1/2: must be K/M' --runs 7 --shard +1/2
 sweep_bad "--shard 1/2x" '^--shard: 1/2x: must be K/M' --runs 7 --shard 1/2x
-sweep_bad "--runs 1e9" '^--runs: 1000000000: .*at most 500000 runs.* M >= 2000' --runs 1000000000
-# the limit's reason: a shard's peak memory grows by under 2 kB a run (500000 runs: < 1 GB)
+sweep_bad "--runs 1e9" '^--runs: 1000000000: .*at most 2000000 runs.* M >= 500' --runs 1000000000
+# the limit's reason: a streamed shard's peak memory grows by about 250 B a run (2000000 runs:
+# < 1 GB; checked < 400 B, as the RSS is noisy); it kept every row (1.4 kB a run) before the
+# runs were streamed
 rss() {  # rss N: peak RSS [kB] of a sweep of N short runs
   /usr/bin/time -f '%M' -o mem "$bin" sweep line --runs "$1" --seed 1 --vary 'robot.mass_kg=rel(10%)' \
     --set duration_s=0.2 --threads 2 --out "rss$1" > /dev/null 2>&1
@@ -152,13 +154,13 @@ if [ "${NHTRACK_SANITIZED:-0}" != 1 ] && [ "${NHTRACK_SANITIZED:-0}" != ON ]; th
   r2=$(rss 9000)
   per_run=$(( (r2 - r1) * 1024 / 8000 ))
   echo "sweep rows: $per_run bytes a run of peak RSS"
-  [ "$per_run" -lt 2048 ] || fail "a sweep row costs $per_run bytes of peak RSS (the limit assumes < 2 kB)"
+  [ "$per_run" -lt 400 ] || fail "a sweep run costs $per_run bytes of peak RSS (the limit assumes < 400 B)"
 fi
-# the same sweep in shards of at most 500000 runs is accepted (the check is per shard)
+# the check is per shard: 1/499 holds 2004009 runs
 rc=0
-timeout 20 "$bin" sweep circle --seed 1 --vary 'robot.mass_kg=rel(10%)' --runs 1000000000 --shard 1/1999 \
+timeout 20 "$bin" sweep circle --seed 1 --vary 'robot.mass_kg=rel(10%)' --runs 1000000000 --shard 1/499 \
   --out out > /dev/null 2> err || rc=$?
-[ "$rc" -eq 2 ] && grep -q "this one holds 500251" err || fail "--runs 1e9 --shard 1/1999: exit $rc: $(cat err)"
+[ "$rc" -eq 2 ] && grep -q "this one holds 2004009" err || fail "--runs 1e9 --shard 1/499: exit $rc: $(cat err)"
 # a run that throws something other than bad input (a goal 1e9 m away: std::invalid_argument
 # from the speed profile, which aborted the process with 134) is a failed row; the sweep goes on
 rc=0

@@ -152,7 +152,7 @@ TEST(Sweep, ShardSizeIsBoundedBeforeAnythingRuns) {
   } catch (const InvalidInput& e) {
     EXPECT_EQ(e.field(), "--runs");
   }
-  o.shard_count = 2000;
+  o.shard_count = 1000000000 / kMaxShardRuns;
   EXPECT_EQ(sweep_shard_runs(o), static_cast<std::size_t>(kMaxShardRuns));
 }
 
@@ -193,4 +193,43 @@ TEST(Sweep, BadVarySpecsGetClearErrors) {
             "--vary: robot.mass_kg=rel(x): argument 'x' is not a finite number");
   EXPECT_EQ(vary_error("robot.mass_kg=normal(10, 0)"),
             "--vary: robot.mass_kg=normal(10, 0): normal(MEAN, SD) needs SD > 0");
+}
+
+TEST(Sweep, StreamedRowsComeInRunOrderAsRunSweepHasThem) {
+  const Scenario sc = short_circle();
+  const std::vector<VarySpec> v = specs(sc);
+  SweepOptions o;
+  o.runs = 23;
+  o.seed = 11;
+  o.threads = 3;
+  o.shard_index = 2;
+  o.shard_count = 3;
+  std::string csv = sweep_runs_csv_header(v);
+  std::vector<long> order;
+  SweepStats stats;
+  const SweepTiming t = run_sweep_streamed(sc, v, o, [&](SweepRow&& row) {
+    order.push_back(row.run);
+    csv += sweep_runs_csv_line(row);
+    stats.add(row);
+  });
+  EXPECT_EQ(order, (std::vector<long>{1, 4, 7, 10, 13, 16, 19, 22}));
+  o.threads = 1;
+  const SweepResult kept = run_sweep(sc, v, o);
+  EXPECT_EQ(csv, sweep_runs_csv(v, kept.rows));
+  EXPECT_EQ(without_timing(stats.json(sc, v, o, t)), without_timing(sweep_json(sc, v, o, kept)));
+}
+
+TEST(Sweep, AnExceptionFromTheRowSinkStopsTheSweep) {
+  const Scenario sc = short_circle();
+  SweepOptions o;
+  o.runs = 200;
+  o.seed = 1;
+  o.threads = 2;
+  long rows = 0;
+  EXPECT_THROW(run_sweep_streamed(sc, specs(sc), o,
+                                  [&](SweepRow&&) {
+                                    if (++rows == 3) throw InvalidInput("--out", "x", "cannot write runs.csv");
+                                  }),
+               InvalidInput);
+  EXPECT_EQ(rows, 3);
 }

@@ -1,4 +1,4 @@
-// Scenarios, simulation and sweeps: the library's loaders, simulate() and run_sweep(), with the
+// Scenarios, simulation and sweeps: the library's loaders, simulate() and run_sweep_streamed(), with the
 // GIL released while they compute.
 #include <yaml-cpp/yaml.h>
 
@@ -101,48 +101,58 @@ py::dict trace_columns(const Trace& rows, int np) {
 py::tuple sweep(const Scenario& base, const std::vector<std::string>& vary, long runs,
                 std::optional<std::uint64_t> seed, int threads) {
   const SweepPlan plan = plan_sweep(base, vary, runs, seed, threads);
-  SweepResult r;
+  const std::size_t n = sweep_shard_runs(plan.options);
+  const auto metric_names = sweep_metric_names();
+  // the columns, filled as the rows stream in (no row is kept)
+  std::vector<std::int64_t> run;
+  std::vector<std::uint64_t> seeds;
+  std::vector<std::vector<double>> values(plan.specs.size()), metrics(metric_names.size());
+  std::vector<std::string> status, outcome, warnings, message;
+  run.reserve(n), seeds.reserve(n);
+  for (auto& v : values) v.reserve(n);
+  for (auto& v : metrics) v.reserve(n);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  SweepTiming t;
   {
     py::gil_scoped_release release;
-    r = run_sweep(base, plan.specs, plan.options);
+    t = run_sweep_streamed(base, plan.specs, plan.options, [&](SweepRow&& row) {
+      run.push_back(row.run);
+      seeds.push_back(row.seed);
+      for (std::size_t j = 0; j < values.size(); ++j) values[j].push_back(row.values[j]);
+      // runs.csv leaves the metrics of a run rejected as bad input empty
+      const bool invalid = row.status == "invalid_input";
+      const std::vector<double> mv =
+          invalid ? std::vector<double>() : sweep_metric_values(row.summary);
+      for (std::size_t j = 0; j < metrics.size(); ++j) metrics[j].push_back(invalid ? nan : mv[j]);
+      status.push_back(std::move(row.status));
+      outcome.push_back(std::move(row.outcome));
+      warnings.push_back(std::move(row.warnings));
+      message.push_back(std::move(row.message));
+    });
   }
-  const auto n = static_cast<py::ssize_t>(r.rows.size());
-  py::array_t<std::int64_t> run(n);
-  py::array_t<std::uint64_t> seeds(n);
-  const auto metric_names = sweep_metric_names();
-  std::vector<py::array_t<double>> values, metrics;
-  for (std::size_t j = 0; j < plan.specs.size(); ++j) values.emplace_back(n);
-  for (std::size_t j = 0; j < metric_names.size(); ++j) metrics.emplace_back(n);
-  py::list status, outcome, warnings, message;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (py::ssize_t i = 0; i < n; ++i) {
-    const SweepRow& row = r.rows[static_cast<std::size_t>(i)];
-    run.mutable_data()[i] = row.run;
-    seeds.mutable_data()[i] = row.seed;
-    for (std::size_t j = 0; j < values.size(); ++j) values[j].mutable_data()[i] = row.values[j];
-    // runs.csv leaves the metrics of a run rejected as bad input empty
-    const bool invalid = row.status == "invalid_input";
-    const std::vector<double> mv =
-        invalid ? std::vector<double>() : sweep_metric_values(row.summary);
-    for (std::size_t j = 0; j < metrics.size(); ++j)
-      metrics[j].mutable_data()[i] = invalid ? nan : mv[j];
-    status.append(row.status);
-    outcome.append(row.outcome);
-    warnings.append(row.warnings);
-    message.append(row.message);
-  }
+  auto array = [](const auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    py::array_t<T> a(static_cast<py::ssize_t>(v.size()));
+    std::copy(v.begin(), v.end(), a.mutable_data());
+    return a;
+  };
+  auto list = [](const std::vector<std::string>& v) {
+    py::list l;
+    for (const auto& x : v) l.append(x);
+    return l;
+  };
   py::dict cols;
-  cols["run"] = run;
-  cols["seed"] = seeds;
-  for (std::size_t j = 0; j < plan.specs.size(); ++j) cols[py::str(plan.specs[j].key)] = values[j];
-  cols["status"] = status;
-  cols["outcome"] = outcome;
-  cols["warnings"] = warnings;
-  for (std::size_t j = 0; j < metrics.size(); ++j) cols[py::str(metric_names[j])] = metrics[j];
-  cols["message"] = message;
+  cols["run"] = array(run);
+  cols["seed"] = array(seeds);
+  for (std::size_t j = 0; j < plan.specs.size(); ++j) cols[py::str(plan.specs[j].key)] = array(values[j]);
+  cols["status"] = list(status);
+  cols["outcome"] = list(outcome);
+  cols["warnings"] = list(warnings);
+  for (std::size_t j = 0; j < metrics.size(); ++j) cols[py::str(metric_names[j])] = array(metrics[j]);
+  cols["message"] = list(message);
   py::list notes;
   for (const auto& w : plan.warnings) notes.append(w);
-  return py::make_tuple(cols, notes, r.wall_time_s, r.threads);
+  return py::make_tuple(cols, notes, t.wall_time_s, t.threads);
 }
 
 }  // namespace

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -328,7 +330,8 @@ std::size_t sweep_shard_runs(const SweepOptions& opt) {
   const long n = (opt.runs - k) / m + 1;
   if (n > kMaxShardRuns)
     throw InvalidInput("--runs", std::to_string(opt.runs),
-                       "one process keeps every run's row (under 2 kB each), so a shard may hold at most " +
+                       "one process keeps each run's metrics and plotted values (about 250 B a run), so a "
+                       "shard may hold at most " +
                            std::to_string(kMaxShardRuns) + " runs; this one holds " + std::to_string(n) +
                            ": split the sweep with --shard K/M, M >= " +
                            std::to_string((opt.runs + kMaxShardRuns - 1) / kMaxShardRuns) +
@@ -336,120 +339,200 @@ std::size_t sweep_shard_runs(const SweepOptions& opt) {
   return static_cast<std::size_t>(n);
 }
 
-SweepResult run_sweep(const Scenario& base, const std::vector<VarySpec>& specs,
-                      const SweepOptions& opt, const std::function<void(long, long)>& progress) {
-  // this shard's run indices are K - 1 + M j, j < n; the rows are kept, so n is bounded
+// one run: its drawn values from (seed, run index), then the simulation
+namespace {
+SweepRow sweep_one(const Scenario& base, const std::vector<VarySpec>& specs, std::uint64_t seed,
+                   long run) {
+  SweepRow row;
+  row.run = run;
+  row.seed = run_seed(seed, row.run);
+  row.values = draw_values(specs, row.seed, row.run);
+  try {
+    Scenario sc = base;
+    std::vector<Override> ov;
+    for (std::size_t j = 0; j < specs.size(); ++j)
+      ov.push_back({specs[j].key, format_number(row.values[j])});
+    apply_overrides(sc, ov);
+    row.summary = simulate(sc, {false}).summary;
+    row.status = to_string(row.summary.status);
+    row.outcome = to_string(row.summary.outcome);
+    for (const auto& w : row.summary.warnings)
+      row.warnings += (row.warnings.empty() ? "" : ";") + w.code;
+    row.message = row.summary.message;
+  } catch (const InvalidInput& e) {
+    row.status = "invalid_input";
+    row.message = e.what();
+    row.summary = Summary{};
+  } catch (const std::bad_alloc&) {
+    // one run's failure is that run's, not the sweep's
+    row = failed_row(row, "the run failed: out of memory (std::bad_alloc)");
+  } catch (const std::exception& e) {
+    row = failed_row(row, std::string("the run failed: ") + e.what());
+  } catch (...) {
+    row = failed_row(row, "the run failed: unknown exception");
+  }
+  return row;
+}
+}  // namespace
+
+SweepTiming run_sweep_streamed(const Scenario& base, const std::vector<VarySpec>& specs,
+                               const SweepOptions& opt, const std::function<void(SweepRow&&)>& on_row,
+                               const std::function<void(long, long)>& progress) {
+  // this shard's run indices are K - 1 + M j, j < n
   const std::size_t n = sweep_shard_runs(opt);
   const auto run_of = [&](std::size_t j) {
     return static_cast<long>(opt.shard_index - 1) + static_cast<long>(j) * opt.shard_count;
   };
-  SweepResult res;
-  res.rows.resize(n);
+  SweepTiming timing;
   int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(1, n))));
-  res.threads = threads;
-  std::atomic<std::size_t> next{0};
-  std::atomic<long> done{0};
+  timing.threads = threads;
+  const std::size_t window = 4 * static_cast<std::size_t>(threads);
+  // shared state: next run to start, rows finished but not yet handed over, rows handed over
+  std::mutex mu;
+  std::condition_variable work_cv, main_cv;
+  std::size_t next = 0, handed = 0;
+  long done = 0;
+  bool stop = false;
+  std::map<std::size_t, SweepRow> ready;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::chrono::steady_clock::time_point> finished(static_cast<std::size_t>(threads), t0);
   auto worker = [&](int id) {
     for (;;) {
-      const std::size_t k = next.fetch_add(1);
-      if (k >= n) {
-        finished[static_cast<std::size_t>(id)] = std::chrono::steady_clock::now();
-        return;
+      std::size_t k;
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        work_cv.wait(lock, [&] { return stop || next >= n || next < handed + window; });
+        if (stop || next >= n) break;
+        k = next++;
       }
-      SweepRow& row = res.rows[k];
-      row.run = run_of(k);
-      row.seed = run_seed(opt.seed, row.run);
-      row.values = draw_values(specs, row.seed, row.run);
-      try {
-        Scenario sc = base;
-        std::vector<Override> ov;
-        for (std::size_t j = 0; j < specs.size(); ++j)
-          ov.push_back({specs[j].key, format_number(row.values[j])});
-        apply_overrides(sc, ov);
-        row.summary = simulate(sc, {false}).summary;
-        row.status = to_string(row.summary.status);
-        row.outcome = to_string(row.summary.outcome);
-        for (const auto& w : row.summary.warnings)
-          row.warnings += (row.warnings.empty() ? "" : ";") + w.code;
-        row.message = row.summary.message;
-      } catch (const InvalidInput& e) {
-        row.status = "invalid_input";
-        row.message = e.what();
-        row.summary = Summary{};
-      } catch (const std::bad_alloc&) {
-        // one run's failure is that run's, not the sweep's
-        row = failed_row(row, "the run failed: out of memory (std::bad_alloc)");
-      } catch (const std::exception& e) {
-        row = failed_row(row, std::string("the run failed: ") + e.what());
-      } catch (...) {
-        row = failed_row(row, "the run failed: unknown exception");
+      SweepRow row = sweep_one(base, specs, opt.seed, run_of(k));
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        ready.emplace(k, std::move(row));
+        ++done;
       }
-      ++done;
+      main_cv.notify_one();
     }
+    finished[static_cast<std::size_t>(id)] = std::chrono::steady_clock::now();
   };
   std::vector<std::thread> pool;
   for (int i = 0; i < threads; ++i) pool.emplace_back(worker, i);
-  if (progress) {
-    while (done.load() < static_cast<long>(n)) {
-      progress(done.load(), static_cast<long>(n));
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  // hand the rows over in run order; report progress between
+  std::exception_ptr failure;
+  try {
+    auto last = std::chrono::steady_clock::now();
+    std::unique_lock<std::mutex> lock(mu);
+    while (handed < n) {
+      main_cv.wait_for(lock, std::chrono::milliseconds(100),
+                       [&] { return !ready.empty() && ready.begin()->first == handed; });
+      while (!ready.empty() && ready.begin()->first == handed) {
+        SweepRow row = std::move(ready.begin()->second);
+        ready.erase(ready.begin());
+        lock.unlock();
+        on_row(std::move(row));
+        lock.lock();
+        ++handed;
+        work_cv.notify_all();
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (progress && now - last >= std::chrono::milliseconds(100)) {
+        const long d = done;
+        lock.unlock();
+        progress(d, static_cast<long>(n));
+        lock.lock();
+        last = now;
+      }
     }
-    progress(done.load(), static_cast<long>(n));
+  } catch (...) {
+    failure = std::current_exception();
+    std::lock_guard<std::mutex> lock(mu);
+    stop = true;
   }
+  work_cv.notify_all();
   for (auto& t : pool) t.join();
-  // the workers' time, not the progress poll's
-  res.wall_time_s =
+  if (failure) std::rethrow_exception(failure);
+  if (progress) progress(static_cast<long>(n), static_cast<long>(n));
+  // the workers' time, not the hand-over's
+  timing.wall_time_s =
       std::chrono::duration<double>(*std::max_element(finished.begin(), finished.end()) - t0)
           .count();
+  return timing;
+}
+
+SweepResult run_sweep(const Scenario& base, const std::vector<VarySpec>& specs,
+                      const SweepOptions& opt, const std::function<void(long, long)>& progress) {
+  SweepResult res;
+  const SweepTiming t = run_sweep_streamed(
+      base, specs, opt, [&](SweepRow&& row) { res.rows.push_back(std::move(row)); }, progress);
+  res.wall_time_s = t.wall_time_s;
+  res.threads = t.threads;
   return res;
 }
 
-std::string sweep_runs_csv(const std::vector<VarySpec>& specs, const std::vector<SweepRow>& rows) {
+std::string sweep_runs_csv_header(const std::vector<VarySpec>& specs) {
   std::string out = "run,seed";
   for (const auto& s : specs) out += "," + s.key;
   out += ",status,outcome,warnings";
   for (const auto& m : kMetrics) out += std::string(",") + m.name;
-  out += ",message\n";
-  for (const auto& r : rows) {
-    out += std::to_string(r.run) + "," + std::to_string(r.seed);
-    for (double v : r.values) out += "," + format_number(v);
-    out += "," + r.status + "," + r.outcome + "," + r.warnings;
-    // a run rejected as invalid input has no metrics (empty fields, not zeros)
-    for (const auto& m : kMetrics)
-      out += r.status == "invalid_input" ? std::string(",") : "," + format_number(m.get(r.summary));
-    out += "," + csv_escape(r.message) + "\n";
-  }
+  return out + ",message\n";
+}
+
+std::string sweep_runs_csv_line(const SweepRow& r) {
+  std::string out = std::to_string(r.run) + "," + std::to_string(r.seed);
+  for (double v : r.values) out += "," + format_number(v);
+  out += "," + r.status + "," + r.outcome + "," + r.warnings;
+  // a run rejected as invalid input has no metrics (empty fields, not zeros)
+  for (const auto& m : kMetrics)
+    out += r.status == "invalid_input" ? std::string(",") : "," + format_number(m.get(r.summary));
+  return out + "," + csv_escape(r.message) + "\n";
+}
+
+std::string sweep_runs_csv(const std::vector<VarySpec>& specs, const std::vector<SweepRow>& rows) {
+  std::string out = sweep_runs_csv_header(specs);
+  for (const auto& r : rows) out += sweep_runs_csv_line(r);
   return out;
+}
+
+SweepStats::SweepStats() : columns_(kNumMetrics) {}
+
+void SweepStats::reserve(std::size_t runs) {
+  for (auto& c : columns_) c.reserve(runs);
+}
+
+void SweepStats::add(const SweepRow& row) {
+  ++runs_;
+  ++outcomes_[row.status == "invalid_input" ? row.status : row.outcome];
+  if (row.status != "ok") {
+    failures_.push_back({row.run, row.seed, row.status, row.message});
+    return;
+  }
+  // through the csv text, so that merged shards give bit-identical statistics
+  for (std::size_t m = 0; m < kNumMetrics; ++m)
+    columns_[m].push_back(std::stod(format_number(kMetrics[m].get(row.summary))));
+}
+
+std::string SweepStats::json(const Scenario& base, const std::vector<VarySpec>& specs,
+                             const SweepOptions& opt, const SweepTiming& timing) const {
+  std::vector<SweepFailure> failures;
+  for (const auto& f : failures_) failures.push_back({f.run, f.seed, f.status, f.message});
+  std::vector<std::string> varies;
+  for (const auto& s : specs) varies.push_back(s.text);
+  nlohmann::json j = sweep_header_json(base.name, opt.seed, opt.runs, varies);
+  j.update(sweep_stats_json(columns_, runs_, failures, outcomes_));
+  j["shard"] = std::to_string(opt.shard_index) + "/" + std::to_string(opt.shard_count);
+  j["threads"] = timing.threads;
+  j["wall_time_s"] = timing.wall_time_s;
+  j["throughput_runs_per_s"] =
+      timing.wall_time_s > 0 ? static_cast<double>(runs_) / timing.wall_time_s : 0.0;
+  return j.dump(2) + "\n";
 }
 
 std::string sweep_json(const Scenario& base, const std::vector<VarySpec>& specs,
                        const SweepOptions& opt, const SweepResult& r) {
-  std::vector<std::vector<double>> columns(kNumMetrics);
-  std::vector<SweepFailure> failures;
-  std::map<std::string, long> outcomes;
-  for (const auto& row : r.rows) {
-    ++outcomes[row.status == "invalid_input" ? row.status : row.outcome];
-    if (row.status != "ok") {
-      failures.push_back({row.run, row.seed, row.status, row.message});
-      continue;
-    }
-    // through the csv text, so that merged shards give bit-identical statistics
-    for (std::size_t m = 0; m < kNumMetrics; ++m)
-      columns[m].push_back(std::stod(format_number(kMetrics[m].get(row.summary))));
-  }
-  std::vector<std::string> varies;
-  for (const auto& s : specs) varies.push_back(s.text);
-  nlohmann::json j = sweep_header_json(base.name, opt.seed, opt.runs, varies);
-  j.update(sweep_stats_json(columns, static_cast<long>(r.rows.size()), failures, outcomes));
-  j["shard"] = std::to_string(opt.shard_index) + "/" + std::to_string(opt.shard_count);
-  j["threads"] = r.threads;
-  j["wall_time_s"] = r.wall_time_s;
-  j["throughput_runs_per_s"] =
-      r.wall_time_s > 0 ? static_cast<double>(r.rows.size()) / r.wall_time_s : 0.0;
-  return j.dump(2) + "\n";
+  SweepStats stats;
+  for (const auto& row : r.rows) stats.add(row);
+  return stats.json(base, specs, opt, {r.wall_time_s, r.threads});
 }
 
 }  // namespace nhtrack

@@ -20,6 +20,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -83,16 +84,33 @@ struct SweepResult {
   int threads = 1;
 };
 
-// A shard keeps one row per run (under 2 kB each in peak RSS; tests/merge_test.sh measures it),
-// so one process runs at most kMaxShardRuns of them (< 1 GB); a bigger sweep is split in shards.
-inline constexpr long kMaxShardRuns = 500000;
+// A shard streams its runs (run_sweep_streamed: O(threads) rows in flight) and keeps, per run,
+// only the metric values sweep.json's percentiles need (SweepStats: 16 doubles an ok run) and
+// what the command's report plots (about 250 B a run in peak RSS in all; tests/merge_test.sh
+// checks < 400 B), so one process runs at most kMaxShardRuns of them (< 1 GB); a bigger sweep is
+// split in shards.
+inline constexpr long kMaxShardRuns = 2000000;
 // The number of runs in the shard, ceil((N - K + 1) / M). Throws InvalidInput naming --shard
 // unless 1 <= K <= M <= N, and naming --runs when it exceeds kMaxShardRuns.
 std::size_t sweep_shard_runs(const SweepOptions& opt);
 
-// Runs the sweep (sweep_shard_runs() first: nothing runs when it throws). A run that throws is
-// recorded as failed (status invalid_input, no metrics, the exception's message) and the sweep
-// goes on. progress(done, total) is called from the calling thread about every 100 ms.
+struct SweepTiming {
+  double wall_time_s = 0.0;  // the workers' time
+  int threads = 1;
+};
+// Runs the sweep (sweep_shard_runs() first: nothing runs when it throws) and hands each run's
+// row to on_row, on the calling thread, in run order, as soon as it and every earlier run of the
+// shard have finished. Each run's drawn values come from (seed, run index) when a worker starts
+// it; a worker starts run j only while j < (rows handed over) + 4 threads, so at most 4 rows
+// per thread are held, whatever N. A run that throws is recorded as failed (status
+// invalid_input, no metrics, the exception's message) and the sweep goes on; an exception from
+// on_row stops the workers (after their current run) and is rethrown. progress(done, total) is
+// called from the calling thread about every 100 ms.
+SweepTiming run_sweep_streamed(const Scenario& base, const std::vector<VarySpec>& specs,
+                               const SweepOptions& opt, const std::function<void(SweepRow&&)>& on_row,
+                               const std::function<void(long, long)>& progress = {});
+
+// run_sweep_streamed() keeping every row (O(N) memory: for tests and small sweeps).
 SweepResult run_sweep(const Scenario& base, const std::vector<VarySpec>& specs,
                       const SweepOptions& opt,
                       const std::function<void(long, long)>& progress = {});
@@ -106,6 +124,10 @@ std::vector<std::string> sweep_metric_names();
 std::vector<double> sweep_metric_values(const Summary& s);
 
 std::string sweep_runs_csv(const std::vector<VarySpec>& specs, const std::vector<SweepRow>& rows);
+// runs.csv in pieces, for a streamed sweep: the header line and one row's line (each with its
+// newline); sweep_runs_csv() is the header followed by the rows' lines.
+std::string sweep_runs_csv_header(const std::vector<VarySpec>& specs);
+std::string sweep_runs_csv_line(const SweepRow& row);
 // runs.csv: run, seed, the varied values, status, outcome, warnings, the metrics, message.
 // sweep.json: percentiles (p50, p90, p99, max) of the final error, peak torque and RMS error
 // over the runs that reached their end, run counts by outcome (`outcomes`, with
@@ -113,6 +135,30 @@ std::string sweep_runs_csv(const std::vector<VarySpec>& specs, const std::vector
 // throughput_runs_per_s.
 std::string sweep_json(const Scenario& base, const std::vector<VarySpec>& specs,
                        const SweepOptions& opt, const SweepResult& r);
+
+// What sweep.json needs of a streamed sweep's rows, added one at a time: each ok run's metric
+// values as runs.csv writes them (16 doubles), the failed runs' messages and the outcome
+// counts. json() is sweep_json() of the same rows.
+class SweepStats {
+ public:
+  SweepStats();
+  void reserve(std::size_t runs);  // the shard's run count, to avoid growing by doubling
+  void add(const SweepRow& row);
+  long runs() const { return runs_; }
+  std::string json(const Scenario& base, const std::vector<VarySpec>& specs,
+                   const SweepOptions& opt, const SweepTiming& timing) const;
+
+ private:
+  std::vector<std::vector<double>> columns_;
+  struct Failure {
+    long run;
+    std::uint64_t seed;
+    std::string status, message;
+  };
+  std::vector<Failure> failures_;
+  std::map<std::string, long> outcomes_;
+  long runs_ = 0;
+};
 
 // Merges shard directories (each with runs.csv and sweep.json). Writes the combined runs.csv
 // and sweep.json text, identical to the unsharded sweep's except for the timing fields.
