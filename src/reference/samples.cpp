@@ -201,8 +201,12 @@ std::shared_ptr<const SampledCurve> SampledCurve::fit(const SampleTable& r,
     else
       cusps.push_back({tc, n, i});
   }
+  // the first fit is done with: its memory goes before the second (10^6 rows: 180 MB)
+  std::vector<QuinticSegment>().swap(first);
+  std::vector<SplineKnot>().swap(knots);
   // knots of the constrained fit
   std::vector<SplineKnot> kn;
+  kn.reserve(n + cusps.size());
   std::vector<std::size_t> row_knot(n);
   std::vector<bool> zero;  // p' = 0 at the knot
   std::vector<bool> is_cusp;
@@ -250,6 +254,8 @@ std::shared_ptr<const SampledCurve> SampledCurve::fit(const SampleTable& r,
   double sigma = rest_start ? dir[1] : dir[signed_rows.front()];
   c->part_seg_.assign(1, 0);
   c->part_t0_.assign(1, 0.0);
+  c->segs_.reserve(nk - 1);
+  c->seg_u0_.reserve(nk - 1);
   for (std::size_t k = 0; k + 1 < nk; ++k) {
     if (k > 0 && is_cusp[k]) {
       sigma = -sigma;
@@ -275,6 +281,7 @@ std::shared_ptr<const SampledCurve> SampledCurve::fit(const SampleTable& r,
   }
   c->part_seg_.push_back(c->segs_.size());
   c->part_t0_.push_back(t[n - 1]);
+  std::vector<QuinticSegment>().swap(segs);
 
   // |Q| > 0 and the heading, unwrapped from the first row, segment by segment
   double theta = 0.0;

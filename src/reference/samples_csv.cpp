@@ -1,5 +1,6 @@
 // Reading a samples CSV: header names, rows, numbers; every error at the CSV's LINE:COL.
 #include <charconv>
+#include <filesystem>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -11,6 +12,9 @@
 
 namespace nhtrack {
 namespace {
+
+// at most this many rows (docs/scenarios.md, "Limits of the references")
+constexpr std::size_t kMaxSampleRows = 1000000;
 
 const std::array<std::string, 6> kRobotNames = {"t_s",       "x_m",       "y_m",
                                                 "theta_rad", "v_m_per_s", "w_rad_per_s"};
@@ -114,6 +118,18 @@ SampleTable read_samples_csv(const std::string& path, SampleColumns columns) {
                   (columns == SampleColumns::kRobot ? "" : "; columns: reference") + ")");
   std::vector<double>* dest[6] = {&tab.t_s,       &tab.x_m,       &tab.y_m,
                                   &tab.theta_rad, &tab.v_m_per_s, &tab.w_rad_per_s};
+  // the rows' vectors sized once from the file's length (a row has at least 2 bytes a field):
+  // no doubling; pages reserved beyond the rows are never touched
+  {
+    std::error_code ec;
+    const auto bytes = std::filesystem::file_size(path, ec);
+    const std::size_t guess =
+        ec ? 0 : std::min<std::size_t>(bytes / (2 * head.size()) + 1, kMaxSampleRows);
+    for (std::size_t k = 0; k < 6; ++k)
+      if (index[k] >= 0) dest[k]->reserve(guess);
+    tab.line.reserve(guess);
+    tab.column.reserve(guess);
+  }
   // rows
   int lineno = 1;
   int blank_from = 0;
@@ -125,6 +141,11 @@ SampleTable read_samples_csv(const std::string& path, SampleColumns columns) {
       continue;
     }
     if (blank_from) fail_at(path, blank_from, 1, "row", "(empty line)", "rows must not be empty");
+    // the fit's memory and time grow with the rows (about 1 kB and 2 us a row): bounded
+    if (tab.t_s.size() >= kMaxSampleRows)
+      fail_at(path, lineno, 1, "rows", "more than " + std::to_string(kMaxSampleRows),
+              "a samples file may have at most " + std::to_string(kMaxSampleRows) +
+                  " rows (docs/scenarios.md, limits); thin it out or split it into pieces");
     const std::vector<Field> f = split(line);
     if (f.size() != head.size()) {
       const int col =
