@@ -36,5 +36,28 @@ grep -q 'start: \[0.5, 0, 0\]' start.yaml || fail "reference.start[0] did not se
 expect 2 "--set reference={type: expression, x: t}: reference.y: (missing): is required when type is expression" -- "$bin" run line --set 'reference={type: expression, x: t}' --out o2
 [ -e o2 ] && fail "a rejected run created its output directory"
 
+# a samples file of 2e5 rows: the spline's system in band storage (a general sparse LU took
+# 527 MB and the whole file 2.5 GB at 1e6 rows; now about 0.5 kB a row)
+awk 'BEGIN { print "t_s,x_m,y_m"; for (i = 0; i < 200000; i++) printf "%.3f,%.9f,%.9f\n", i * 0.01, 5 * sin(0.0005 * i), 5 - 5 * cos(0.0005 * i) }' > rows2e5.csv
+printf 'name: t\nduration_s: 1\nreference: {type: samples, file: rows2e5.csv}\n%s\n' "$init" > rows2e5.yaml
+/usr/bin/time -f '%M' -o mem timeout 60 "$bin" validate rows2e5.yaml > out 2>&1 || fail "a 2e5-row samples file: $(cat out)"
+echo "2e5-row samples file: peak RSS $(tail -n 1 mem) kB"
+[ "$(tail -n 1 mem)" -lt 200000 ] || fail "a 2e5-row samples file took $(tail -n 1 mem) kB (limit 200000)"
+# more than 1e6 rows: rejected at the first row past the limit, naming it
+awk 'BEGIN { print "t_s,x_m,y_m"; for (i = 0; i <= 1000000; i++) printf "%d,%d,0\n", i, i }' > rows1e6.csv
+printf 'name: t\nduration_s: 1\nreference: {type: samples, file: rows1e6.csv}\n%s\n' "$init" > rows1e6.yaml
+expect 2 "$work/rows1e6.csv:1000002:1: rows: more than 1000000: a samples file may have at most 1000000 rows (docs/scenarios.md, limits); thin it out or split it into pieces" -- timeout 60 "$bin" validate rows1e6.yaml
+
+# samples that end in motion, in a run that lasts past them: v_r would step to 0 at the hold
+awk 'BEGIN { print "t_s,x_m,y_m"; for (i = 0; i < 10; i++) printf "%.1f,%.2f,0\n", 0.1 * i, 0.05 * i }' > moving.csv
+printf 'name: t\nduration_s: 3\nreference: {type: samples, file: moving.csv}\n%s\n' "$init" > moving.yaml
+expect 2 "$work/moving.csv:11:1: t_s: 0.9: the samples end at 0.5 m/s and the run lasts past them (duration_s = 3 s): the hold that follows would step v_r to 0; end the samples at rest (v_m_per_s = 0 on the last row) or end the run at 0.9 s" -- "$bin" validate moving.yaml
+# the same samples in a run that ends with them, and samples that end at rest, are accepted
+printf 'name: t\nduration_s: 0.9\nreference: {type: samples, file: moving.csv}\n%s\n' "$init" > moving_short.yaml
+"$bin" validate moving_short.yaml > out 2>&1 || fail "samples ending with the run: $(cat out)"
+awk 'BEGIN { print "t_s,x_m,y_m,v_m_per_s"; for (i = 0; i < 10; i++) { s = 0.1 * i; printf "%.1f,%.6f,0,%s\n", s, 0.45 * s * s - 0.3333333333 * s * s * s, (i == 9 ? "0" : "0.5") } }' > resting.csv
+printf 'name: t\nduration_s: 3\nreference: {type: samples, file: resting.csv, max_speed_mismatch_m_per_s: .inf}\n%s\n' "$init" > resting.yaml
+"$bin" validate resting.yaml > out 2>&1 || fail "samples ending at rest: $(cat out)"
+
 [ "$fails" = 0 ] && echo "ok"
 exit $((fails > 0))

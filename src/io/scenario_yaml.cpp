@@ -332,6 +332,8 @@ YAML::Node nest(const std::string& key, const YAML::Node& value) {
 // attaches the location of the offending field (or its nearest recorded parent)
 [[noreturn]] void relocate(const InvalidInput& e, const LocationMap& where,
                            const std::string& fallback) {
+  // located in a file of its own (a samples CSV's row): kept
+  if (e.where().line > 0 && !e.where().file.empty()) throw e;
   std::string f = e.field();
   for (;;) {
     auto it = where.find(f);

@@ -3,11 +3,13 @@
 #include "nhtrack/sim/collision.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <variant>
 
 #include "nhtrack/core/error.hpp"
+#include "nhtrack/reference/samples.hpp"
 #include "nhtrack/sim/simulator.hpp"
 
 namespace nhtrack {
@@ -209,6 +211,28 @@ void Scenario::validate() const {
   finite("initial_state.w_rad_per_s", initial_state.w_rad_per_s);
   positive("duration_s", duration_s);
   positive("output_dt_s", output_dt_s);
+  // a samples reference ending in motion: where its hold begins, v_r would step to 0
+  if (reference.kind == ReferenceKind::kSamples && reference.samples_curve &&
+      duration_s > reference.samples_curve->duration_s()) {
+    const SampledCurve& c = *reference.samples_curve;
+    const std::size_t last = c.num_parts() - 1;
+    const double v_end = c.sample(last, c.part_duration_s(last)).v;
+    // the last row is on line rows + 1 (after the header; no blank line between rows)
+    const int line = static_cast<int>(c.fit_report().rows) + 1;
+    if (std::abs(v_end) > c.spec().max_speed_mismatch_m_per_s)
+      throw InvalidInput("t_s", format_number(c.duration_s()),
+                         "the samples end at " + [&] {
+                           char b[32];
+                           std::snprintf(b, sizeof b, "%.4g", v_end);
+                           return std::string(b);
+                         }() +
+                             " m/s and the run lasts past them (duration_s = " +
+                             format_number(duration_s) +
+                             " s): the hold that follows would step v_r to 0; end the samples "
+                             "at rest (v_m_per_s = 0 on the last row) or end the run at " +
+                             format_number(c.duration_s()) + " s",
+                         SourceLocation{c.spec().file, line, 1});
+  }
   if (duration_s / output_dt_s > 1e8)
     throw InvalidInput("output_dt_s", format_number(output_dt_s),
                        "gives " + format_number(std::floor(duration_s / output_dt_s)) +
