@@ -363,8 +363,12 @@ Reference Reference::samples(std::shared_ptr<const SampledCurve> curve) {
 
 Reference Reference::waypoints(std::shared_ptr<const WaypointPath> path) {
   const double d = path->duration_s();
-  std::vector<Piece> pieces = {Piece{WaypointsPrimitive{std::move(path)}, d}};
-  pieces.push_back(hold_after(pieces.back()));
+  // built in place (an initializer list then a push_back drew a false -Wstringop-overflow)
+  std::vector<Piece> pieces;
+  pieces.reserve(2);
+  pieces.push_back(Piece{WaypointsPrimitive{std::move(path)}, d});
+  Piece hold = hold_after(pieces.front());
+  pieces.push_back(std::move(hold));
   return Reference(std::move(pieces));
 }
 
