@@ -18,6 +18,9 @@ initial_state: {x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0, w_rad_per_s: 0}'
 printf '%s\nrobot:\n  mass: 10\n' "$base" > unknown.yaml
 expect 2 "unknown.yaml:6:3: robot.mass: mass: unknown key (did you mean 'mass_kg'?)" -- "$bin" run unknown.yaml --out o1
 [ -e o1 ] && fail "bad scenario created its output directory"
+# a misspelt required key is named with the nearest key, not reported as missing
+printf '%s\n' "$base" | sed 's/^duration_s:/duraton_s:/' > typo.yaml
+expect 2 "typo.yaml:2:1: duraton_s: duraton_s: unknown key (did you mean 'duration_s'?)" -- "$bin" validate typo.yaml
 
 printf '%s\nrobot: {mass_kg: heavy}\n' "$base" > type.yaml
 expect 2 "type.yaml:5:18: robot.mass_kg: heavy: must be a number (digits, or a product/quotient with pi)" -- "$bin" run type.yaml --out o1

@@ -279,7 +279,11 @@ void read_scenario(Reader& r, const YAML::Node& n, Scenario& sc, bool is_file) {
   if (is_file) {
     if (!n.IsMap()) r.fail(n, "(top level)", node_text(n), "must be a mapping of scenario keys");
     for (const char* req : {"reference", "initial_state", "duration_s"})
-      if (!n[req]) r.fail(n, req, "(missing)", "is required");
+      if (!n[req]) {
+        // a misspelt key (duraton_s) is named with the nearest one, before "is required"
+        r.map(n, "", kTopKeys, [](const std::string&, const YAML::Node&, const std::string&) {});
+        r.fail(n, req, "(missing)", "is required");
+      }
     if (!n["reference"]["type"])
       r.fail(n["reference"], "reference.type", "(missing)", "is required");
   }
