@@ -126,6 +126,27 @@ TEST(Outcome, Warnings) {
   s.min_theta_hat = Vec2(0.0, 0.0);
   judge_outcome(sc, s);
   EXPECT_FALSE(has(s, "estimate_negative"));
+  // with projection onto [0, 30] kg: the integrator's overshoot past 0 (park_parallel's
+  // -1.34e-6 kg) is on the box; a real negative estimate, or any without projection, is not
+  {
+    Scenario pc = sc;
+    pc.torque_controller.projection = true;
+    pc.torque_controller.projection_mass_kg = Vec2(0.0, 30.0);
+    pc.torque_controller.projection_yaw_inertia_kg_m2 = Vec2(0.0, 15.0);
+    s = clean();
+    s.min_theta_hat = Vec2(-1.34e-6, 1.0);
+    judge_outcome(pc, s);
+    EXPECT_FALSE(has(s, "estimate_negative"));
+    s = clean();
+    s.min_theta_hat = Vec2(-0.01, 1.0);
+    judge_outcome(pc, s);
+    ASSERT_TRUE(has(s, "estimate_negative"));
+    EXPECT_EQ(s.warnings[0].message, "the estimates went negative: min M_hat = -0.01 kg");
+    s = clean();
+    s.min_theta_hat = Vec2(-1.34e-6, 1.0);
+    judge_outcome(sc, s);
+    EXPECT_TRUE(has(s, "estimate_negative"));
+  }
   // a warning does not change the outcome
   s = clean();
   s.saturated_fraction = 0.5;

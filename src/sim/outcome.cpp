@@ -72,11 +72,24 @@ void judge_outcome(const Scenario& sc, Summary& s) {
                                                  : std::string("100 M g r / 2")) +
                "; the actuators are unlimited)"});
   }
-  if (s.min_theta_hat(0) < 0.0 || s.min_theta_hat(1) < 0.0) {
+  // With projection onto a box [lo, hi] the estimate can pass lo only by the integrator's
+  // overshoot of the projected rate (park_parallel: M_hat = -1.34e-6 kg on [0, 30]); a value
+  // within 1e-6 (hi - lo) below lo counts as on the box. Without projection, or further below,
+  // any negative value is reported.
+  const auto& tc = sc.torque_controller;
+  auto negative = [&](int i) {
+    const double v = s.min_theta_hat(i);
+    if (!(v < 0.0)) return false;
+    if (!tc.projection) return true;
+    const Vec2& box = i == 0 ? tc.projection_mass_kg : tc.projection_yaw_inertia_kg_m2;
+    return !(v >= box(0) - 1e-6 * (box(1) - box(0)));
+  };
+  const bool neg_m = negative(0), neg_i = negative(1);
+  if (neg_m || neg_i) {
     std::string m = "the estimates went negative:";
-    if (s.min_theta_hat(0) < 0.0) m += " min M_hat = " + num(s.min_theta_hat(0)) + " kg";
-    if (s.min_theta_hat(0) < 0.0 && s.min_theta_hat(1) < 0.0) m += ",";
-    if (s.min_theta_hat(1) < 0.0) m += " min I_hat = " + num(s.min_theta_hat(1)) + " kg m^2";
+    if (neg_m) m += " min M_hat = " + num(s.min_theta_hat(0)) + " kg";
+    if (neg_m && neg_i) m += ",";
+    if (neg_i) m += " min I_hat = " + num(s.min_theta_hat(1)) + " kg m^2";
     s.warnings.push_back({"estimate_negative", m});
   }
   // corridor and swing: judged when the goal sets them and the reference stops
