@@ -124,7 +124,16 @@ int cmd_animate(const AnimateArgs& a) {
   const CairoCachesRelease release_caches;  // after `frames` is gone
   ReplayFrames frames(run, w, h);
   const double t0 = frames.t_begin_s(), t1 = frames.t_end_s();
-  const long n = static_cast<long>(std::ceil((t1 - t0) * a.fps / a.speed - 1e-9)) + 1;
+  // at most kMaxFrames frames (--speed 1e-300 or a corrupt trace time of 1e12 s never ended),
+  // counted in double before any is drawn
+  constexpr double kMaxFrames = 100000;
+  const double frames_d = std::ceil((t1 - t0) * a.fps / a.speed - 1e-9) + 1;
+  if (!(frames_d <= kMaxFrames))
+    throw InvalidInput("--speed", format_number(a.speed),
+                       "gives " + fmt(frames_d, 4) + " frames for t = " + fmt(t0, 6) + " to " + fmt(t1, 6) +
+                           " s at " + std::to_string(a.fps) + " fps; at most 100000 frames are made (raise --speed, "
+                           "lower --fps, or check the trace's t_s)");
+  const long n = static_cast<long>(frames_d);
   auto t_of = [&](long k) { return std::min(t0 + static_cast<double>(k) * a.speed / a.fps, t1); };
   const std::string caption = "replay at " + fmt(a.speed, 4) + "x, " + std::to_string(a.fps) + " fps";
   const std::size_t bytes = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4;

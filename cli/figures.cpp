@@ -196,8 +196,10 @@ std::string render_reference_figure(const std::string& csv, const std::string& t
       << " every nh_every using 2:3:(0.05*nh_xs*cos($4)):(0.05*nh_xs*sin($4)) with vectors head "
          "filled size screen 0.008,20 lc rgb '#1f77b4' title 'heading', "
       << d << " every ::0::0 using 2:3 with points pt 7 ps 1.5 lc rgb 'black' title 'start'\n";
+    // the time panels keep 8 % of their range free above and below the data, so that a value on
+    // a tic (the -1/m curvature of a 1 m reverse turn) is not drawn on the axis border
     s << "set size noratio\nset xtics autofreq\nset key inside top right vertical box opaque\n"
-      << "set xlabel 't [s]'\n";
+      << "set xlabel 't [s]'\nset offsets 0, 0, graph 0.08, graph 0.08\n";
     s << "set title '(b) speed'\nset ylabel 'v_r [m/s]'\nplot " << d
       << " using 1:5 with lines lw 2 title 'v_r'\n";
     s << "set title '(c) turn rate and curvature'\nset ylabel 'w_r [rad/s], κ [1/m]'\nplot " << d

@@ -59,5 +59,37 @@ awk 'BEGIN { print "t_s,x_m,y_m,v_m_per_s"; for (i = 0; i < 10; i++) { s = 0.1 *
 printf 'name: t\nduration_s: 3\nreference: {type: samples, file: resting.csv, max_speed_mismatch_m_per_s: .inf}\n%s\n' "$init" > resting.yaml
 "$bin" validate resting.yaml > out 2>&1 || fail "samples ending at rest: $(cat out)"
 
+# animate: the frame count is bounded before a frame is drawn (--speed 1e-300 wrote a 0-byte
+# file with exit 0; a corrupt trace time of 1e12 s never finished)
+"$bin" run line --set duration_s=1 --out anim --no-figure > /dev/null 2>&1 || fail "run line for animate"
+expect 2 "--speed: 1e-300: gives 3e+301 frames for t = 0 to 1 s at 30 fps; at most 100000 frames are made (raise --speed, lower --fps, or check the trace's t_s)" -- timeout 20 "$bin" animate anim --speed 1e-300 --out slow.gif
+[ -e slow.gif ] && fail "a rejected animate wrote slow.gif"
+awk -F, 'NR == 1 { print; next } { $1 = (NR == 3 ? "1e12" : $1); print }' OFS=, anim/trace.csv | head -n 3 > corrupt.csv
+mkdir -p corrupt && cp anim/summary.json corrupt/ && mv corrupt.csv corrupt/trace.csv
+expect 2 "--speed: 1: gives 3e+13 frames for t = 0 to 1e+12 s at 30 fps; at most 100000 frames are made (raise --speed, lower --fps, or check the trace's t_s)" -- timeout 20 "$bin" animate corrupt --out corrupt.gif
+
+# the reference preview pads its time panels: park_parallel's -1/m curvature (a 1 m reverse
+# turn) lay on the axis border. A gnuplot first on PATH keeps the script; run again without a
+# terminal, each panel prints its y range and its data's, and panel (c)'s range must reach
+# below the data's minimum.
+if command -v gnuplot > /dev/null; then
+  mkdir -p gp
+  cat > gp/gnuplot <<GP
+#!/bin/sh
+cp "\$1" $work/gp/script.gp
+for f in \$(grep -o "[^' ]*\\.tmp\\.[0-9]*" "\$1" | sort -u); do mkdir -p "$work/gp/\$(dirname "\$f")"; cp "\$f" "$work/gp/\$f"; done
+exec $(command -v gnuplot) "\$@"
+GP
+  chmod +x gp/gnuplot
+  PATH="$work/gp:$PATH" "$bin" reference park_parallel --out refp > /dev/null 2>&1 || fail "reference park_parallel"
+  # the PNG half of the script on no terminal, each plot followed by its ranges
+  (cd gp && awk '/^set terminal svg/ { exit } /^set terminal/ { print "set terminal unknown"; next } /^set output/ { next }
+     { print } /^plot / { print "print GPVAL_Y_MIN, GPVAL_DATA_Y_MIN, GPVAL_Y_MAX, GPVAL_DATA_Y_MAX" }' script.gp > ranges.gp &&
+   gnuplot ranges.gp 2>&1 | grep -E '^-?[0-9]' > ranges.txt)
+  # the third plot is panel (c): turn rate and curvature
+  sed -n 3p gp/ranges.txt | awk 'NF == 4 { ok = $1 < $2 && $3 > $4 } END { exit !ok }' ||
+    fail "panel (c)'s y range '$(sed -n 3p gp/ranges.txt)' does not pad the data (y_min, data_min, y_max, data_max)"
+fi
+
 [ "$fails" = 0 ] && echo "ok"
 exit $((fails > 0))
