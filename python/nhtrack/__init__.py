@@ -43,7 +43,8 @@ import os as _os
 import sys as _sys
 import warnings as _warnings
 from dataclasses import dataclass as _dataclass
-from typing import TYPE_CHECKING, Any, Dict, Mapping, Optional, Sequence, Union
+import typing as _typing
+from collections.abc import Mapping as _Mapping
 
 import numpy as _np
 
@@ -85,7 +86,28 @@ for _cls in (AdaptiveTorqueController, Disturbance, HandoverVelocityController, 
     _cls.__module__ = __name__
 del _cls
 
-if TYPE_CHECKING:  # pragma: no cover
+
+# what the objects without a C++ __repr__ print: their parameters, not an address
+def _fields_repr(obj: object, fields: _typing.Sequence[str]) -> str:
+    def show(v: object) -> str:
+        return _np.array2string(v, separator=", ") if isinstance(v, _np.ndarray) else repr(v)
+    return f"{type(obj).__name__}(" + ", ".join(f"{k}={show(getattr(obj, k))}" for k in fields) + ")"
+
+
+for _cls in (PaperVelocityController, KanayamaVelocityController, PolarVelocityController):
+    _cls.__repr__ = lambda self: (f"{type(self).__name__}("
+                                  + ", ".join(f"{k}={v!r}" for k, v in self.params.items()) + ")")
+HandoverVelocityController.__repr__ = lambda self: (
+    f"HandoverVelocityController(primary={self.primary!r}, polar={self.polar!r}, "
+    f"start_s={self.start_s!r}, end_s={self.end_s!r})")
+AdaptiveTorqueController.__repr__ = lambda self: _fields_repr(
+    self, ("adaptive", "num_params", "theta_hat0", "tau_m_hat0"))
+Disturbance.__repr__ = lambda self: (
+    f"Disturbance(tau_m(0)={_np.array2string(self.tau_m(0.0), separator=', ')}, "
+    f"tau_l(0)={_np.array2string(self.tau_l(0.0), separator=', ')})")
+del _cls
+
+if _typing.TYPE_CHECKING:  # pragma: no cover
     import pandas
 
 __all__ = [
@@ -114,10 +136,10 @@ class Note(UserWarning):
     scenario sets no control rate, or that a file in the current directory shadows a built-in."""
 
 
-ScenarioLike = Union[Scenario, str, "_os.PathLike[str]"]
+ScenarioLike = _typing.Union[Scenario, str, "_os.PathLike[str]"]
 
 
-def _yaml_value(key: str, v: Any) -> str:
+def _yaml_value(key: str, v: _typing.Any) -> str:
     """A Python value as the YAML text of a --set VALUE."""
     if isinstance(v, str):
         return v
@@ -129,16 +151,16 @@ def _yaml_value(key: str, v: Any) -> str:
         return repr(float(v))
     if isinstance(v, (list, tuple, _np.ndarray)):
         return "[" + ", ".join(_yaml_value(key, x) for x in v) + "]"
-    if isinstance(v, Mapping):
+    if isinstance(v, _Mapping):
         return "{" + ", ".join(f"{k}: {_yaml_value(key, x)}" for k, x in v.items()) + "}"
     raise TypeError(f"set: {key}: a {type(v).__name__} cannot be written as a YAML value "
                     "(use a number, bool, str, list or dict)")
 
 
-def _sets(set: Optional[Mapping[str, Any]]) -> list:
+def _sets(set: _typing.Optional[_typing.Mapping[str, _typing.Any]]) -> list:
     if set is None:
         return []
-    if not isinstance(set, Mapping):
+    if not isinstance(set, _Mapping):
         raise TypeError(f"set must be a dict of dotted keys, e.g. {{'robot.mass_kg': 12}}, "
                         f"not {type(set).__name__}")
     return [f"{k}={_yaml_value(k, v)}" for k, v in set.items()]
@@ -152,13 +174,13 @@ def _warn(message: str, category: type) -> None:
     _warnings.warn(message, category, stacklevel=level)
 
 
-def _notes(notes: Sequence[str]) -> None:
+def _notes(notes: _typing.Sequence[str]) -> None:
     for n in notes:
         _warn(n, Note)
 
 
-def load(scenario: ScenarioLike, set: Optional[Mapping[str, Any]] = None,
-         plant: Optional[str] = None) -> Scenario:
+def load(scenario: ScenarioLike, set: _typing.Optional[_typing.Mapping[str, _typing.Any]] = None,
+         plant: _typing.Optional[str] = None) -> Scenario:
     """Load a scenario as ``nhtrack run``/``show`` do.
 
     scenario: a built-in name (see scenarios()), the path of a YAML file, or a Scenario (to
@@ -201,8 +223,8 @@ class Result:
     scenario: the Scenario that was run.
     """
 
-    summary: Dict[str, Any]
-    trace: Optional[Dict[str, _np.ndarray]]
+    summary: _typing.Dict[str, _typing.Any]
+    trace: _typing.Optional[_typing.Dict[str, _np.ndarray]]
     outcome_line: str
     scenario: Scenario
 
@@ -224,8 +246,8 @@ class Result:
         return pandas.DataFrame(self.trace)
 
 
-def simulate(scenario_or_name: ScenarioLike, set: Optional[Mapping[str, Any]] = None,
-             plant: Optional[str] = None, trace: bool = True) -> Result:
+def simulate(scenario_or_name: ScenarioLike, set: _typing.Optional[_typing.Mapping[str, _typing.Any]] = None,
+             plant: _typing.Optional[str] = None, trace: bool = True) -> Result:
     """Simulate a scenario as ``nhtrack run`` does (without writing files).
 
     scenario_or_name, set, plant: as for load(). trace=False keeps only the summary (faster,
@@ -239,10 +261,11 @@ def simulate(scenario_or_name: ScenarioLike, set: Optional[Mapping[str, Any]] = 
     return Result(summary=_json.loads(summary_text), trace=tr, outcome_line=line, scenario=sc)
 
 
-def sweep(scenario: ScenarioLike, runs: Optional[int] = None, seed: Optional[int] = None,
-          vary: Optional[Mapping[str, str]] = None, threads: int = 0,
-          set: Optional[Mapping[str, Any]] = None,
-          plant: Optional[str] = None) -> Dict[str, _np.ndarray]:
+def sweep(scenario: ScenarioLike, runs: _typing.Optional[int] = None, seed: _typing.Optional[int] = None,
+          vary: _typing.Optional[_typing.Mapping[str, str]] = None, threads: int = 0,
+          set: _typing.Optional[_typing.Mapping[str, _typing.Any]] = None,
+          plant: _typing.Optional[str] = None
+          ) -> "_typing.Union[pandas.DataFrame, _typing.Dict[str, _np.ndarray]]":
     """Many runs of a scenario with some fields drawn per run, as ``nhtrack sweep``.
 
     vary: ``{dotted key: distribution}``, with ``uniform(LO, HI)``, ``rel(F)`` or ``rel(50%)``,
@@ -251,16 +274,17 @@ def sweep(scenario: ScenarioLike, runs: Optional[int] = None, seed: Optional[int
     seed: required when a distribution draws random values; run i draws from
         splitmix64(seed, i), so results do not depend on ``threads`` (0 = all cores).
 
-    Returns the columns of the command's runs.csv with the same numbers: ``run`` (int64),
+    Returns a pandas DataFrame when pandas can be imported, else a dict of arrays, with the
+    columns of the command's runs.csv and the same numbers: ``run`` (int64),
     ``seed`` (uint64), one float64 array per varied key, ``status``, ``outcome``, ``warnings``
     and ``message`` (str arrays), and the float64 metrics (``final_position_error_m``, ...;
     NaN for a run rejected as bad input, whose runs.csv fields are empty). The GIL is released
-    while the runs compute.
+    while the runs compute. The runs stream in: no more rows are held than the columns.
     """
     base = load(scenario, set, plant)
     if vary is None:
         vary = {}
-    if not isinstance(vary, Mapping):
+    if not isinstance(vary, _Mapping):
         raise TypeError("vary must be a dict {dotted key: distribution}, e.g. "
                         "{'robot.mass_kg': 'rel(50%)'}")
     texts = [f"{k}={v}" for k, v in vary.items()]
@@ -269,8 +293,13 @@ def sweep(scenario: ScenarioLike, runs: Optional[int] = None, seed: Optional[int
         int(threads))
     for n in notes:
         _warn(n, UserWarning)
-    return {k: (v if isinstance(v, _np.ndarray) else _np.array(v, dtype=str))
-            for k, v in cols.items()}
+    out = {k: (v if isinstance(v, _np.ndarray) else _np.array(v, dtype=str))
+           for k, v in cols.items()}
+    try:
+        import pandas as _pd
+    except ImportError:
+        return out
+    return _pd.DataFrame(out)
 
 
 class Plant(_nhtrack.Plant):
@@ -288,8 +317,8 @@ class Plant(_nhtrack.Plant):
     delayed by control.latency_s, lagged, opposed by wheel friction) as in simulate().
     """
 
-    def __init__(self, scenario: ScenarioLike, set: Optional[Mapping[str, Any]] = None,
-                 plant: Optional[str] = None) -> None:
+    def __init__(self, scenario: ScenarioLike, set: _typing.Optional[_typing.Mapping[str, _typing.Any]] = None,
+                 plant: _typing.Optional[str] = None) -> None:
         if isinstance(scenario, Scenario) and not set and plant is None:
             sc = scenario
         else:
@@ -297,8 +326,8 @@ class Plant(_nhtrack.Plant):
         super().__init__(sc)
 
 
-def write_run(dir: Union[str, "_os.PathLike[str]"], scenario: ScenarioLike,
-              trace: Mapping[str, Any], plant: Optional[Plant] = None) -> None:
+def write_run(dir: _typing.Union[str, "_os.PathLike[str]"], scenario: ScenarioLike,
+              trace: _typing.Mapping[str, _typing.Any], plant: _typing.Optional[Plant] = None) -> None:
     """Write one's own loop's trace as a run directory: ``dir/trace.csv`` and
     ``dir/summary.json`` (the library's summary and outcome, judged on the true pose), so that
     ``nhtrack replay DIR``, ``nhtrack compare DIR ...`` and ``nhtrack animate DIR`` work on it.
@@ -317,8 +346,8 @@ def write_run(dir: Union[str, "_os.PathLike[str]"], scenario: ScenarioLike,
     unwritable dir) raises InvalidInput naming the field; nothing is written then.
     """
     sc = scenario if isinstance(scenario, Scenario) else load(scenario)
-    if not isinstance(trace, Mapping) and hasattr(trace, "to_dict"):  # a pandas DataFrame
+    if not isinstance(trace, _Mapping) and hasattr(trace, "to_dict"):  # a pandas DataFrame
         trace = {k: _np.asarray(trace[k]) for k in trace.columns}
-    if not isinstance(trace, Mapping):
+    if not isinstance(trace, _Mapping):
         raise TypeError(f"trace must be a dict of columns, not {type(trace).__name__}")
     _nhtrack._write_run(_os.fspath(dir), sc, dict(trace), plant)

@@ -428,6 +428,9 @@ void bind_robot(py::module_& m) {
       .def(
           "saturate",
           [](const RobotParams& p, const py::handle& tau_bar, double limit_n_m) {
+            // a negative limit flipped the torques' sign and NaN let them through
+            if (!(limit_n_m >= 0.0))
+              throw InvalidInput("limit_n_m", num(limit_n_m), "must be >= 0 (inf: unlimited)");
             Vec2 tb = read_vector<2>(tau_bar, "tau_bar");
             WheelTorques w;
             const bool sat = saturate_wheels(p, limit_n_m, tb, w);
@@ -435,7 +438,8 @@ void bind_robot(py::module_& m) {
           },
           "tau_bar"_a, "limit_n_m"_a,
           "saturate(tau_bar, limit_n_m) -> (saturated, tau_bar, wheels): clamps each wheel "
-          "torque to [-limit, limit] [N m]; when clamped, tau_bar is that of the clamped torques.")
+          "torque to [-limit, limit] [N m]; when clamped, tau_bar is that of the clamped torques. "
+          "A negative or NaN limit raises InvalidInput.")
       .def("__repr__", [](const RobotParams& p) {
         return "Robot(mass_kg=" + num(p.mass_kg) +
                ", yaw_inertia_kg_m2=" + num(p.yaw_inertia_kg_m2) +

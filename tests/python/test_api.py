@@ -345,3 +345,38 @@ def test_type_stubs_name_everything_the_module_has():
         methods = set(re.findall(r"def (\w+)", body)) | set(re.findall(r"^    (\w+):", body, flags=re.M))
         have = {n for n in dir(getattr(_nhtrack, cls)) if not n.startswith("_")}
         assert have - methods == set(), f"{cls}: missing in the stub"
+
+
+def test_saturate_rejects_negative_and_nan_limits():
+    rob = nhtrack.load("circle").robot()
+    for bad in (-1.0, float("nan")):
+        with pytest.raises(nhtrack.InvalidInput, match=r"^limit_n_m: (-1|nan): must be >= 0 \(inf: unlimited\)$"):
+            rob.saturate([10.0, 4.0], bad)
+    sat, _, _ = rob.saturate([10.0, 4.0], float("inf"))
+    assert not sat
+
+
+def test_objects_print_their_parameters():
+    sc = nhtrack.load("circle")
+    assert repr(sc.velocity_controller()) == ("PaperVelocityController(k0_per_s=4.0, k1_per_s=4.0, "
+                                              "epsilon=0.3333333333333333, gamma=0.5, t0_s=0.0)")
+    assert repr(sc.torque_controller()).startswith("AdaptiveTorqueController(adaptive=True, num_params=2, ")
+    assert repr(sc.disturbance()).startswith("Disturbance(tau_m(0)=[")
+    for obj in (sc.velocity_controller(), sc.torque_controller(), sc.disturbance(), sc.robot(), sc.reference()):
+        assert " object at 0x" not in repr(obj), repr(obj)
+
+
+def test_sample_far_ahead_returns_fast_or_raises(tmp_path):
+    # Reference.sample(1e17) hung; a built-in returns at once, an expression raises past its table
+    import time
+    (tmp_path / "e.yaml").write_text(
+        "name: e\nduration_s: 5\nreference: {type: expression, x: t, y: 0.5*t}\n"
+        "initial_state: {x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0, w_rad_per_s: 0}\n")
+    for src in ("circle", str(tmp_path / "e.yaml")):
+        ref = nhtrack.load(src).reference()
+        t0 = time.perf_counter()
+        try:
+            ref.sample(1e17)
+        except nhtrack.InvalidInput as e:
+            assert "t_s: 1e+17: is past the expression's heading table" in str(e), str(e)
+        assert time.perf_counter() - t0 < 1.0, src

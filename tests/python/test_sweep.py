@@ -78,6 +78,26 @@ def test_sweep_releases_the_gil():
 def test_sweep_refuses_more_runs_than_one_process_keeps():
     # 1e9 rows would take the host's memory: rejected before anything runs, naming --runs
     t0 = time.perf_counter()
-    with pytest.raises(nhtrack.InvalidInput, match=r"--runs: 1000000000: .*at most 500000 runs"):
+    with pytest.raises(nhtrack.InvalidInput, match=r"--runs: 1000000000: .*at most 2000000 runs"):
         nhtrack.sweep("circle", runs=10**9, seed=1, vary={"robot.mass_kg": "rel(10%)"})
     assert time.perf_counter() - t0 < 5
+
+
+def test_sweep_is_a_dataframe_when_pandas_imports(monkeypatch):
+    pd = pytest.importorskip("pandas")
+    kw = dict(vary={"velocity_controller.k1_per_s": "grid(2, 3)"}, set={"duration_s": 0.5})
+    df = nhtrack.sweep("circle", **kw)
+    assert isinstance(df, pd.DataFrame)
+    assert df["velocity_controller.k1_per_s"].tolist() == [2.0, 3.0]
+    assert df["seed"].dtype == np.uint64 and df["run"].tolist() == [0, 1]
+    # without pandas: the dict of arrays, with the same numbers
+    monkeypatch.setitem(__import__("sys").modules, "pandas", None)
+    d = nhtrack.sweep("circle", **kw)
+    assert isinstance(d, dict) and list(d) == list(df.columns)
+    for k in d:
+        np.testing.assert_array_equal(d[k], df[k].to_numpy(), err_msg=k)
+
+
+def test_the_namespace_exports_no_typing_names():
+    for name in ("Any", "Dict", "Optional", "Mapping", "Sequence", "Union", "TYPE_CHECKING"):
+        assert not hasattr(nhtrack, name), name
