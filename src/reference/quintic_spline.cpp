@@ -1,7 +1,5 @@
-// The spline's system (quintic_spline.hpp): instead of the header's sparse LU, the equations,
-// with each knot's given value substituted and ordered by their first unknown, form a band
-// matrix, solved by Gaussian elimination with partial pivoting in band storage: O(n) time and
-// memory (a general sparse LU took 2.5 GB and 140 s for 10^6 knots).
+// The spline's system in band storage (quintic_spline.hpp); a general sparse LU took 2.5 GB and
+// 140 s for 10^6 knots.
 #include "nhtrack/reference/quintic_spline.hpp"
 
 #include <algorithm>
