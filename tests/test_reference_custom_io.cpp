@@ -152,7 +152,8 @@ TEST(CustomReferenceIo, ShowOutputLoadsBackIdentically) {
            "reverse: true}\n")));
   texts.push_back(
       scenario_to_yaml(load("reference: {type: samples, file: cusp_v.csv, columns: robot, "
-                            "max_speed_mismatch_m_per_s: 0.02}\n")));
+                            "max_speed_mismatch_m_per_s: 0.02}\n",
+                            {{"duration_s", "2"}})));  // it ends at -3.7 m/s: not past its end
   texts.push_back(
       scenario_to_yaml(load("reference: {type: waypoints, points: [[0, 0, 3.5], [3, 1], [4, 4, "
                             "4.4]], direction: reverse, "

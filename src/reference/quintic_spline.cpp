@@ -1,5 +1,8 @@
-// The spline's system in band storage (quintic_spline.hpp); a general sparse LU took 2.5 GB and
-// 140 s for 10^6 knots.
+// The spline's system (quintic_spline.hpp): where the header says sparse LU, the equations, with
+// each knot's given value substituted and ordered by their first unknown, form a band matrix,
+// solved by Gaussian elimination with partial pivoting in band storage: O(n) time and memory (a
+// general sparse LU took 2.5 GB and 140 s for 10^6 knots). The header's comment is left as it is
+// so that this change recompiles one file.
 #include "nhtrack/reference/quintic_spline.hpp"
 
 #include <algorithm>

@@ -213,6 +213,7 @@ void Scenario::validate() const {
   positive("output_dt_s", output_dt_s);
   // a samples reference ending in motion: where its hold begins, v_r would step to 0
   if (reference.kind == ReferenceKind::kSamples && reference.samples_curve &&
+      reference.samples_curve->spec() == reference.samples &&
       duration_s > reference.samples_curve->duration_s()) {
     const SampledCurve& c = *reference.samples_curve;
     const std::size_t last = c.num_parts() - 1;

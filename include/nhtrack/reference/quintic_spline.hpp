@@ -16,9 +16,7 @@
 //   P'''(0)  = (60 D - 24 E h + 3 F h^2)/h^3,     P'''(h)  = (60 D - 36 E h + 9 F h^2)/h^3,
 //   P''''(0) = (-360 D + 168 E h - 24 F h^2)/h^4, P''''(h) = (360 D - 192 E h + 36 F h^2)/h^4,
 //   P'''''   = (720 D - 360 E h + 60 F h^2)/h^5.
-// The system (3 unknowns per knot and coordinate, less each knot's given value, which is
-// substituted) is banded once its equations are ordered by their first unknown; it is solved by
-// Gaussian elimination with partial pivoting in band storage (O(n) time and memory), with the
+// The sparse system (3 unknowns per knot and coordinate) is solved by sparse LU with the
 // unknowns scaled by the mean interval, and its residual is checked.
 #pragma once
 
