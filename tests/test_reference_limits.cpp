@@ -144,8 +144,10 @@ TEST(WaypointsLimits, LongLinesAreRejectedBeforeTheCells) {
   w.points = {{0.0, 0.0, std::nullopt}, {1e6, 0.0, std::nullopt}};
   double s = 0.0;
   const std::string m = rejection([&] { (void)WaypointPath::build(w, "reference"); }, &s);
-  EXPECT_TRUE(contains(m, "reference.points: 2 points: make a path 1000000.0000000002 m long, 20000002 arc-length "
-                          "cells of 0.05 m; at most 1e+06 cells")) << m;
+  // the length's last digit is the spline solve's rounding (1000000.0000000001 or ...02 m)
+  EXPECT_TRUE(contains(m, "reference.points: 2 points: make a path 1000000.00000000")) << m;
+  EXPECT_TRUE(contains(m, " m long, 2000000")) << m;
+  EXPECT_TRUE(contains(m, " arc-length cells of 0.05 m; at most 1e+06 cells")) << m;
   EXPECT_LT(s, 1.0);
   // 1e9 m overflowed the cell count and gave 8e-7 m/s where 1 m/s was allowed
   w.points[1].x_m = 1e9;
