@@ -92,7 +92,7 @@ void BM_ControllerUpdate(benchmark::State& st) {
     compute(in.loop.velocity_controller(), t, {in.s[0], in.s[1], in.s[2]}, {in.s[3], in.s[4]},
             in.ref, cmd);
     in.loop.torque_controller().compute({in.s[3], in.s[4]}, cmd, Vec4(in.s[5], in.s[6], 0, 0),
-                                        Vec3(in.s[9], in.s[10], in.s[11]), out);
+                                        Vec4(in.s[9], in.s[10], in.s[11], in.s[12]), out);
     const WheelTorques w = wheel_torques_from_generalized(in.loop.scenario().robot, out.tau_bar);
     benchmark::DoNotOptimize(w);
     t += 1e-9;

@@ -58,7 +58,9 @@ void print_summary(const Summary& s, std::ostream& os) {
   else if (s.num_params == 4)
     os << ", b_v_hat = " << fmt(s.final_theta_hat(2)) << ", b_w_hat = " << fmt(s.final_theta_hat(3));
   os << "; tau_m_hat = (" << fmt(s.final_tau_m_hat(0)) << ", " << fmt(s.final_tau_m_hat(1)) << ", "
-     << fmt(s.final_tau_m_hat(2)) << ")\n";
+     << fmt(s.final_tau_m_hat(2));
+  if (s.internal_model_size > 3) os << ", " << fmt(s.final_tau_m_hat(3));
+  os << ")\n";
 }
 
 }  // namespace
@@ -83,13 +85,15 @@ int cmd_run(const RunArgs& a) {
     files.write("summary_ideal.json", summary_json(ir.summary));
     ideal_csv = files.temp_path("trace_ideal.csv");
     std::ofstream f(ideal_csv, std::ios::binary);
-    f << trace_csv(ir.trace, np, ir.summary.sensed, ir.summary.wheel_friction);
+    f << trace_csv(ir.trace, np, ir.summary.sensed, ir.summary.wheel_friction,
+                   ir.summary.internal_model_size);
     if (!f) throw InvalidInput("--out", out, "cannot write trace_ideal.csv");
   }
   const std::string csv_tmp = files.temp_path("trace.csv");
   {
     std::ofstream f(csv_tmp, std::ios::binary);
-    f << trace_csv(res.trace, np, res.summary.sensed, res.summary.wheel_friction);
+    f << trace_csv(res.trace, np, res.summary.sensed, res.summary.wheel_friction,
+                   res.summary.internal_model_size);
     if (!f) throw InvalidInput("--out", out, "cannot write trace.csv");
   }
   // replay.html: read back from the staged files, as animate and compare read a run directory

@@ -6,7 +6,7 @@ the lowest converging rate of each built-in. Every number comes from `nhtrack ru
 `nhtrack sweep`; output grid 1 s for the hour-long runs.
 
 usage: /usr/bin/python3 scripts/make_field.py [NHTRACK_BINARY] [SECTION ...]
-sections: hour seeds park latency far rates (default: all). Prints Markdown.
+sections: hour seeds park latency far rates channels (default: all). Prints Markdown.
 """
 import concurrent.futures as cf
 import json
@@ -17,7 +17,8 @@ import sys
 import tempfile
 
 BIN = sys.argv[1] if len(sys.argv) > 1 and not sys.argv[1].isalpha() else "build/nhtrack"
-SECTIONS = [a for a in sys.argv[1:] if a.isalpha()] or ["hour", "seeds", "park", "latency", "far", "rates"]
+SECTIONS = [a for a in sys.argv[1:] if a.isalpha()] or ["hour", "seeds", "park", "latency", "far", "rates",
+                                                         "channels"]
 TMP = tempfile.mkdtemp(prefix="nhtrack-field-")
 WORKERS = 2
 
@@ -239,6 +240,41 @@ def rates():
             cells.append(f"{low} Hz" if low else "none of 10 Hz-1 kHz")
         fe = c["convergence"]["final_position_error_m"]
         print(f"| {n} | {outcome(c)}, {g(fe)} m | {cells[0]} | {cells[1]} |")
+
+
+# the internal model with one constant per channel (docs/derivation.md section 17)
+SPLIT = ("torque_controller={e: [[0, 3, 0, 0], [-3, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]], "
+         "f: [[1, 0, 1, 0], [0, 1, 0, 1]], p: [1, 1, 1, 1], tau_m_hat0: [0, 0, 0, 0]}")
+WHEEL = ["torque_controller.wheel_friction={enabled: true, sign_smoothing_rad_per_s: 0.1}",
+         "torque_controller.gamma=[1, 1, 4, 400]", "torque_controller.theta_hat0=[0, 0, 0, 0]"]
+
+
+def channels():
+    """circle with per-wheel friction (perfect sensing, 1 kHz, exact_hold, 120 s): the paper's
+    shared constant against one constant per channel, with and without the friction columns"""
+    frictions = [("Coulomb 0.05 N m", "actuator={coulomb_friction_n_m: 0.05}"),
+                 ("Coulomb 0.3 + viscous 0.05 N m s", "actuator={coulomb_friction_n_m: 0.3, viscous_friction_n_m_s: 0.05}")]
+    configs = [("faithful internal model (q = 3, one constant for both channels)", []),
+               ("+ model_friction (viscous b_v, b_w in the regressor)", ["torque_controller.model_friction=true",
+                                                                          "torque_controller.theta_hat0=[0, 0, 0, 0]"]),
+               ("one constant per channel (q = 4)", [SPLIT]),
+               ("wheel friction in the regressor (q = 3)", WHEEL),
+               ("wheel friction in the regressor + one constant per channel", WHEEL + [SPLIT])]
+    base = ["duration_s=120", "control={rate_hz: 1000, estimator_update: exact_hold}"]
+    jobs = [("circle", base + [fa] + cs, f"ch-{i}-{j}") for i, (_, fa) in enumerate(frictions)
+            for j, (_, cs) in enumerate(configs)]
+    res = parallel(jobs)
+    print("| wheel friction (both wheels) | controller | outcome | final position error | max position error, last 5 s | final tau_m_hat (force, torque constants) |")
+    print("|---|---|---|---|---|---|")
+    for k, s in enumerate(res):
+        fl = frictions[k // len(configs)][0]
+        cl = configs[k % len(configs)][0]
+        tm = s["final_tau_m_hat"]
+        consts = f"{g(tm[2])} N, {g(tm[3])} N m" if len(tm) == 4 else f"{g(tm[2])} (shared)"
+        mx = s["max_abs_error_last_5s"]
+        last5 = f"{g(math.hypot(mx['x_e'], mx['y_e']))} m" if mx else "-"
+        print(f"| {fl} | {cl} | {outcome(s)} | {g(s['convergence']['final_position_error_m'])} m "
+              f"| {last5} | {consts} |")
 
 
 for sec in SECTIONS:

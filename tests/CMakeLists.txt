@@ -27,6 +27,7 @@ add_executable(nhtrack_tests
   test_sensing.cpp
   test_long_run.cpp
   test_robust_adaptation.cpp
+  test_internal_model.cpp
   test_reference_limits.cpp
   test_corridor.cpp
   test_collision.cpp

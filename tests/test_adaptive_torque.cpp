@@ -20,8 +20,8 @@ struct Case {
   Velocity x2;
   VelocityCommand cmd;
   Vec4 theta_hat;
-  Vec3 tau_m_hat;
-  Vec3 tau_m;   // true internal-model state
+  Vec4 tau_m_hat;
+  Vec4 tau_m;   // true internal-model state (entries beyond q are 0)
   Vec2 tau_l;   // true L2 part
 };
 
@@ -31,7 +31,9 @@ Mat2 random_spd2(test::Rng& r) {
   return a * a.transpose() + 0.5 * Mat2::Identity();
 }
 
-Case random_case(test::Rng& r, bool friction) {
+// q = 3: the paper's internal-model structure (oscillator + a damped state) with random P, F;
+// q = 4: one more damped state with its own column of F (e.g. a constant per channel)
+Case random_case(test::Rng& r, bool friction, int q = 3) {
   Case c;
   c.robot.mass_kg = r.uniform(1, 30);
   c.robot.yaw_inertia_kg_m2 = r.uniform(0.5, 10);
@@ -44,18 +46,30 @@ Case random_case(test::Rng& r, bool friction) {
     for (int j = 0; j < 4; ++j) g(i, j) = r.uniform(-1, 1);
   c.params.gamma = g * g.transpose() + 0.3 * Mat4::Identity();
   const double pa = r.uniform(0.5, 3), pb = r.uniform(0.5, 3);
-  c.params.p = Vec3(pa, pa, pb).asDiagonal();
+  c.params.p = Vec4(pa, pa, pb, 1.0).asDiagonal();
   const double om = r.uniform(0.5, 5);
-  c.params.e << 0, om, 0, -om, 0, 0, 0, 0, -r.uniform(0, 1);  // PE + E^T P <= 0
+  c.params.e.setZero();
+  c.params.e.topLeftCorner<3, 3>() << 0, om, 0, -om, 0, 0, 0, 0, -r.uniform(0, 1);  // PE + E^T P <= 0
+  c.params.f.setZero();
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 3; ++j) c.params.f(i, j) = r.uniform(-1.5, 1.5);
+  if (q == 4) {
+    c.params.internal_model_size = 4;
+    c.params.p(3, 3) = r.uniform(0.5, 3);
+    c.params.e(3, 3) = -r.uniform(0, 1);
+    for (int i = 0; i < 2; ++i) c.params.f(i, 3) = r.uniform(-1.5, 1.5);
+  }
   c.x2 = {r.uniform(-3, 3), r.uniform(-2, 2)};
   c.cmd = {r.uniform(-3, 3), r.uniform(-2, 2), r.uniform(-5, 5), r.uniform(-5, 5)};
   const int np = friction ? 4 : 2;
   c.theta_hat = Vec4::Zero();
   for (int i = 0; i < np; ++i) c.theta_hat(i) = r.uniform(-20, 20);
-  c.tau_m_hat = Vec3(r.uniform(-10, 10), r.uniform(-10, 10), r.uniform(-10, 10));
-  c.tau_m = Vec3(r.uniform(-10, 10), r.uniform(-10, 10), r.uniform(-10, 10));
+  c.tau_m_hat = Vec4(r.uniform(-10, 10), r.uniform(-10, 10), r.uniform(-10, 10), 0.0);
+  c.tau_m = Vec4(r.uniform(-10, 10), r.uniform(-10, 10), r.uniform(-10, 10), 0.0);
+  if (q == 4) {
+    c.tau_m_hat(3) = r.uniform(-10, 10);
+    c.tau_m(3) = r.uniform(-10, 10);
+  }
   c.tau_l = Vec2(r.uniform(-5, 5), r.uniform(-5, 5));
   return c;
 }
@@ -74,11 +88,11 @@ double lyapunov_residual(const Case& c, const TorqueOutput& out) {
   th_err.tail(4 - np).setZero();
   Mat4 g = Mat4::Zero();
   g.topLeftCorner(np, np) = c.params.gamma.topLeftCorner(np, np);
-  const Vec3 tm_err = c.tau_m_hat - c.tau_m;
-  const Vec3 tau_m_dot = c.params.e * c.tau_m;
+  const Vec4 tm_err = c.tau_m_hat - c.tau_m;
+  const Vec4 tau_m_dot = c.params.e * c.tau_m;
   const double v_dot = e.dot(mbar * e_dot) + th_err.dot(g * out.theta_hat_dot) +
                        tm_err.dot(c.params.p * (out.tau_m_hat_dot - tau_m_dot));
-  const Mat3 sym = c.params.p * c.params.e + c.params.e.transpose() * c.params.p;
+  const Mat4 sym = c.params.p * c.params.e + c.params.e.transpose() * c.params.p;
   const double claimed = -e.dot(c.params.kp * e) + e.dot(c.tau_l) + 0.5 * tm_err.dot(sym * tm_err);
   return v_dot - claimed;
 }
@@ -87,13 +101,17 @@ double lyapunov_residual(const Case& c, const TorqueOutput& out) {
 
 TEST(AdaptiveTorque, LyapunovIdentityIsExactAtRandomStates) {
   test::Rng rng(20);
-  for (bool friction : {false, true}) {
-    for (int i = 0; i < 500; ++i) {
-      const Case c = random_case(rng, friction);
-      const AdaptiveTorqueController ctl(c.params);
-      TorqueOutput out;
-      ctl.compute(c.x2, c.cmd, c.theta_hat, c.tau_m_hat, out);
-      EXPECT_NEAR(lyapunov_residual(c, out), 0.0, 1e-9) << "friction " << friction << " i " << i;
+  for (int q : {3, 4}) {
+    for (bool friction : {false, true}) {
+      for (int i = 0; i < 500; ++i) {
+        const Case c = random_case(rng, friction, q);
+        const AdaptiveTorqueController ctl(c.params);
+        TorqueOutput out;
+        ctl.compute(c.x2, c.cmd, c.theta_hat, c.tau_m_hat, out);
+        EXPECT_NEAR(lyapunov_residual(c, out), 0.0, 1e-9)
+            << "q " << q << " friction " << friction << " i " << i;
+        if (q == 3) EXPECT_EQ(out.tau_m_hat_dot(3), 0.0);  // the padded slot stays put
+      }
     }
   }
 }
@@ -132,7 +150,7 @@ TEST(AdaptiveTorque, LyapunovIdentityCatchesEverySignFlip) {
   for (const auto& [name, mutate] : mutants) {
     int caught = 0;
     for (int i = 0; i < 50; ++i) {
-      const Case c = random_case(rng, i % 2 == 1);
+      const Case c = random_case(rng, i % 2 == 1, i % 4 < 2 ? 3 : 4);
       const AdaptiveTorqueController ctl(c.params);
       TorqueOutput out;
       ctl.compute(c.x2, c.cmd, c.theta_hat, c.tau_m_hat, out);
@@ -162,7 +180,8 @@ TEST(AdaptiveTorque, LyapunovFunctionNeverIncreasesAlongARunWithoutTauL) {
     for (const TraceRow& row : res.trace) {
       const Vec2 e(row.x2.v - row.cmd.v, row.x2.w - row.cmd.w);
       const Vec2 th = row.theta_hat.head<2>() - theta;
-      const Vec3 tm = row.tau_m_hat - dist.tau_m(row.t);
+      const Vec4 tm = row.tau_m_hat - Vec4(dist.tau_m(row.t)(0), dist.tau_m(row.t)(1),
+                                           dist.tau_m(row.t)(2), 0.0);
       const double v = 0.5 * (sc.robot.mass_kg * e(0) * e(0) +
                               sc.robot.yaw_inertia_kg_m2 * e(1) * e(1)) +
                        0.5 * th.dot(tc.gamma.topLeftCorner<2, 2>() * th) +
@@ -187,11 +206,11 @@ TEST(AdaptiveTorque, NonAdaptiveBaselineKeepsEstimatesAndIgnoresDisturbanceModel
   const AdaptiveTorqueController ctl(p);
   TorqueOutput out;
   const VelocityCommand cmd{1.0, 0.5, 2.0, -1.0};
-  ctl.compute({0.5, 0.2}, cmd, p.theta_hat0, Vec3(1, 2, 3), out);
+  ctl.compute({0.5, 0.2}, cmd, p.theta_hat0, Vec4(1, 2, 3, 0), out);
   EXPECT_DOUBLE_EQ(out.tau_bar(0), 8 * 2.0 - 10 * (0.5 - 1.0));
   EXPECT_DOUBLE_EQ(out.tau_bar(1), 4 * -1.0 - 8 * (0.2 - 0.5));
   EXPECT_EQ(out.theta_hat_dot, Vec4::Zero());
-  EXPECT_EQ(out.tau_m_hat_dot, Vec3::Zero());
+  EXPECT_EQ(out.tau_m_hat_dot, Vec4::Zero());
 }
 
 TEST(AdaptiveTorque, PaperExampleRegressorIsDiagonal) {
@@ -386,7 +405,7 @@ TEST(AdaptiveTorque, ClampToBoxAndBandwidthGains) {
   TorqueOutput out;
   const VelocityCommand cmd{1.0, 0.5, 2.0, -1.0};
   const Vec4 theta_hat(8, 4, 0, 0);
-  const Vec3 tm(1, 2, 3);
+  const Vec4 tm(1, 2, 3, 0);
   k.compute({0.5, 0.2}, cmd, theta_hat, tm, out);
   EXPECT_DOUBLE_EQ(out.tau_bar(0), 8 * 2.0 - (1 + 3) - 4.0 * 12.0 * (0.5 - 1.0));
   EXPECT_DOUBLE_EQ(out.tau_bar(1), 4 * -1.0 - (2 + 3) - 4.0 * 3.0 * (0.2 - 0.5));

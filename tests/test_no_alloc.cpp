@@ -94,7 +94,7 @@ TEST(NoAlloc, ControllerUpdateAndRhsAllocateNothing) {
         // one controller update: velocity law with its rate, torque law and estimator rates
         compute(loop.velocity_controller(), 1.0, {s[0], s[1], s[2]}, {s[3], s[4]}, r, cmd);
         loop.torque_controller().compute({s[3], s[4]}, cmd, Vec4(s[5], s[6], s[7], s[8]),
-                                         Vec3(s[9], s[10], s[11]), out);
+                                         Vec4(s[9], s[10], s[11], s[12]), out);
         // one right-hand side
         loop.rhs(s, ds, 1.0);
         EXPECT_EQ(g_news - before, 0) << name << " kanayama=" << kanayama;
@@ -141,7 +141,7 @@ TEST(NoAlloc, ParkingOptionsAllocateNothing) {
       Vec4 th(s[5], s[6], s[7], s[8]);
       const long before = g_news;
       compute(loop.velocity_controller(), t, {s[0], s[1], s[2]}, {s[3], s[4]}, r, cmd);
-      loop.torque_controller().compute({s[3], s[4]}, cmd, th, Vec3(s[9], s[10], s[11]), out);
+      loop.torque_controller().compute({s[3], s[4]}, cmd, th, Vec4(s[9], s[10], s[11], s[12]), out);
       loop.torque_controller().clamp_to_box(th);
       loop.rhs(s, ds, t);
       EXPECT_EQ(g_news - before, 0) << v.name << " rho0=" << rho0;

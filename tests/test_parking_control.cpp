@@ -434,7 +434,7 @@ TEST(Handover, NoTorqueJumpAtEitherEndOfTheBlendAndTheRobotParks) {
     s[0] = row->pose.x, s[1] = row->pose.y, s[2] = row->pose.theta, s[3] = row->x2.v,
     s[4] = row->x2.w;
     for (int k = 0; k < 4; ++k) s[5 + k] = row->theta_hat(k);
-    for (int k = 0; k < 3; ++k) s[9 + k] = row->tau_m_hat(k);
+    for (int k = 0; k < 4; ++k) s[9 + k] = row->tau_m_hat(k);
     loop.set_piece(loop.reference().piece_at(tb));
     const Observation before = loop.observe(s, tb - 1e-7), after = loop.observe(s, tb + 1e-7);
     EXPECT_LT((after.torque.tau_bar - before.torque.tau_bar).norm(), 1e-4) << tb;

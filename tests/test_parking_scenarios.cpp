@@ -25,7 +25,7 @@ void expect_parked(const Scenario& sc, const std::array<double, 3>& goal, const 
   ASSERT_EQ(sc.reference.kind, ReferenceKind::kManeuver) << what;
   // the measurement conditions of the table
   EXPECT_EQ(sc.torque_controller.theta_hat0, Vec4::Zero()) << what;
-  EXPECT_EQ(sc.torque_controller.tau_m_hat0, Vec3::Zero()) << what;
+  EXPECT_EQ(sc.torque_controller.tau_m_hat0, Vec4::Zero()) << what;
   EXPECT_EQ(sc.disturbance.amplitude, 0.1) << what;
   EXPECT_EQ(sc.disturbance.offset, 1.0) << what;
   EXPECT_EQ(sc.disturbance.transient_gain, 1.0) << what;

@@ -121,9 +121,9 @@ TEST(RobustAdaptation, SigmaLeakageIdentity) {
     const Vec2 e(rng.uniform(-1, 1), rng.uniform(-1, 1));
     const Vec4 th(rng.uniform(0, 30), rng.uniform(0, 15), 0, 0);
     Vec4 r, r0;
-    Vec3 m, m0;
-    c.rates(y, e, th, Vec3::Zero(), r, m);
-    c0.rates(y, e, th, Vec3::Zero(), r0, m0);
+    Vec4 m, m0;
+    c.rates(y, e, th, Vec4::Zero(), r, m);
+    c0.rates(y, e, th, Vec4::Zero(), r0, m0);
     EXPECT_NEAR((r - r0 + 0.05 * (th - p.robust.theta0)).norm(), 0.0, 1e-14);
     const Vec2 tt = (th - theta).head<2>();
     const double cross = tt.dot(p.gamma.topLeftCorner<2, 2>() * r.head<2>()) + e.dot(y.leftCols<2>() * tt);
@@ -142,11 +142,11 @@ TEST(RobustAdaptation, EModificationScalesWithTheWheelSpeedNormOfE) {
   const Vec2 e(0.3, 1.6);  // |e|_w = hypot(0.3, 0.25 * 1.6) = 0.5 m/s
   const Vec4 th(8, 4, 0, 0);
   Vec4 r;
-  Vec3 m;
-  c.rates(Mat24::Zero(), e, th, Vec3::Zero(), r, m);  // no excitation: the leakage alone
+  Vec4 m;
+  c.rates(Mat24::Zero(), e, th, Vec4::Zero(), r, m);  // no excitation: the leakage alone
   EXPECT_NEAR(r(0), -0.3 * 0.5 * (8 - 12), 1e-14);
   EXPECT_NEAR(r(1), -0.3 * 0.5 * (4 - 6), 1e-14);
-  c.rates(Mat24::Zero(), Vec2::Zero(), th, Vec3::Zero(), r, m);
+  c.rates(Mat24::Zero(), Vec2::Zero(), th, Vec4::Zero(), r, m);
   EXPECT_EQ(r(0), 0.0);  // no leakage at e = 0
 }
 
@@ -160,14 +160,14 @@ TEST(RobustAdaptation, ContinuousDeadZoneAndExcitationGate) {
   y(0, 0) = 1.5;
   y(1, 1) = -0.7;
   Vec4 r, r0;
-  Vec3 m;
+  Vec4 m;
   // inside the dead zone: frozen
-  dz.rates(y, Vec2(0.06, 0.3), Vec4::Zero(), Vec3::Zero(), r, m);  // |e|_w = hypot(.06,.075) < .1
+  dz.rates(y, Vec2(0.06, 0.3), Vec4::Zero(), Vec4::Zero(), r, m);  // |e|_w = hypot(.06,.075) < .1
   EXPECT_EQ(r.head<2>(), Vec2::Zero());
   // outside: scaled by 1 - d0/|e|_w
   const Vec2 e(0.3, 1.6);  // |e|_w = 0.5
-  dz.rates(y, e, Vec4::Zero(), Vec3::Zero(), r, m);
-  c0.rates(y, e, Vec4::Zero(), Vec3::Zero(), r0, m);
+  dz.rates(y, e, Vec4::Zero(), Vec4::Zero(), r, m);
+  c0.rates(y, e, Vec4::Zero(), Vec4::Zero(), r0, m);
   EXPECT_NEAR((r.head<2>() - 0.8 * r0.head<2>()).norm(), 0.0, 1e-15);
 
   AdaptiveTorqueParams g;
@@ -176,8 +176,8 @@ TEST(RobustAdaptation, ContinuousDeadZoneAndExcitationGate) {
   for (double a : {0.5, 1.0, 1.5, 2.0, 3.0}) {
     y(0, 0) = a;
     y(1, 1) = -a / 2;
-    gate.rates(y, e, Vec4::Zero(), Vec3::Zero(), r, m);
-    c0.rates(y, e, Vec4::Zero(), Vec3::Zero(), r0, m);
+    gate.rates(y, e, Vec4::Zero(), Vec4::Zero(), r, m);
+    c0.rates(y, e, Vec4::Zero(), Vec4::Zero(), r0, m);
     const double want = std::clamp(a - 1.0, 0.0, 1.0);  // clamp(|y| / a_v - 1, 0, 1)
     EXPECT_NEAR(r(0), want * r0(0), 1e-15) << a;
     EXPECT_NEAR(r(1), want * r0(1), 1e-15) << a;

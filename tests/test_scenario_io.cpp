@@ -178,7 +178,7 @@ TEST(ScenarioIo, ShippedScenariosMatchTheIssueTable) {
     EXPECT_DOUBLE_EQ(sc.robot.mass_kg, 10.0);
     EXPECT_DOUBLE_EQ(sc.robot.yaw_inertia_kg_m2, 5.0);
     EXPECT_EQ(sc.torque_controller.theta_hat0, Vec4::Zero());
-    EXPECT_EQ(sc.torque_controller.tau_m_hat0, Vec3::Zero());
+    EXPECT_EQ(sc.torque_controller.tau_m_hat0, Vec4::Zero());
     EXPECT_TRUE(sc.disturbance.enabled);
   }
 }

@@ -122,12 +122,13 @@ TEST(SharedTrig, RhsEqualsTheLawsWrittenOut) {
         compute(loop.velocity_controller(), t, q, {s[3], s[4]}, r, cmd);
         TorqueOutput out;
         loop.torque_controller().compute({s[3], s[4]}, cmd, Vec4(s[5], s[6], s[7], s[8]),
-                                         Vec3(s[9], s[10], s[11]), out);
+                                         Vec4(s[9], s[10], s[11], s[12]), out);
         const Vec2 dx2 = velocity_rate(sc.robot, {s[3], s[4]}, out.tau_bar, loop.disturbance().tau_bar_d(t));
         const Pose dq = pose_rate(q, {s[3], s[4]});
-        const double want[12] = {dq.x, dq.y, dq.theta, dx2(0), dx2(1), out.theta_hat_dot(0),
-                                 out.theta_hat_dot(1), out.theta_hat_dot(2), out.theta_hat_dot(3),
-                                 out.tau_m_hat_dot(0), out.tau_m_hat_dot(1), out.tau_m_hat_dot(2)};
+        const double want[kStateSize] = {
+            dq.x, dq.y, dq.theta, dx2(0), dx2(1), out.theta_hat_dot(0), out.theta_hat_dot(1),
+            out.theta_hat_dot(2), out.theta_hat_dot(3), out.tau_m_hat_dot(0), out.tau_m_hat_dot(1),
+            out.tau_m_hat_dot(2), out.tau_m_hat_dot(3)};
         for (std::size_t j = 0; j < kStateSize; ++j)
           EXPECT_NEAR(ds[j], want[j], 1e-11 * (1 + std::abs(want[j]))) << name << " " << state_name(j);
       }
@@ -148,7 +149,8 @@ TEST(Observation, TraceRowsAreTheObservationsOfTheirStates) {
       loop.set_piece(loop.reference().piece_at(row.t));
       const State s = {row.pose.x,      row.pose.y,      row.pose.theta,  row.x2.v,
                        row.x2.w,        row.theta_hat(0), row.theta_hat(1), row.theta_hat(2),
-                       row.theta_hat(3), row.tau_m_hat(0), row.tau_m_hat(1), row.tau_m_hat(2)};
+                       row.theta_hat(3), row.tau_m_hat(0), row.tau_m_hat(1), row.tau_m_hat(2),
+                       row.tau_m_hat(3)};
       const Observation o = loop.observe(s, row.t);
       EXPECT_NEAR(o.error.x_e, row.error.x_e, 1e-9) << name << " " << row.t;
       EXPECT_NEAR(o.error.y_e, row.error.y_e, 1e-9) << name << " " << row.t;

@@ -109,7 +109,10 @@ void write_run(const std::string& dir, const Scenario& sc, const py::dict& cols,
     names.emplace_back("b_v_hat_n_s_per_m");
     names.emplace_back("b_w_hat_n_m_s");
   }
-  for (const char* s : {"tau_m_hat_0", "tau_m_hat_1", "tau_m_hat_2", "tau_d_1_n", "tau_d_2_n_m",
+  const int q = sc.torque_controller.q();
+  for (const char* s : {"tau_m_hat_0", "tau_m_hat_1", "tau_m_hat_2"}) names.emplace_back(s);
+  if (q > 3) names.emplace_back("tau_m_hat_3");
+  for (const char* s : {"tau_d_1_n", "tau_d_2_n_m",
                         "saturated", "x_believed_m", "y_believed_m", "theta_believed_rad"})
     names.emplace_back(s);
   // a misspelt column would be silently replaced by its default
@@ -169,7 +172,8 @@ void write_run(const std::string& dir, const Scenario& sc, const py::dict& cols,
     r.theta_hat = Vec4(at("M_hat_kg", i, 0), at("I_hat_kg_m2", i, 0),
                        np == 4 ? at("b_v_hat_n_s_per_m", i, 0) : 0.0,
                        np == 4 ? at("b_w_hat_n_m_s", i, 0) : 0.0);
-    r.tau_m_hat = Vec3(at("tau_m_hat_0", i, 0), at("tau_m_hat_1", i, 0), at("tau_m_hat_2", i, 0));
+    r.tau_m_hat = Vec4(at("tau_m_hat_0", i, 0), at("tau_m_hat_1", i, 0), at("tau_m_hat_2", i, 0),
+                       q > 3 ? at("tau_m_hat_3", i, 0) : 0.0);
     const Vec2 td = dist.tau_bar_d(r.t);
     r.tau_d = {at("tau_d_1_n", i, td(0)), at("tau_d_2_n_m", i, td(1))};
     r.saturated = at("saturated", i, 0.0) != 0.0;

@@ -62,8 +62,8 @@ std::vector<Override> overrides(const std::vector<std::string>& sets) {
 }
 
 // trace.csv's column names
-std::vector<std::string> column_names(int np) {
-  std::string h = trace_csv_header(np);
+std::vector<std::string> column_names(int np, int q = 3) {
+  std::string h = trace_csv_header(np, false, q);
   if (!h.empty() && h.back() == '\n') h.pop_back();
   std::vector<std::string> names;
   for (std::size_t a = 0, b; a <= h.size(); a = b + 1) {
@@ -75,9 +75,9 @@ std::vector<std::string> column_names(int np) {
 }
 
 // The trace as NumPy columns named like trace.csv's, straight from the rows.
-py::dict trace_columns(const Trace& rows, int np) {
-  const std::vector<std::string> names = column_names(np);
-  const int nc = trace_column_count(np);
+py::dict trace_columns(const Trace& rows, int np, int q) {
+  const std::vector<std::string> names = column_names(np, q);
+  const int nc = trace_column_count(np, q);
   if (static_cast<int>(names.size()) != nc)
     throw std::logic_error("trace_csv_header and trace_column_count disagree");
   const auto n = static_cast<py::ssize_t>(rows.size());
@@ -87,9 +87,9 @@ py::dict trace_columns(const Trace& rows, int np) {
     cols.emplace_back(n);
     data.push_back(cols.back().mutable_data());
   }
-  double v[trace_column_count(kMaxParams)];
+  double v[trace_column_count(kMaxParams, 4)];
   for (py::ssize_t i = 0; i < n; ++i) {
-    trace_row_values(rows[static_cast<std::size_t>(i)], np, v);
+    trace_row_values(rows[static_cast<std::size_t>(i)], np, v, q);
     for (int c = 0; c < nc; ++c) data[static_cast<std::size_t>(c)][i] = v[c];
   }
   py::dict d;
@@ -226,7 +226,7 @@ void bind_run(py::module_& m) {
           r = simulate(sc, SimOptions{trace});
         }
         py::object tr =
-            trace ? py::object(trace_columns(r.trace, r.summary.num_params)) : py::none();
+            trace ? py::object(trace_columns(r.trace, r.summary.num_params, r.summary.internal_model_size)) : py::none();
         return py::make_tuple(summary_json(r.summary), tr, outcome_line(r.summary));
       },
       "scenario"_a, "trace"_a);
@@ -236,9 +236,10 @@ void bind_run(py::module_& m) {
         "The directory the built-in scenarios are read from ('' if none was found).");
   m.def("have_mujoco", &have_mujoco, "Whether this build includes the MuJoCo plant.");
   m.def("_set_program_prefix", &set_program_prefix, "prefix"_a);
-  m.def("trace_columns", &column_names, "num_params"_a = 2,
+  m.def("trace_columns", &column_names, "num_params"_a = 2, "internal_model_size"_a = 3,
         "The names of trace.csv's columns (units in the names), as Result.trace's keys; "
-        "num_params is 2, or 4 with friction estimates.");
+        "num_params is 2, or 4 with friction estimates; internal_model_size q (the size of "
+        "torque_controller.e, the paper's 3) adds tau_m_hat_3 when it is 4.");
 }
 
 }  // namespace nhtrack::python

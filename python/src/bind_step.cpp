@@ -42,6 +42,31 @@ M matrix(const py::handle& obj, const char* field, bool diagonal_ok) {
   return out;
 }
 
+// A rows x cols matrix (rows < 0: any from 1 to 4, square), or with diagonal_ok its diagonal.
+Eigen::MatrixXd dyn_matrix(const py::handle& obj, const char* field, long rows, long cols,
+                           bool diagonal_ok) {
+  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+  if (!a)
+    throw InvalidInput(field, py::str(obj).cast<std::string>(), "must be a matrix of numbers");
+  if (rows < 0 && a.ndim() == 2 && a.shape(0) == a.shape(1) && a.shape(0) >= 1 && a.shape(0) <= 4)
+    rows = cols = static_cast<long>(a.shape(0));
+  if (a.ndim() == 2 && a.shape(0) == rows && a.shape(1) == cols) {
+    Eigen::MatrixXd out(rows, cols);
+    for (long i = 0; i < rows; ++i)
+      for (long j = 0; j < cols; ++j) out(i, j) = a.at(i, j);
+    return out;
+  }
+  if (diagonal_ok && rows == cols && a.ndim() == 1 && a.shape(0) == rows) {
+    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(rows, cols);
+    for (long i = 0; i < rows; ++i) out(i, i) = a.at(i);
+    return out;
+  }
+  throw InvalidInput(field, py::str(obj).cast<std::string>(),
+                     rows < 0 ? std::string("must be a q x q matrix, q from 1 to 4")
+                              : "must be a " + std::to_string(rows) + "x" + std::to_string(cols) +
+                                    " matrix" + (diagonal_ok ? " or its diagonal" : ""));
+}
+
 py::array_t<double> matrix_array(const double* colmajor, int rows, int cols) {
   py::array_t<double> a({rows, cols});
   auto w = a.mutable_unchecked<2>();
@@ -284,8 +309,9 @@ void bind_torque_controller(py::module_& m) {
       "Adaptive computed-torque controller (18)-(20). kp is 2x2 (or its diagonal) "
       "[N s/m, N m s], or K_p = bandwidth_rad_per_s diag(nominal_mass_kg, "
       "nominal_yaw_inertia_kg_m2); gamma is 4x4 or its diagonal (the leading p x p block is "
-      "used, p = 2, or 4 with model_friction); p, e are 3x3 and f 2x3 (the internal model of the "
-      "disturbance); theta_hat0 has p entries (M [kg], I [kg m^2], b_v, b_w), tau_m_hat0 3. "
+      "used, p = 2, or 4 with model_friction); e is q x q (q = 1 to 4, the paper's 3), p q x q "
+      "(or its diagonal) and f 2 x q (the internal model of the disturbance); theta_hat0 has "
+      "p entries (M [kg], I [kg m^2], b_v, b_w), tau_m_hat0 q. "
       "With projection, (19) keeps M_hat and I_hat in [min, max] boxes (projection_mass_kg, "
       "projection_yaw_inertia_kg_m2). The estimates are state owned by the caller: compute() "
       "returns their rates. Invalid gains raise InvalidInput; the rules are those of the "
@@ -319,14 +345,26 @@ void bind_torque_controller(py::module_& m) {
                  tp.gamma = matrix<Mat4>(gamma, "torque_controller.gamma", true);
                }
              }
-             if (!p.is_none()) tp.p = matrix<Mat3>(p, "torque_controller.p", true);
-             if (!e.is_none()) tp.e = matrix<Mat3>(e, "torque_controller.e", false);
-             if (!f.is_none()) tp.f = matrix<Mat23>(f, "torque_controller.f", false);
+             // the internal model: q from e (the paper's q = 3 when e is None)
+             const Eigen::MatrixXd eq =
+                 e.is_none() ? Eigen::MatrixXd(tp.e.topLeftCorner(3, 3))
+                             : dyn_matrix(e, "torque_controller.e", -1, -1, false);
+             const long q = eq.rows();
+             if (f.is_none() && q != 3)
+               throw InvalidInput("torque_controller.f", "None",
+                                  "is required when e is not 3x3 (F is 2 x q, q = " +
+                                      std::to_string(q) + ")");
+             const Eigen::MatrixXd fq = f.is_none() ? Eigen::MatrixXd(tp.f.leftCols(3))
+                                                    : dyn_matrix(f, "torque_controller.f", 2, q, false);
+             const Eigen::MatrixXd pq = p.is_none() ? Eigen::MatrixXd::Identity(q, q)
+                                                    : dyn_matrix(p, "torque_controller.p", q, q, true);
+             Eigen::VectorXd tq = Eigen::VectorXd::Zero(q);
+             if (!tau_m_hat0.is_none())
+               read_vector(tau_m_hat0, "torque_controller.tau_m_hat0", static_cast<int>(q), tq.data());
+             tp.set_internal_model(eq, fq, pq, tq);
              if (!theta_hat0.is_none())
                read_vector(theta_hat0, "torque_controller.theta_hat0", tp.num_params(),
                            tp.theta_hat0.data());
-             if (!tau_m_hat0.is_none())
-               tp.tau_m_hat0 = read_vector<3>(tau_m_hat0, "torque_controller.tau_m_hat0");
              tp.projection = projection;
              if (!projection_mass.is_none())
                tp.projection_mass_kg =
@@ -357,10 +395,11 @@ void bind_torque_controller(py::module_& m) {
              const py::handle& theta_hat, const py::handle& tau_m_hat) {
             Vec4 th = Vec4::Zero(), th_dot;
             read_vector(theta_hat, "theta_hat", c.num_params(), th.data(), kMaxParams);
-            Vec3 tm_dot;
-            c.rates(matrix<Mat24>(y, "y", false), read_vector<2>(e, "e"), th,
-                    read_vector<3>(tau_m_hat, "tau_m_hat"), th_dot, tm_dot);
-            return py::make_tuple(to_array(th_dot.data(), 4), to_array(tm_dot.data(), 3));
+            const int q = c.params().q();
+            Vec4 tm = Vec4::Zero(), tm_dot;
+            read_vector(tau_m_hat, "tau_m_hat", q, tm.data());
+            c.rates(matrix<Mat24>(y, "y", false), read_vector<2>(e, "e"), th, tm, th_dot, tm_dot);
+            return py::make_tuple(to_array(th_dot.data(), 4), to_array(tm_dot.data(), q));
           },
           "y"_a, "e"_a, "theta_hat"_a, "tau_m_hat"_a,
           "rates(y, e, theta_hat, tau_m_hat) -> (theta_hat_dot, tau_m_hat_dot)\n\n"
@@ -387,7 +426,7 @@ void bind_torque_controller(py::module_& m) {
                              })
       .def_property_readonly("tau_m_hat0",
                              [](const AdaptiveTorqueController& c) {
-                               return to_array(c.params().tau_m_hat0.data(), 3);
+                               return to_array(c.params().tau_m_hat0.data(), c.params().q());
                              })
       .def_property_readonly(
           "kp", [](const AdaptiveTorqueController& c) { return to_matrix(c.kp()); },

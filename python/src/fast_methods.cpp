@@ -20,13 +20,13 @@ constexpr const char* kCmd =
 py::object cast_out(const auto& v) { return py::cast(v); }
 
 // a TorqueOutput named tuple of three new arrays
-py::object torque_output(const TorqueOutput& o) {
+py::object torque_output(const TorqueOutput& o, int q) {
   PyTypeObject* type = value_types().torque_output;
   py::object r = py::reinterpret_steal<py::object>(type->tp_alloc(type, 3));
   if (!r) throw py::error_already_set();
   PyTuple_SET_ITEM(r.ptr(), 0, to_array(o.tau_bar.data(), 2).release().ptr());
   PyTuple_SET_ITEM(r.ptr(), 1, to_array(o.theta_hat_dot.data(), 4).release().ptr());
-  PyTuple_SET_ITEM(r.ptr(), 2, to_array(o.tau_m_hat_dot.data(), 3).release().ptr());
+  PyTuple_SET_ITEM(r.ptr(), 2, to_array(o.tau_m_hat_dot.data(), q).release().ptr());
   return r;
 }
 
@@ -52,10 +52,12 @@ PyObject* torque_compute(PyObject* self, PyObject* const* args, Py_ssize_t nargs
     const VelocityCommand cmd = arg<VelocityCommand>(a[1], "compute", "cmd", kCmd);
     Vec4 th = Vec4::Zero();
     read_vector(a[2], "theta_hat", c.num_params(), th.data(), kMaxParams);
-    const Vec3 tm = read_vector<3>(a[3], "tau_m_hat");
+    const int q = c.params().q();
+    Vec4 tm = Vec4::Zero();
+    read_vector(a[3], "tau_m_hat", q, tm.data());
     TorqueOutput out;
     c.compute(x2, cmd, th, tm, out);
-    return torque_output(out);
+    return torque_output(out, q);
   });
 }
 

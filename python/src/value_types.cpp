@@ -82,10 +82,10 @@ void make_value_types(py::module_& m) {
       m, "TorqueOutput",
       "AdaptiveTorqueController.compute(): tau_bar = (force [N], yaw torque [N m]) of (18) and "
       "the estimator rates theta_hat_dot (19) (4 entries, zero beyond p; [kg/s, kg m^2/s, ...]) "
-      "and tau_m_hat_dot (20) (3 entries), as float64 arrays.",
+      "and tau_m_hat_dot (20) (q entries, the paper's 3), as float64 arrays.",
       {{"tau_bar", "(force [N], yaw torque [N m]) (18)"},
        {"theta_hat_dot", "dTheta_hat/dt (19), 4 entries"},
-       {"tau_m_hat_dot", "dtau_m_hat/dt (20), 3 entries"}},
+       {"tau_m_hat_dot", "dtau_m_hat/dt (20), q entries"}},
       false);
 }
 

@@ -182,6 +182,35 @@ void validate_robust(const AdaptiveTorqueParams& p, const std::string& pf) {
     throw InvalidInput(rf + "theta0", list_text(r.theta0, np), "all entries must be finite");
 }
 
+void validate_internal_model(const AdaptiveTorqueParams& p, const std::string& pf) {
+  const int q = p.q();
+  if (!(q >= 1 && q <= 4))
+    throw InvalidInput(pf + ".e", std::to_string(q) + " x " + std::to_string(q),
+                       "the internal model must have 1 to 4 states (E is q x q)");
+  const Eigen::MatrixXd pq = p.p.topLeftCorner(q, q), eq = p.e.topLeftCorner(q, q);
+  require_spd(pq, pf + ".p");
+  require_finite(eq, pf + ".e");
+  require_finite(p.f.leftCols(q), pf + ".f");
+  require_finite(Eigen::VectorXd(p.tau_m_hat0.head(q)), pf + ".tau_m_hat0");
+  // the padding beyond q (set_internal_model) must be inert
+  Mat4 pad_p = Mat4::Identity();
+  pad_p.topLeftCorner(q, q) = pq;
+  Mat4 pad_e = Mat4::Zero();
+  pad_e.topLeftCorner(q, q) = eq;
+  if (p.p != pad_p || p.e != pad_e || (p.f.rightCols(4 - q).array() != 0.0).any() ||
+      (p.tau_m_hat0.tail(4 - q).array() != 0.0).any())
+    throw InvalidInput(pf + ".e", matrix_text(eq),
+                       "E, F, P and tau_m_hat0 must all have the internal model's size q = " +
+                           std::to_string(q) + " (padding beyond q must be 0, P's identity)");
+  const Eigen::MatrixXd sym = pq * eq + eq.transpose() * pq;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(sym);
+  const double top = es.eigenvalues().maxCoeff();
+  if (top > 1e-12 * (1.0 + sym.cwiseAbs().maxCoeff()))
+    throw InvalidInput(pf + ".e", matrix_text(eq),
+                       "P E + E^T P must be negative semidefinite (largest eigenvalue " +
+                           format_number(top) + ")");
+}
+
 }  // namespace
 
 AdaptiveTorqueParams AdaptiveTorqueParams::with_geometry(double radius_m,
@@ -192,24 +221,42 @@ AdaptiveTorqueParams AdaptiveTorqueParams::with_geometry(double radius_m,
   return q;
 }
 
+void AdaptiveTorqueParams::set_internal_model(const Eigen::MatrixXd& e_q, const Eigen::MatrixXd& f_q,
+                                              const Eigen::MatrixXd& p_q,
+                                              const Eigen::VectorXd& tau0_q, const char* prefix) {
+  const std::string pf(prefix);
+  const auto dims = [](const Eigen::MatrixXd& m) {
+    return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
+  };
+  const long q = e_q.rows();
+  if (!(q >= 1 && q <= 4 && e_q.cols() == q))
+    throw InvalidInput(pf + ".e", dims(e_q), "must be square, q x q with q from 1 to 4 (the internal model's size)");
+  if (f_q.rows() != 2 || f_q.cols() != q)
+    throw InvalidInput(pf + ".f", dims(f_q), "must be 2 x q = 2 x " + std::to_string(q) + " (q is the size of " + pf + ".e)");
+  if (p_q.rows() != q || p_q.cols() != q)
+    throw InvalidInput(pf + ".p", dims(p_q), "must be q x q = " + std::to_string(q) + " x " + std::to_string(q) + " (q is the size of " + pf + ".e)");
+  if (tau0_q.size() != q)
+    throw InvalidInput(pf + ".tau_m_hat0", std::to_string(tau0_q.size()) + " entries",
+                       "must have q = " + std::to_string(q) + " entries (q is the size of " + pf + ".e)");
+  internal_model_size = static_cast<int>(q);
+  e.setZero();
+  e.topLeftCorner(q, q) = e_q;
+  f.setZero();
+  f.leftCols(q) = f_q;
+  p.setIdentity();
+  p.topLeftCorner(q, q) = p_q;
+  tau_m_hat0.setZero();
+  tau_m_hat0.head(q) = tau0_q;
+}
+
 void AdaptiveTorqueParams::validate(const char* prefix) const {
   const std::string pf(prefix);
   const int np = num_params();
   validate_bandwidth(*this, pf);
   if (bandwidth_rad_per_s == 0.0) require_spd(kp, pf + ".kp");
   require_spd(gamma.topLeftCorner(np, np), pf + ".gamma");
-  require_spd(p, pf + ".p");
-  require_finite(e, pf + ".e");
-  require_finite(f, pf + ".f");
+  validate_internal_model(*this, pf);
   require_finite(theta_hat0, pf + ".theta_hat0");
-  require_finite(tau_m_hat0, pf + ".tau_m_hat0");
-  const Mat3 sym = p * e + e.transpose() * p;
-  Eigen::SelfAdjointEigenSolver<Mat3> es(sym);
-  const double top = es.eigenvalues().maxCoeff();
-  if (top > 1e-12 * (1.0 + sym.cwiseAbs().maxCoeff()))
-    throw InvalidInput(pf + ".e", matrix_text(e),
-                       "P E + E^T P must be negative semidefinite (largest eigenvalue " +
-                           format_number(top) + ")");
   for (int i = np; i < kMaxParams; ++i) {
     if (theta_hat0(i) != 0.0)
       throw InvalidInput(pf + ".theta_hat0", matrix_text(theta_hat0.transpose()),
@@ -220,12 +267,36 @@ void AdaptiveTorqueParams::validate(const char* prefix) const {
   validate_robust(*this, pf);
 }
 
+namespace {
+
+// P^{-1} F^T of the q x q block, with fixed sizes (zero rows beyond q)
+template <int Q>
+Eigen::Matrix<double, 4, 2> gain_of(const AdaptiveTorqueParams& p) {
+  using MQ = Eigen::Matrix<double, Q, Q>;
+  const MQ pq = p.p.topLeftCorner<Q, Q>();
+  const Eigen::Matrix<double, 2, Q> fq = p.f.leftCols<Q>();
+  Eigen::Matrix<double, 4, 2> g = Eigen::Matrix<double, 4, 2>::Zero();
+  g.topRows<Q>() = pq.ldlt().solve(fq.transpose());
+  return g;
+}
+
+Eigen::Matrix<double, 4, 2> internal_model_gain(const AdaptiveTorqueParams& p) {
+  switch (p.q()) {
+    case 1: return gain_of<1>(p);
+    case 2: return gain_of<2>(p);
+    case 3: return gain_of<3>(p);
+    default: return gain_of<4>(p);
+  }
+}
+
+}  // namespace
+
 AdaptiveTorqueController::AdaptiveTorqueController(const AdaptiveTorqueParams& p) : p_(p) {
   p_.validate();
   const int np = p_.num_params();
   gamma_inv_.setZero();
   gamma_inv_.topLeftCorner(np, np) = p_.gamma.topLeftCorner(np, np).inverse();
-  p_inv_ft_ = p_.p.ldlt().solve(p_.f.transpose());
+  p_inv_ft_ = internal_model_gain(p_);
   kp_ = p_.effective_kp();
   np_ = np;
   robust_ = p_.robust.leakage != Leakage::kNone || p_.robust.dead_zone_m_per_s > 0.0 ||
@@ -260,8 +331,8 @@ Mat24 AdaptiveTorqueController::regressor(const Velocity& x2, const VelocityComm
 }
 
 void AdaptiveTorqueController::rates(const Mat24& y, const Vec2& e, const Vec4& theta_hat,
-                                     const Vec3& tau_m_hat, Vec4& theta_hat_dot,
-                                     Vec3& tau_m_hat_dot) const {
+                                     const Vec4& tau_m_hat, Vec4& theta_hat_dot,
+                                     Vec4& tau_m_hat_dot) const {
   if (!p_.adaptive) {
     theta_hat_dot.setZero();
     tau_m_hat_dot.setZero();
@@ -306,7 +377,7 @@ void AdaptiveTorqueController::clamp_to_box(Vec4& theta_hat) const {
 }
 
 void AdaptiveTorqueController::compute(const Velocity& x2, const VelocityCommand& cmd,
-                                       const Vec4& theta_hat, const Vec3& tau_m_hat,
+                                       const Vec4& theta_hat, const Vec4& tau_m_hat,
                                        TorqueOutput& out, bool with_rates) const {
   const Mat24 y = regressor(x2, cmd);
   const Vec2 e(x2.v - cmd.v, x2.w - cmd.w);

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <cmath>
 #include <fstream>
@@ -13,18 +14,20 @@
 namespace nhtrack {
 namespace fs = std::filesystem;
 
-std::string trace_csv_header(int np, bool wheel_friction) {
+std::string trace_csv_header(int np, bool wheel_friction, int q) {
   std::string h =
       "t_s,x_m,y_m,theta_rad,x_r_m,y_r_m,theta_r_rad,v_r_m_per_s,w_r_rad_per_s,"
       "x_e_m,y_e_m,theta_e_rad,v_m_per_s,w_rad_per_s,v_star_m_per_s,w_star_rad_per_s,"
       "tau_bar_1_n,tau_bar_2_n_m,tau_right_n_m,tau_left_n_m,"
       "M_hat_kg,I_hat_kg_m2";
   if (np == 4) h += wheel_friction ? ",c_hat_n_m,d_hat_n_m_s" : ",b_v_hat_n_s_per_m,b_w_hat_n_m_s";
-  h += ",tau_m_hat_0,tau_m_hat_1,tau_m_hat_2,tau_d_1_n,tau_d_2_n_m,saturated\n";
+  h += ",tau_m_hat_0,tau_m_hat_1,tau_m_hat_2";
+  if (q > 3) h += ",tau_m_hat_3";
+  h += ",tau_d_1_n,tau_d_2_n_m,saturated\n";
   return h;
 }
 
-void trace_row_values(const TraceRow& r, int np, double* out) {
+void trace_row_values(const TraceRow& r, int np, double* out, int q) {
   double* o = out;
   for (double v : {r.t, r.pose.x, r.pose.y, r.pose.theta, r.ref.x, r.ref.y, r.ref.theta, r.ref.v,
                    r.ref.w, r.error.x_e, r.error.y_e, wrap_angle(r.error.theta_e), r.x2.v, r.x2.w,
@@ -32,23 +35,23 @@ void trace_row_values(const TraceRow& r, int np, double* out) {
                    r.wheels.left_n_m})
     *o++ = v;
   for (int i = 0; i < np; ++i) *o++ = r.theta_hat(i);
-  for (int i = 0; i < 3; ++i) *o++ = r.tau_m_hat(i);
+  for (int i = 0; i < (q > 3 ? 4 : 3); ++i) *o++ = r.tau_m_hat(i);
   *o++ = r.tau_d(0);
   *o++ = r.tau_d(1);
   *o = r.saturated ? 1.0 : 0.0;
 }
 
-std::string trace_csv(const Trace& rows, int np, bool with_believed, bool wheel_friction) {
-  std::string out = trace_csv_header(np, wheel_friction);
+std::string trace_csv(const Trace& rows, int np, bool with_believed, bool wheel_friction, int q) {
+  std::string out = trace_csv_header(np, wheel_friction, q);
   if (with_believed) {
     out.pop_back();
     out += ",x_believed_m,y_believed_m,theta_believed_rad\n";
   }
   out.reserve(out.size() + rows.size() * 400);
-  const int n = trace_column_count(np);
-  double v[trace_column_count(4)];
+  const int n = trace_column_count(np, q);
+  double v[trace_column_count(4, 4)];
   for (const TraceRow& r : rows) {
-    trace_row_values(r, np, v);
+    trace_row_values(r, np, v, q);
     for (int i = 0; i + 1 < n; ++i) {
       out += format_number(v[i]);
       out += ',';
@@ -89,9 +92,13 @@ std::string summary_json(const Summary& s) {
   json th = json::array();
   for (int i = 0; i < s.num_params; ++i) th.push_back(s.final_theta_hat(i));
   j["final_theta_hat"] = th;
-  j["final_tau_m_hat"] = {s.final_tau_m_hat(0), s.final_tau_m_hat(1), s.final_tau_m_hat(2)};
+  json tm = json::array();
+  for (int i = 0; i < std::max(3, s.internal_model_size); ++i) tm.push_back(s.final_tau_m_hat(i));
+  j["final_tau_m_hat"] = tm;
+  // 12 entries (13 with a 4-state internal model: the last slot is unused otherwise)
   json st = json::array();
-  for (double v : s.final_state) st.push_back(v);
+  for (std::size_t i = 0; i < (s.internal_model_size > 3 ? kStateSize : kStateSize - 1); ++i)
+    st.push_back(s.final_state[i]);
   j["final_state"] = st;
   j["integrator"] = {{"name", s.integrator.name},        {"rtol", s.integrator.rtol},
                      {"atol", s.integrator.atol},        {"step_s", s.integrator.step_s},

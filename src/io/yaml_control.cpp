@@ -199,6 +199,26 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
     const YAML::Node wf = n["wheel_friction"];
     if (wf && wf.IsMap() && wf["enabled"])
       p.wheel_friction.enabled = r.boolean(wf["enabled"], f + ".wheel_friction.enabled");
+    // the internal model's size q from e (p, f and tau_m_hat0 have q rows or entries); a
+    // layer that changes q gives all four, so that no earlier layer's 3-state p, f or
+    // tau_m_hat0 is padded into a 4-state model unseen
+    const YAML::Node e = n["e"];
+    if (e && e.IsSequence() && (e.size() < 1 || e.size() > 4))
+      r.fail(e, f + ".e", node_text(e),
+             "must be q lists of q numbers, q from 1 to 4 (the internal model's size)");
+    if (e && e.IsSequence() && static_cast<int>(e.size()) != p.q()) {
+      const int q = static_cast<int>(e.size());
+      for (const char* key : {"f", "p", "tau_m_hat0"})
+        if (!n[key])
+          r.fail(e, f + "." + key, "(missing)",
+                 "is required when " + f + ".e changes the internal model's size to q = " +
+                     std::to_string(q) + " (E q x q, F 2 x q, P q x q, tau_m_hat0 q entries)");
+      p.internal_model_size = q;
+      p.e.setZero();
+      p.f.setZero();
+      p.p.setIdentity();
+      p.tau_m_hat0.setZero();
+    }
   }
   r.map(n, f,
         {"adaptive", "model_friction", "kp", "bandwidth_rad_per_s", "nominal_mass_kg",
@@ -206,6 +226,7 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
          "projection", "wheel_friction", "robust"},
         [&](const std::string& k, const YAML::Node& v, const std::string& path) {
           const int np = p.num_params();
+          const int q = p.q();
           if (k == "adaptive")
             p.adaptive = r.boolean(v, path);
           else if (k == "model_friction") {
@@ -232,19 +253,23 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
           else if (k == "gamma") {
             p.gamma = Mat4::Identity();
             p.gamma.topLeftCorner(np, np) = r.square(v, path, np);
-          } else if (k == "p")
-            p.p = r.square(v, path, 3);
-          else if (k == "e")
-            p.e = r.rect(v, path, 3, 3);
-          else if (k == "f")
-            p.f = r.rect(v, path, 2, 3);
-          else if (k == "theta_hat0") {
+          } else if (k == "p") {
+            p.p.setIdentity();
+            p.p.topLeftCorner(q, q) = r.square(v, path, q);
+          } else if (k == "e") {
+            p.e.setZero();
+            p.e.topLeftCorner(q, q) = r.rect(v, path, q, q);
+          } else if (k == "f") {
+            p.f.setZero();
+            p.f.leftCols(q) = r.rect(v, path, 2, q);
+          } else if (k == "theta_hat0") {
             const auto t = r.numbers(v, path, {static_cast<std::size_t>(np)});
             p.theta_hat0.setZero();
             for (int i = 0; i < np; ++i) p.theta_hat0(i) = t[static_cast<std::size_t>(i)];
           } else {
-            const auto t = r.numbers(v, path, {3});
-            p.tau_m_hat0 = Vec3(t[0], t[1], t[2]);
+            const auto t = r.numbers(v, path, {static_cast<std::size_t>(q)});
+            p.tau_m_hat0.setZero();
+            for (int i = 0; i < q; ++i) p.tau_m_hat0(i) = t[static_cast<std::size_t>(i)];
           }
         });
 }
@@ -309,11 +334,12 @@ void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc) {
     emit_matrix(em, "kp", tc.kp);
   }
   emit_matrix(em, "gamma", Eigen::MatrixXd(tc.gamma.topLeftCorner(np, np)));
-  emit_matrix(em, "p", tc.p);
-  emit_matrix(em, "e", tc.e);
-  emit_matrix(em, "f", tc.f);
+  const int q = tc.q();
+  emit_matrix(em, "p", Eigen::MatrixXd(tc.p.topLeftCorner(q, q)));
+  emit_matrix(em, "e", Eigen::MatrixXd(tc.e.topLeftCorner(q, q)));
+  emit_matrix(em, "f", Eigen::MatrixXd(tc.f.leftCols(q)));
   emit_vector(em, "theta_hat0", tc.theta_hat0, np);
-  emit_vector(em, "tau_m_hat0", tc.tau_m_hat0, 3);
+  emit_vector(em, "tau_m_hat0", tc.tau_m_hat0, q);
   if (tc.projection) {
     em << YAML::Key << "projection" << YAML::Value << YAML::BeginMap;
     em << YAML::Key << "enabled" << YAML::Value << true;

@@ -7,7 +7,8 @@ namespace nhtrack {
 const char* state_name(std::size_t i) {
   static constexpr const char* kNames[kStateSize] = {
       "x",            "y",            "theta",        "v",           "w",           "theta_hat[0]",
-      "theta_hat[1]", "theta_hat[2]", "theta_hat[3]", "tau_m_hat[0]", "tau_m_hat[1]", "tau_m_hat[2]"};
+      "theta_hat[1]", "theta_hat[2]", "theta_hat[3]", "tau_m_hat[0]", "tau_m_hat[1]", "tau_m_hat[2]",
+      "tau_m_hat[3]"};
   return i < kStateSize ? kNames[i] : "?";
 }
 
@@ -53,7 +54,7 @@ State ClosedLoop::initial_state() const {
     s[4] = i.w_rad_per_s;
   }
   for (int k = 0; k < kMaxParams; ++k) s[5 + k] = sc_.torque_controller.theta_hat0(k);
-  for (int k = 0; k < 3; ++k) s[9 + k] = sc_.torque_controller.tau_m_hat0(k);
+  for (int k = 0; k < 4; ++k) s[9 + k] = sc_.torque_controller.tau_m_hat0(k);
   return s;
 }
 
@@ -81,7 +82,7 @@ void ClosedLoop::evaluate(const State& s, double t, Observation& o, bool for_rhs
   o.x2 = {s[3], s[4]};
   compute(velocity_, t, q, o.x2, o.ref, o.trig, o.cmd);
   const Vec4 theta_hat(s[5], s[6], s[7], s[8]);
-  const Vec3 tau_m_hat(s[9], s[10], s[11]);
+  const Vec4 tau_m_hat(s[9], s[10], s[11], s[12]);
   torque_.compute(o.x2, o.cmd, theta_hat, tau_m_hat, o.torque, /*with_rates=*/for_rhs);
   o.saturated = saturate_wheels(sc_.robot, sc_.actuator_limits.wheel_torque_n_m,
                                 o.torque.tau_bar, o.wheels);
@@ -112,7 +113,7 @@ void ClosedLoop::rhs(const State& s, State& ds, double t, Observation* obs) cons
   ds[3] = dx2(0);
   ds[4] = dx2(1);
   for (int k = 0; k < kMaxParams; ++k) ds[5 + k] = o.torque.theta_hat_dot(k);
-  for (int k = 0; k < 3; ++k) ds[9 + k] = o.torque.tau_m_hat_dot(k);
+  for (int k = 0; k < 4; ++k) ds[9 + k] = o.torque.tau_m_hat_dot(k);
 }
 
 Observation ClosedLoop::observe(const State& s, double t, bool with_disturbance) const {

@@ -151,7 +151,8 @@ Summary summarize_own_loop(const Scenario& sc, const Trace& rows, int num_params
     o.saturated = r.saturated;
     const State st = {r.pose.x,       r.pose.y,       r.pose.theta,   r.x2.v,
                       r.x2.w,         r.theta_hat(0), r.theta_hat(1), r.theta_hat(2),
-                      r.theta_hat(3), r.tau_m_hat(0), r.tau_m_hat(1), r.tau_m_hat(2)};
+                      r.theta_hat(3), r.tau_m_hat(0), r.tau_m_hat(1), r.tau_m_hat(2),
+                      r.tau_m_hat(3)};
     if (const char* bad = non_finite(st, o)) {
       s.status = Status::kDiverged;
       s.message = std::string("non-finite ") + bad + " at t = " + format_number(r.t) + " s";
@@ -175,7 +176,8 @@ Summary summarize_own_loop(const Scenario& sc, const Trace& rows, int num_params
 void write_run_dir(const std::string& dir, const Summary& s, const Trace& rows, bool believed) {
   AtomicFileSet files(dir);
   files.write("summary.json", summary_json(s));
-  files.write("trace.csv", trace_csv(rows, s.num_params, believed));
+  files.write("trace.csv",
+              trace_csv(rows, s.num_params, believed, false, s.internal_model_size));
   // what an earlier `nhtrack run` left there would describe another run
   for (const char* stale :
        {"replay.html", "figure.png", "figure.svg", "trace_ideal.csv", "summary_ideal.json"})

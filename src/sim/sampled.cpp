@@ -51,17 +51,30 @@ namespace {
 // tau_m_hat(t + h) = Phi tau_m_hat + Psi b, Phi = e^{E h}, Psi = int_0^h e^{E s} ds (from the
 // exponential of the augmented matrix [[E, I], [0, 0]] h). docs/derivation.md section 14.
 struct HoldMap {
-  Mat3 phi = Mat3::Identity();
-  Mat3 psi = Mat3::Zero();
+  Mat4 phi = Mat4::Identity();
+  Mat4 psi = Mat4::Zero();
   double h = -1.0;
-  void set(const Mat3& e, double step) {
+  // of the q x q block of e (zero beyond it: Phi the identity and Psi h I there, unused)
+  template <int Q>
+  void set_block(const Mat4& e, double step) {
+    using MQ = Eigen::Matrix<double, Q, Q>;
+    Eigen::Matrix<double, 2 * Q, 2 * Q> a = Eigen::Matrix<double, 2 * Q, 2 * Q>::Zero();
+    a.template topLeftCorner<Q, Q>() = MQ(e.topLeftCorner<Q, Q>()) * step;
+    a.template topRightCorner<Q, Q>() = MQ::Identity() * step;
+    const Eigen::Matrix<double, 2 * Q, 2 * Q> x = a.exp();
+    phi.setIdentity();
+    psi.setZero();
+    phi.topLeftCorner<Q, Q>() = x.template topLeftCorner<Q, Q>();
+    psi.topLeftCorner<Q, Q>() = x.template topRightCorner<Q, Q>();
+  }
+  void set(const Mat4& e, int q, double step) {
     h = step;
-    Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Zero();
-    a.topLeftCorner<3, 3>() = e * step;
-    a.topRightCorner<3, 3>() = Mat3::Identity() * step;
-    const Eigen::Matrix<double, 6, 6> x = a.exp();
-    phi = x.topLeftCorner<3, 3>();
-    psi = x.topRightCorner<3, 3>();
+    switch (q) {
+      case 1: set_block<1>(e, step); break;
+      case 2: set_block<2>(e, step); break;
+      case 3: set_block<3>(e, step); break;
+      default: set_block<4>(e, step); break;
+    }
   }
 };
 
@@ -78,7 +91,7 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
   SimResult res;
   Summary& s = res.summary;
   Vec4 theta_hat = sc.torque_controller.theta_hat0;
-  Vec3 tau_m_hat = sc.torque_controller.tau_m_hat0;
+  Vec4 tau_m_hat = sc.torque_controller.tau_m_hat0;
   const double rate = sc.control.rate_hz;
   const long n = static_cast<long>(std::ceil(sc.duration_s * rate - 1e-9));
   const double dt_out = sc.output_dt_s;
@@ -142,7 +155,8 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
     o.tau_d = dist.tau_bar_d(t, o.trig.sin_t, o.trig.cos_t);
     const State st = {q.x,          q.y,          q.theta,      x2.v,
                       x2.w,         theta_hat(0), theta_hat(1), theta_hat(2),
-                      theta_hat(3), tau_m_hat(0), tau_m_hat(1), tau_m_hat(2)};
+                      theta_hat(3), tau_m_hat(0), tau_m_hat(1), tau_m_hat(2),
+                      tau_m_hat(3)};
     if (const char* bad = non_finite(st, o)) {
       s.status = Status::kDiverged;
       s.message = std::string("non-finite ") + bad + " at t = " + format_number(t) + " s";
@@ -169,9 +183,9 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
     theta_hat += h * o.torque.theta_hat_dot;  // exact for the rate held over the period
     torque.clamp_to_box(theta_hat);  // the projection box holds after the step too
     if (exact_hold) {
-      if (hold.h != h) hold.set(sc.torque_controller.e, h);
+      if (hold.h != h) hold.set(sc.torque_controller.e, sc.torque_controller.q(), h);
       // forcing b = rate - E tau_m_hat (zero when adaptation is frozen: then tau_m_hat stays)
-      const Vec3 b = o.torque.tau_m_hat_dot - sc.torque_controller.e * tau_m_hat;
+      const Vec4 b = o.torque.tau_m_hat_dot - sc.torque_controller.e * tau_m_hat;
       tau_m_hat = hold.phi * tau_m_hat + hold.psi * b;
     } else {
       tau_m_hat += h * o.torque.tau_m_hat_dot;  // forward Euler (the loop before exact_hold)

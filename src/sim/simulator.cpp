@@ -207,7 +207,8 @@ class Run {
           if (!grid_inside(t_new, at) || !at_step_end(xn, t_new, end, grid_here)) return false;
           refine_peaks(at);
           return true;
-        });
+        },
+        loop_.norm_size());
     steps_ += r.steps;
     dense_evals_ += r.dense_evals;
     if (r.kind == IntervalOutcome::kFailed) {

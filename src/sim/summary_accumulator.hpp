@@ -30,7 +30,7 @@ inline TraceRow make_row(double t, const State& s, const Observation& o) {
   r.tau_bar = o.torque.tau_bar;
   r.wheels = o.wheels;
   r.theta_hat = Vec4(s[5], s[6], s[7], s[8]);
-  r.tau_m_hat = Vec3(s[9], s[10], s[11]);
+  r.tau_m_hat = Vec4(s[9], s[10], s[11], s[12]);
   r.tau_d = o.tau_d;
   r.saturated = o.saturated;
   return r;
@@ -64,6 +64,7 @@ class SummaryAccumulator {
     drift_from_ = sc.duration_s - std::min(sc.goal.drift_window_s, 0.5 * sc.duration_s);
     sensed_ = !sc.sensing.is_truth();
     wheel_friction_ = sc.torque_controller.wheel_friction.enabled;
+    internal_model_size_ = sc.torque_controller.q();
   }
 
   // a control sample of the sampled-data loop (peak in the window, chatter)
@@ -163,8 +164,9 @@ class SummaryAccumulator {
     s.peak_abs_wheel_torque = peak_wheel_;
     s.num_params = num_params_;
     s.wheel_friction = wheel_friction_;
+    s.internal_model_size = internal_model_size_;
     s.final_theta_hat = Vec4(x[5], x[6], x[7], x[8]);
-    s.final_tau_m_hat = Vec3(x[9], x[10], x[11]);
+    s.final_tau_m_hat = Vec4(x[9], x[10], x[11], x[12]);
     s.final_state = x;
     s.min_theta_hat = min_theta_hat_;
     s.convergence = conv_;
@@ -226,6 +228,7 @@ class SummaryAccumulator {
   long chatter_n_ = 0;
   bool sensed_ = false;
   bool wheel_friction_ = false;
+  int internal_model_size_ = 3;
   ErrorTriple b_sq_;
   long b_n_ = 0;
   double b_final_ = 0.0, b_window_ = 0.0;

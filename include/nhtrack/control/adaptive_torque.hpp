@@ -13,8 +13,18 @@
 //   dtau_m_hat/dt      = E tau_m_hat + P^{-1} F^T e                                 (20)
 // tau_bar is (force [N], yaw torque [N m]); tau_m_hat is the internal-model state of the
 // disturbance tau_bar_d = tau_l + F tau_m, d tau_m/dt = E tau_m (Assumption 2).
-// K_p (2x2), Gamma (p x p) and P (3x3) must be symmetric positive definite; PE + E^T P must be
-// negative semidefinite. Then, with Theta_tilde = Theta_hat - Theta and
+// K_p (2x2), Gamma (p x p) and P (q x q) must be symmetric positive definite; PE + E^T P must be
+// negative semidefinite.
+//
+// Internal-model size q (1 to 4; the paper's q = 3, the size of E): E is q x q, F 2 x q, P q x q,
+// tau_m_hat q entries; they are stored padded to 4 with zeros (P with the identity), and the
+// padded entries have zero rate. q = 4 allows a constant load per channel next to the paper's
+// oscillator (beyond the paper; docs/derivation.md section 17):
+//   E = [[0, w, 0, 0], [-w, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]],  F = [[1, 0, 1, 0], [0, 1, 0, 1]]
+// so that any constant (force, torque) = (c_v, c_w) [N, N m] is F (0, 0, c_v, c_w): the paper's
+// F has the one constant column [1, 1], which rejects only loads equal in both channels, and a
+// constant load that differs between them (per-wheel friction on a turn) leaves a steady error.
+// The Lyapunov identity below holds for any q whose model contains the disturbance's. Then, with Theta_tilde = Theta_hat - Theta and
 // tau_tilde = tau_m_hat - tau_m,
 //   V = 1/2 e^T Mbar e + 1/2 Theta_tilde^T Gamma Theta_tilde + 1/2 tau_tilde^T P tau_tilde
 //   dV/dt = -e^T K_p e + e^T tau_l + 1/2 tau_tilde^T (P E + E^T P) tau_tilde      (exact).
@@ -121,11 +131,14 @@ struct AdaptiveTorqueParams {
   bool model_friction = false;  // p = 4 if true, else p = 2
   Mat2 kp = (Mat2() << 10.0, 0.0, 0.0, 8.0).finished();  // diag(k2 [N s/m], k3 [N m s])
   Mat4 gamma = Mat4::Identity();  // only the leading p x p block is used
-  Mat3 p = Mat3::Identity();
-  Mat3 e = (Mat3() << 0.0, 3.0, 0.0, -3.0, 0.0, 0.0, 0.0, 0.0, 0.0).finished();
-  Mat23 f = (Mat23() << 1.0, 0.0, 1.0, 0.0, 1.0, 1.0).finished();
+  // internal model (20): size q = internal_model_size (1-4), blocks beyond q padded
+  int internal_model_size = 3;
+  Mat4 p = Mat4::Identity();  // beyond q: identity
+  Mat4 e = (Mat4() << 0.0, 3.0, 0.0, 0.0, -3.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+               .finished();  // beyond q: 0
+  Mat24 f = (Mat24() << 1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0).finished();  // beyond q: 0
   Vec4 theta_hat0 = Vec4::Zero();  // entries beyond p must be 0
-  Vec3 tau_m_hat0 = Vec3::Zero();
+  Vec4 tau_m_hat0 = Vec4::Zero();  // entries beyond q must be 0
   // gains as a loop bandwidth: 0 = off (K_p = kp); > 0 needs both nominals > 0
   double bandwidth_rad_per_s = 0.0;
   double nominal_mass_kg = std::numeric_limits<double>::quiet_NaN();            // NaN = not given
@@ -143,6 +156,12 @@ struct AdaptiveTorqueParams {
   double half_track_m = std::numeric_limits<double>::quiet_NaN();
 
   int num_params() const { return model_friction || wheel_friction.enabled ? 4 : 2; }
+  int q() const { return internal_model_size; }
+  // Sets q and the q x q, 2 x q, q entries of E, F, P, tau_m_hat0 (padding the rest); the
+  // sizes must agree (q = e.rows() = e.cols() in 1..4), else InvalidInput on the field.
+  void set_internal_model(const Eigen::MatrixXd& e, const Eigen::MatrixXd& f,
+                          const Eigen::MatrixXd& p, const Eigen::VectorXd& tau_m_hat0,
+                          const char* prefix = "torque_controller");
   // K_p actually used: omega diag(M_nominal, I_nominal) with a bandwidth, else kp.
   Mat2 effective_kp() const;
   // Throws InvalidInput unless all entries are finite, K_p, Gamma (p x p block) and P are
@@ -160,7 +179,7 @@ struct AdaptiveTorqueParams {
 struct TorqueOutput {
   Vec2 tau_bar = Vec2::Zero();         // (18)
   Vec4 theta_hat_dot = Vec4::Zero();   // (19), zero beyond p and when not adaptive
-  Vec3 tau_m_hat_dot = Vec3::Zero();   // (20), zero when not adaptive
+  Vec4 tau_m_hat_dot = Vec4::Zero();   // (20), zero beyond q and when not adaptive
 };
 
 class AdaptiveTorqueController {
@@ -175,11 +194,11 @@ class AdaptiveTorqueController {
   // with_rates = false computes tau_bar (18) only and leaves out's rates as they are (an
   // observation of the loop does not need them).
   void compute(const Velocity& x2, const VelocityCommand& cmd, const Vec4& theta_hat,
-               const Vec3& tau_m_hat, TorqueOutput& out, bool with_rates = true) const;
+               const Vec4& tau_m_hat, TorqueOutput& out, bool with_rates = true) const;
 
   // Estimator rates (19) (projected if enabled) and (20) for a given error and regressor.
-  void rates(const Mat24& y, const Vec2& e, const Vec4& theta_hat, const Vec3& tau_m_hat,
-             Vec4& theta_hat_dot, Vec3& tau_m_hat_dot) const;
+  void rates(const Mat24& y, const Vec2& e, const Vec4& theta_hat, const Vec4& tau_m_hat,
+             Vec4& theta_hat_dot, Vec4& tau_m_hat_dot) const;
 
   // With projection: clamps M_hat and I_hat into their boxes (for a discrete update such as
   // a sampled-data Euler step). Without projection: leaves theta_hat unchanged.
@@ -195,7 +214,7 @@ class AdaptiveTorqueController {
   Vec4 lo_ = Vec4::Constant(-std::numeric_limits<double>::infinity());  // box (projection)
   Vec4 hi_ = Vec4::Constant(std::numeric_limits<double>::infinity());
   Mat4 gamma_inv_;  // inverse of the p x p block, zero elsewhere
-  Eigen::Matrix<double, 3, 2> p_inv_ft_;  // P^{-1} F^T
+  Eigen::Matrix<double, 4, 2> p_inv_ft_;  // P^{-1} F^T (q x q block; zero rows beyond q)
 };
 
 }  // namespace nhtrack

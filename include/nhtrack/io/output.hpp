@@ -14,15 +14,19 @@ namespace nhtrack {
 
 // CSV header with units, e.g. "t_s,x_m,y_m,...". p = number of estimated parameters.
 // with_wheel_friction: Theta_hat[2], [3] are (c [N m], d [N m s]) (torque_controller.wheel_friction)
-std::string trace_csv_header(int num_params, bool with_wheel_friction = false);
+// internal_model_size q: tau_m_hat_0..2, and tau_m_hat_3 after them when q = 4
+std::string trace_csv_header(int num_params, bool with_wheel_friction = false,
+                             int internal_model_size = 3);
 // with_believed: three more columns at the end, the pose the controller read
 // (x_believed_m, y_believed_m, theta_believed_rad), for runs whose sensing is not truth
 std::string trace_csv(const Trace& rows, int num_params, bool with_believed = false,
-                      bool with_wheel_friction = false);
+                      bool with_wheel_friction = false, int internal_model_size = 3);
 // The values of one trace.csv row, in the header's order (theta_e wrapped to (-pi, pi],
-// saturated as 1 or 0); out must hold trace_column_count(num_params) values.
-constexpr int trace_column_count(int num_params) { return 26 + num_params; }
-void trace_row_values(const TraceRow& r, int num_params, double* out);
+// saturated as 1 or 0); out must hold trace_column_count(num_params, q) values.
+constexpr int trace_column_count(int num_params, int internal_model_size = 3) {
+  return 26 + num_params + (internal_model_size > 3 ? 1 : 0);
+}
+void trace_row_values(const TraceRow& r, int num_params, double* out, int internal_model_size = 3);
 
 // summary.json (schema in README.md).
 std::string summary_json(const Summary& s);

@@ -1,11 +1,14 @@
 // The closed loop as one ODE (paper Fig. 2): plant (7a)-(7b), velocity controller (14),
 // adaptive torque controller (18)-(20), disturbance (Assumption 2).
 //
-// State s (12 entries, fixed size):
+// State s (13 entries, fixed size):
 //   s[0..2]  = (x [m], y [m], theta [rad])           pose, theta continuous
 //   s[3..4]  = (v [m/s], w [rad/s])                   true velocities
 //   s[5..8]  = Theta_hat = (M, I, b_v, b_w) estimates  (entries beyond p stay 0)
-//   s[9..11] = tau_m_hat                              internal-model estimate
+//   s[9..12] = tau_m_hat                              internal-model estimate (q entries;
+//                                                     beyond q they stay 0)
+// The paper's q = 3 leaves s[12] unused: the error norm of the integrator then counts 12
+// entries (norm_size), so that the unused slot does not change the step sizes.
 // Right-hand side, dynamic mode:
 //   d(x, y, theta)/dt = (v cos theta, v sin theta, w)
 //   d(v, w)/dt        = Mbar^{-1} (tau_bar + tau_bar_d(t) - G(v, w))
@@ -29,7 +32,7 @@
 
 namespace nhtrack {
 
-constexpr std::size_t kStateSize = 12;
+constexpr std::size_t kStateSize = 13;
 using State = std::array<double, kStateSize>;
 
 // Names of the state entries, for messages ("x", "y", "theta", "v", "w", "theta_hat[0]", ...).
@@ -53,6 +56,8 @@ class ClosedLoop {
   explicit ClosedLoop(const Scenario& sc);  // validates the scenario
 
   State initial_state() const;
+  // Entries the integrator's error norm counts: 12, or 13 with a 4-state internal model.
+  std::size_t norm_size() const { return sc_.torque_controller.q() > 3 ? 13 : 12; }
   void set_piece(std::size_t k);
   std::size_t piece() const { return piece_; }
 

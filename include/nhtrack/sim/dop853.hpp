@@ -226,6 +226,9 @@ class Dop853 {
     fsal_pending_ = false;
     dense_ready_ = false;
   }
+  // The RMS error norm over the first n entries (0: all). Entries beyond n must be
+  // identically 0 (unused state slots), so that they would only dilute the norm.
+  void set_norm_size(std::size_t n) { norm_size_ = n; }
   // Steps never go past t_end (+inf: no bound). Call after initialize.
   void set_end_time(double t_end) { t_end_ = t_end; }
 
@@ -372,7 +375,8 @@ class Dop853 {
   double error_norm(double h) const {
     using namespace dop853_tableau;
     double e5 = 0.0, e3 = 0.0;
-    for (std::size_t i = 0; i < x_.size(); ++i) {
+    const std::size_t n = norm_size_ > 0 ? std::min(norm_size_, x_.size()) : x_.size();
+    for (std::size_t i = 0; i < n; ++i) {
       const double sk = atol_ + rtol_ * std::max(std::abs(x_[i]), std::abs(y_new_[i]));
       const double b = row_sum<12>(k_, i);  // sum_j b_j k_j
       const double d3 = b - kBhh[0] * k_[0][i] - kBhh[1] * k_[8][i] - kBhh[2] * k_[11][i];
@@ -382,7 +386,7 @@ class Dop853 {
     }
     double deno = e5 + 0.01 * e3;
     if (deno <= 0.0) deno = 1.0;
-    return std::abs(h) * e5 * std::sqrt(1.0 / (static_cast<double>(x_.size()) * deno));
+    return std::abs(h) * e5 * std::sqrt(1.0 / (static_cast<double>(n) * deno));
   }
 
   // Hairer's hinit for order 8: an explicit Euler probe of the second derivative
@@ -412,6 +416,7 @@ class Dop853 {
 
   double atol_, rtol_;
   bool eager_dense_;
+  std::size_t norm_size_ = 0;
   State x_{}, x_old_{}, y_new_{}, tmp_{};
   std::array<State, 16> k_{};  // stages; k_[12] = f(t_new, y_new)
   std::array<State, 7> f_{};   // dense-output coefficients F0..F6

@@ -16,6 +16,8 @@
 //
 // After every accepted step, observer(t_old, t_new, x_new, at) is called, where
 // at(t, out) gives the state at any t in [t_old, t_new]. Returning false stops.
+// norm_size > 0: dop853's error norm counts only the first norm_size entries (the rest are
+// unused slots that stay 0); the other methods use a max norm, which zeros do not change.
 #pragma once
 
 #include <algorithm>
@@ -39,12 +41,14 @@ struct IntervalOutcome {
 
 template <class StateT, class Sys, class Observer>
 IntervalOutcome integrate_interval(const IntegratorOptions& opt, Sys& sys, StateT& x, double ta,
-                                   double tb, long step_budget, Observer&& observer) {
+                                   double tb, long step_budget, Observer&& observer,
+                                   std::size_t norm_size = 0) {
   namespace odeint = boost::numeric::odeint;
   IntervalOutcome out;
   auto system = [&sys](const StateT& s, StateT& ds, double t) { sys(s, ds, t); };
   if (opt.kind == IntegratorKind::kDop853) {
     Dop853<StateT> st(opt.atol, opt.rtol, /*eager_dense=*/false);
+    st.set_norm_size(norm_size);
     st.initialize(x, ta, 0.0);  // Hairer's starting step
     st.set_end_time(tb);
     auto finish = [&](IntervalOutcome::Kind k) {

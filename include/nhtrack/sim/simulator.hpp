@@ -54,7 +54,7 @@ struct TraceRow {
   Vec2 tau_bar = Vec2::Zero();
   WheelTorques wheels;
   Vec4 theta_hat = Vec4::Zero();
-  Vec3 tau_m_hat = Vec3::Zero();
+  Vec4 tau_m_hat = Vec4::Zero();  // entries beyond q are 0
   Vec2 tau_d = Vec2::Zero();
   bool saturated = false;  // a wheel torque was clamped at this instant
   Pose believed;           // the pose the controller read (= pose unless sensing is on)
@@ -125,8 +125,9 @@ struct Summary {
   WheelTorques peak_abs_wheel_torque;
   int num_params = 2;
   bool wheel_friction = false;  // Theta_hat[2], [3] are (c, d), not (b_v, b_w)
+  int internal_model_size = 3;  // q: tau_m_hat has q entries (3 or fewer: 3 are written)
   Vec4 final_theta_hat = Vec4::Zero();
-  Vec3 final_tau_m_hat = Vec3::Zero();
+  Vec4 final_tau_m_hat = Vec4::Zero();  // entries beyond q are 0
   State final_state{};
   IntegratorStats integrator;
   double wall_time_s = 0.0;      // the simulation alone
