@@ -271,6 +271,33 @@ def test_torque_controller_closed_forms():
     np.testing.assert_array_equal(d.internal_model_e, big_e)
 
 
+
+def test_four_state_internal_model_closed_forms():
+    """torque_controller.e 4x4: (18) and (20) with one constant per channel (F 2x4, P 4x4)."""
+    big_e = np.array([[0, 3, 0, 0], [-3, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]])
+    f = np.array([[1, 0, 1, 0], [0, 1, 0, 1]])
+    p = np.array([1.0, 1.0, 2.0, 4.0])
+    c = nhtrack.AdaptiveTorqueController(e=big_e, f=f, p=p, tau_m_hat0=[0, 0, 1, 2])
+    np.testing.assert_array_equal(c.tau_m_hat0, [0, 0, 1, 2])
+    x2, cmd = (0.4, 0.1), nhtrack.VelocityCommand(0.5, 0.3, 1.5, -0.7)
+    th, tm = np.array([9.0, 4.0]), np.array([0.1, 0.9, 8.0, 9.0])
+    out = c.compute(x2, cmd, th, tm)
+    e = np.array(x2) - [0.5, 0.3]
+    y = c.regressor(x2, cmd)
+    np.testing.assert_allclose(out.tau_bar, y[:, :2] @ th - f @ tm - np.diag([10.0, 8.0]) @ e, rtol=1e-14)
+    np.testing.assert_allclose(out.tau_m_hat_dot, big_e @ tm + (f.T @ e) / p, rtol=1e-14)
+    assert len(out.tau_m_hat_dot) == 4
+    with pytest.raises(nhtrack.InvalidInput, match=r"^torque_controller.f: None: is required when e is not 3x3"):
+        nhtrack.AdaptiveTorqueController(e=big_e)
+    with pytest.raises(nhtrack.InvalidInput, match=r"^tau_m_hat: .*must be a vector of 4 numbers$"):
+        c.compute(x2, cmd, th, [0, 0, 0])
+    # a run with it has tau_m_hat_3 in its trace
+    sc = nhtrack.load("circle", set={"duration_s": 1, "torque_controller": {
+        "e": big_e.tolist(), "f": f.tolist(), "p": [1, 1, 1, 1], "tau_m_hat0": [0, 0, 0, 0]}})
+    r = nhtrack.simulate(sc)
+    assert "tau_m_hat_3" in r.trace and len(r.summary["final_tau_m_hat"]) == 4
+    assert "tau_m_hat_3" in nhtrack.trace_columns(2, 4) and "tau_m_hat_3" not in nhtrack.trace_columns(2)
+
 def test_bad_parameters_raise_invalid_input():
     with pytest.raises(nhtrack.InvalidInput, match=r"velocity_controller.epsilon: 0.6: .* must be < 8/9"):
         nhtrack.PaperVelocityController(epsilon=0.6)
