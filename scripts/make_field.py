@@ -242,7 +242,7 @@ def rates():
         print(f"| {n} | {outcome(c)}, {g(fe)} m | {cells[0]} | {cells[1]} |")
 
 
-# the internal model with one constant per channel (docs/derivation.md section 17)
+# the internal model with one constant per channel (docs/derivation.md section 18)
 SPLIT = ("torque_controller={e: [[0, 3, 0, 0], [-3, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]], "
          "f: [[1, 0, 1, 0], [0, 1, 0, 1]], p: [1, 1, 1, 1], tau_m_hat0: [0, 0, 0, 0]}")
 WHEEL = ["torque_controller.wheel_friction={enabled: true, sign_smoothing_rad_per_s: 0.1}",

@@ -1,4 +1,4 @@
-// Issue 17: the internal model (20) of size q (docs/derivation.md section 17): a constant load
+// Issue 17: the internal model (20) of size q (docs/derivation.md section 18): a constant load
 // per channel (q = 4) against the paper's shared constant (q = 3), in the continuous and the
 // sampled-data loop, against the closed-form steady state; and the YAML rules for q.
 #include <gtest/gtest.h>

@@ -19,7 +19,7 @@
 // Internal-model size q (1 to 4; the paper's q = 3, the size of E): E is q x q, F 2 x q, P q x q,
 // tau_m_hat q entries; they are stored padded to 4 with zeros (P with the identity), and the
 // padded entries have zero rate. q = 4 allows a constant load per channel next to the paper's
-// oscillator (beyond the paper; docs/derivation.md section 17):
+// oscillator (beyond the paper; docs/derivation.md section 18):
 //   E = [[0, w, 0, 0], [-w, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]],  F = [[1, 0, 1, 0], [0, 1, 0, 1]]
 // so that any constant (force, torque) = (c_v, c_w) [N, N m] is F (0, 0, c_v, c_w): the paper's
 // F has the one constant column [1, 1], which rejects only loads equal in both channels, and a
