@@ -3,6 +3,7 @@
 // duals gives x2* and its exact rate along the true motion.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "dual_seed.hpp"
@@ -53,7 +54,48 @@ struct PolarGains {
   double k_rho, k_alpha, h;  // 1/s, 1/s, -
   double dir;                // +1 forward, -1 reverse, 0 auto: the side of the goal, sgn(x_e)
   double rho0;               // regularization length [m], 0 = none
+  double phi_max = 0.0;      // > 0: the heading-bounded shuffle law instead [rad]
+  double omega = 0.0;        // its stroke frequency 2 pi / shuffle_period_s [rad/s]
+  double y_tol = 0.0;        // its lateral band left uncorrected [m] (= rho0)
 };
+
+template <class T>
+T tanh_of(T z) {
+  using std::exp;
+  // tanh(z) = 1 - 2 / (1 + e^{2z}), with e^{2z} kept finite
+  const double zc = std::clamp(value_of(z), -20.0, 20.0);
+  if (zc != value_of(z)) return T(zc > 0.0 ? 1.0 : -1.0);
+  return 1.0 - 2.0 / (1.0 + exp(2.0 * z));
+}
+
+// The heading-bounded shuffle law (velocity_controller.hpp, docs/derivation.md section 17).
+// Goal frame: x_g = -(cos theta_e x_e + sin theta_e y_e), y_g = sin theta_e x_e - cos theta_e y_e
+// [m] (the robot's position seen from the goal), psi = -wrap(theta_e) [rad] (its heading
+// relative to the goal heading); side s = +1 in front of the goal (reverse in), -1 behind
+// (forward in), auto: sgn(x_g). z = sqrt(y_g^2 + rho0^2) - rho0 - y_tol (y_tol = rho0), the excess lateral
+// error q = z^2 / (z + rho0) for z > 0, else 0 (C^1), A = q / tan phi_max [m], gate
+// g = q / (q + rho0); the stroke target x_t = s A (1 - cos omega t) / 2 and
+//   v* = -k_rho (x_g - x_t) + s A omega sin(omega t) / 2
+//   psi_d = -phi_max g tanh(y_g / rho0) tanh(v* / (k_rho rho0)),   w* = k_alpha (psi_d - psi).
+template <class T>
+void shuffle_law(const PolarGains& g, const ErrorT<T>& e, T t, T& v, T& w) {
+  const T x_g = -(e.cos_e * e.x_e + e.sin_e * e.y_e);
+  const T y_g = e.sin_e * e.x_e - e.cos_e * e.y_e;
+  const T psi = -wrapped(e.theta_e);
+  const double s = g.dir > 0.0 ? -1.0 : g.dir < 0.0 ? 1.0 : (value_of(x_g) >= 0.0 ? 1.0 : -1.0);
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  const T z = sqrt(y_g * y_g + g.rho0 * g.rho0) - g.rho0 - g.y_tol;
+  const T q = value_of(z) > 0.0 ? z * z / (z + g.rho0) : T(0.0);
+  const T gate = q / (q + g.rho0);
+  const T amp = q * (1.0 / std::tan(g.phi_max));
+  const T x_t = s * amp * (0.5 * (1.0 - cos(g.omega * t)));
+  v = -g.k_rho * (x_g - x_t) + s * amp * (0.5 * g.omega) * sin(g.omega * t);
+  const T psi_d = -g.phi_max * gate * tanh_of(y_g * (1.0 / g.rho0)) *
+                  tanh_of(v * (1.0 / (g.k_rho * g.rho0)));
+  w = g.k_alpha * (psi_d - psi);
+}
 
 template <class T>
 void polar_law(const PolarGains& g, const ErrorT<T>& e, T& v, T& w, PolarInternals* in) {

@@ -258,6 +258,13 @@ void PolarControllerParams::validate(const std::string& prefix) const {
         "must be finite and > 0 (or absent: the three gains are used)");
   check(std::isfinite(regularization_m) && regularization_m >= 0.0, pf, "regularization_m",
         regularization_m, "must be finite and >= 0");
+  check(std::isfinite(max_heading_rad) && max_heading_rad >= 0.0 && max_heading_rad < kPi / 2,
+        pf, "max_heading_rad", max_heading_rad, "must be in [0, pi/2) (0 = off)");
+  check(std::isfinite(shuffle_period_s) && shuffle_period_s > 0.0, pf, "shuffle_period_s",
+        shuffle_period_s, "must be finite and > 0");
+  if (max_heading_rad > 0.0)
+    check(regularization_m > 0.0, pf, "regularization_m", regularization_m,
+          "must be > 0 with max_heading_rad (the shuffle law's lateral scale)");
   if (bandwidth_rad_per_s > 0.0) return;  // the gains below are not used
   check(std::isfinite(k_rho_per_s) && k_rho_per_s > 0.0, pf, "k_rho_per_s", k_rho_per_s,
         "must be finite and > 0");
@@ -271,7 +278,8 @@ detail::PolarGains gains_of(const PolarControllerParams& p, ApproachDirection d)
   const double dir = d == ApproachDirection::kForward   ? 1.0
                      : d == ApproachDirection::kReverse ? -1.0
                                                         : 0.0;
-  return {p.gain_rho_per_s(), p.gain_alpha_per_s(), p.gain_h(), dir, p.regularization_m};
+  return {p.gain_rho_per_s(), p.gain_alpha_per_s(), p.gain_h(), dir, p.regularization_m,
+          p.max_heading_rad, 2.0 * kPi / p.shuffle_period_s, p.regularization_m};
 }
 }  // namespace
 
@@ -289,7 +297,9 @@ void PolarVelocityController::compute(double t, const Pose& q, const Velocity& x
                                       VelocityCommand& out) const {
   const Seeded d = seed(t, q, x2, r, tr);
   Dual v, w;
-  detail::polar_law(gains_of(p_, p_.direction), d.e, v, w, nullptr);
+  const detail::PolarGains g = gains_of(p_, p_.direction);
+  if (g.phi_max > 0.0) detail::shuffle_law(g, d.e, d.t, v, w);
+  else detail::polar_law(g, d.e, v, w, nullptr);
   out = {v.val, w.val, v.der, w.der};
 }
 
@@ -297,10 +307,12 @@ Velocity PolarVelocityController::command(double t, const Pose& q, const Referen
   return command(t, q, r, heading_trig(q, r));
 }
 
-Velocity PolarVelocityController::command(double, const Pose& q, const ReferenceSample& r,
+Velocity PolarVelocityController::command(double t, const Pose& q, const ReferenceSample& r,
                                           const SharedTrig& tr) const {
   Velocity out;
-  detail::polar_law(gains_of(p_, p_.direction), error_t(q, r, tr), out.v, out.w, nullptr);
+  const detail::PolarGains g = gains_of(p_, p_.direction);
+  if (g.phi_max > 0.0) detail::shuffle_law(g, error_t(q, r, tr), t, out.v, out.w);
+  else detail::polar_law(g, error_t(q, r, tr), out.v, out.w, nullptr);
   return out;
 }
 

@@ -39,7 +39,10 @@ void read_polar(Reader& r, const YAML::Node& n, const std::string& f, PolarContr
                "cannot be given together with " + f + "." + k +
                    " (the bandwidth sets k_rho_per_s, k_alpha_per_s and h)");
   }
-  r.map(n, f, join({"bandwidth_rad_per_s", "direction", "regularization_m"}, kPolarGainKeys),
+  r.map(n, f,
+        join({"bandwidth_rad_per_s", "direction", "regularization_m", "max_heading_rad",
+              "shuffle_period_s"},
+             kPolarGainKeys),
         [&](const std::string& k, const YAML::Node& v, const std::string& path) {
           if (k == "direction") {
             const std::string d = r.choice(v, path, {"forward", "reverse", "auto"});
@@ -56,6 +59,18 @@ void read_polar(Reader& r, const YAML::Node& n, const std::string& f, PolarContr
             p.regularization_m = r.number(v, path);
             return;
           }
+          if (k == "max_heading_rad") {
+            p.max_heading_rad = r.number(v, path);
+            if (!(std::isfinite(p.max_heading_rad) && p.max_heading_rad >= 0.0 &&
+                  p.max_heading_rad < kPi / 2))
+              r.fail(v, path, node_text(v), "must be in [0, pi/2) (0 = off)");
+            return;
+          }
+          if (k == "shuffle_period_s") {
+            p.shuffle_period_s = positive_number(r, v, path);
+            return;
+          }
+
           if (p.bandwidth_rad_per_s > 0.0) {
             // switching from a bandwidth (earlier layer) to gains: start from its gains
             p.k_rho_per_s = p.gain_rho_per_s();
@@ -261,6 +276,10 @@ void emit_polar(YAML::Emitter& em, const PolarControllerParams& p) {
   }
   emit_num(em, "regularization_m", p.regularization_m);
   em << YAML::Key << "direction" << YAML::Value << to_string(p.direction);
+  if (p.max_heading_rad > 0.0) {  // only when on, so that show prints as before
+    emit_num(em, "max_heading_rad", p.max_heading_rad);
+    emit_num(em, "shuffle_period_s", p.shuffle_period_s);
+  }
   em << YAML::EndMap;
 }
 }  // namespace
