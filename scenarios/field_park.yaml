@@ -20,20 +20,18 @@ reference:
 initial_state: {x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0, w_rad_per_s: 0}
 velocity_controller:
   type: paper
-  k0_per_s: 2  # issue 18: 0.4 before (the corridor)
-  k1_per_s: 4  # issue 18: 1.5 before
+  k0_per_s: 0.4
+  k1_per_s: 1.5
   epsilon: 1/3
   gamma: 0.5
   t0_s: 0
   final_approach: polar
   handover: {delay_s: 0, blend_s: 2}
-  # the heading-bounded shuffle (docs/derivation.md section 17): never more than 0.18 rad
-  # from the goal heading, lateral error beyond 3 mm (regularization_m) removed by strokes along the goal axis
-  polar: {k_rho_per_s: 2, k_alpha_per_s: 4, regularization_m: 0.003, direction: reverse, max_heading_rad: 0.18, shuffle_period_s: 5}
+  polar: {k_rho_per_s: 0.4, k_alpha_per_s: 0.6, h: 2, regularization_m: 0.01, direction: reverse}
 torque_controller:
   adaptive: true
   wheel_friction: {enabled: true, sign_smoothing_rad_per_s: 0.1}
-  bandwidth_rad_per_s: 4  # issue 18: 2 before
+  bandwidth_rad_per_s: 2
   nominal_mass_kg: 12
   nominal_yaw_inertia_kg_m2: 6
   gamma: [0.1, 0.1, 0.4, 40]
