@@ -1,4 +1,4 @@
-<!-- models/tug.xml with the chassis centre of mass 0.15 m ahead of the axle instead of 0.05 m (m_c d = 3.3 kg m, 3 x the tug), same mass and the same yaw inertia about the axle (I_c,z 0.59125 = 1.03125 + 22 (0.05^2 - 0.15^2)); issue 18 item 4, docs/parking.md. -->
+<!-- models/tug.xml with the chassis centre of mass 0.15 m ahead of the axle instead of 0.05 m (m_c d = 3.3 kg m, 3 x the tug), same mass and the same yaw inertia about the axle (I_c,z 0.59125 = 1.03125 + 22 (0.05^2 - 0.15^2)); issue 18 item 4, docs/derivation.md section 13. -->
 <!--
   nhtrack: a second differential-drive robot ("tug"), MJCF for MuJoCo 2.2.2. It differs from
   models/diffdrive.xml in mass, inertia, centre-of-mass offset, wheel damping, armature, motor
