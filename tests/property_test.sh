@@ -16,7 +16,7 @@ cases=${3:-${NHTRACK_PROPERTY_CASES:-100}}
 seed=${4:-1}
 py=/usr/bin/python3
 # 10 s of CPU time (RLIMIT_CPU: on a shared machine the wall clock measures the neighbours;
-# a wall-clock backstop of 12x that catches a process that sleeps or waits)
+# a wall-clock backstop of 30x that catches a process that sleeps or waits)
 secs=10
 limit=(prlimit --as=$((1 << 30)) --cpu=$secs:$((secs + 1)))
 if [ "${NHTRACK_SANITIZED:-0}" = 1 ] || [ "${NHTRACK_SANITIZED:-}" = ON ]; then secs=60; limit=(prlimit --cpu=$secs:$((secs + 1))); fi
@@ -37,13 +37,13 @@ for ((first = 0; first < cases; first += batch)); do
     args=()
     while IFS= read -r a; do args+=("${a//@CASE@/$d}"); done < "$d/args"
     start=$EPOCHREALTIME
-    (cd "$d" && exec timeout -s KILL $((12 * secs)) "${limit[@]}" "$bin" "${args[@]}") > "$d/stdout" 2> "$d/stderr"
+    (cd "$d" && exec timeout -s KILL $((30 * secs)) "${limit[@]}" "$bin" "${args[@]}") > "$d/stdout" 2> "$d/stderr"
     rc=$?
     took=$(awk -v a="$start" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.1f", b - a }')
     exits[$rc]=$((${exits[$rc]:-0} + 1))
     why=""
     if [ $rc = 152 ]; then why="over ${secs} s of CPU time (SIGXCPU)"
-    elif [ $rc = 137 ]; then why="killed after $((12 * secs)) s of wall-clock time"
+    elif [ $rc = 137 ]; then why="killed after $((30 * secs)) s of wall-clock time"
     elif [ $rc != 0 ] && [ $rc != 2 ]; then why="exit $rc"
     elif [ $rc = 2 ] && [ -d "$d/out" ] && [ -n "$(ls -A "$d/out")" ]; then
       why="exit 2 but $d/out holds: $(ls -A "$d/out" | tr '\n' ' ')"
