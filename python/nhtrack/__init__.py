@@ -141,7 +141,13 @@ def _sets(set: Optional[Mapping[str, Any]]) -> list:
     if not isinstance(set, Mapping):
         raise TypeError(f"set must be a dict of dotted keys, e.g. {{'robot.mass_kg': 12}}, "
                         f"not {type(set).__name__}")
-    return [f"{k}={_yaml_value(k, v)}" for k, v in set.items()]
+    # a str holding bytes that are not UTF-8 (surrogateescape, as in os.fsdecode) goes down as
+    # those bytes, so the message shows them instead of a UnicodeEncodeError
+    return [_bytes(f"{k}={_yaml_value(k, v)}") for k, v in set.items()]
+
+
+def _bytes(text: str) -> bytes:
+    return text.encode("utf-8", "surrogateescape")
 
 
 def _warn(message: str, category: type) -> None:
@@ -185,7 +191,7 @@ def load(scenario: ScenarioLike, set: Optional[Mapping[str, Any]] = None,
 
 def load_text(text: str, source: str = "(text)") -> Scenario:
     """A scenario from YAML text; ``source`` names it in messages."""
-    return _nhtrack._load_text(text, source)
+    return _nhtrack._load_text(_bytes(text), _bytes(source))
 
 
 @_dataclass(frozen=True)

@@ -9,12 +9,22 @@ namespace {
 PyObject* g_invalid_input = nullptr;  // the exception class, alive as long as the module
 }  // namespace
 
+namespace {
+// A message's text as str: bytes that are not UTF-8 (a scenario file's, echoed in the message)
+// become \xNN escapes, not a UnicodeDecodeError in place of the InvalidInput
+py::str text(const std::string& s) {
+  PyObject* o = PyUnicode_DecodeUTF8(s.data(), static_cast<Py_ssize_t>(s.size()), "backslashreplace");
+  if (!o) throw py::error_already_set();
+  return py::reinterpret_steal<py::str>(o);
+}
+}  // namespace
+
 void set_invalid_input(const InvalidInput& e) {
-  py::object err = py::reinterpret_borrow<py::object>(g_invalid_input)(e.what());
-  err.attr("field") = e.field();
-  err.attr("value") = e.value();
-  err.attr("rule") = e.rule();
-  err.attr("file") = e.where().file;
+  py::object err = py::reinterpret_borrow<py::object>(g_invalid_input)(text(e.what()));
+  err.attr("field") = text(e.field());
+  err.attr("value") = text(e.value());
+  err.attr("rule") = text(e.rule());
+  err.attr("file") = text(e.where().file);
   err.attr("line") = e.where().line;
   err.attr("column") = e.where().column;
   PyErr_SetObject(g_invalid_input, err.ptr());
