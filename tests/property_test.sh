@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Property: any input ends with exit 0 or 2 within the bounds (10 s of CPU time, 1 GB of address
-# space), and an exit 2 leaves nothing written (the --out directory absent or empty) and says
+# space) - or, for `run`, 3 (README: the run diverged or ran out of steps, its partial trace
+# written) - and an exit 2 leaves nothing written (the --out directory absent or empty) and says
 # why on stderr.
 # The inputs are seeded mutations of the built-in scenarios, expressions and samples
 # (tests/property_cases.py), run through `nhtrack validate`, `reference` and `run`.
@@ -44,6 +45,8 @@ for ((first = 0; first < cases; first += batch)); do
     why=""
     if [ $rc = 152 ]; then why="over ${secs} s of CPU time (SIGXCPU)"
     elif [ $rc = 137 ]; then why="killed after $((30 * secs)) s of wall-clock time"
+    elif [ $rc = 3 ] && [ "${args[0]}" = run ] && [ -e "$d/out/trace.csv" ]; then
+      :  # README: the run diverged or ran out of steps; its partial trace is kept
     elif [ $rc != 0 ] && [ $rc != 2 ]; then why="exit $rc"
     elif [ $rc = 2 ] && [ -d "$d/out" ] && [ -n "$(ls -A "$d/out")" ]; then
       why="exit 2 but $d/out holds: $(ls -A "$d/out" | tr '\n' ' ')"
