@@ -128,9 +128,26 @@ endif()
 # Python module (python/): pybind11 and NumPy for Debian's /usr/bin/python3 by default
 set(NHTRACK_PYTHON OFF)
 set(NHTRACK_PYTHON_WHY "NHTRACK_BUILD_PYTHON=OFF")  # why not, for the tests' skip message
-if(NHTRACK_SANITIZE AND NHTRACK_BUILD_PYTHON STREQUAL "AUTO")
-  # an instrumented extension cannot be loaded by an uninstrumented python3
-  set(NHTRACK_PYTHON_WHY "not built with NHTRACK_SANITIZE=ON (an instrumented extension cannot load into python3, NHTRACK_BUILD_PYTHON=ON forces it)")
+if(NHTRACK_SANITIZE AND NOT NHTRACK_BUILD_PYTHON STREQUAL "OFF")
+  # python3 is not instrumented: an instrumented extension loads into it only when the
+  # sanitizer runtimes come first, so the Python tests run with them in LD_PRELOAD
+  # (tests/CMakeLists.txt); the compiler says where they are
+  set(NHTRACK_SANITIZER_PRELOAD "")
+  foreach(_rt libasan.so libubsan.so)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${_rt}
+      OUTPUT_VARIABLE _rt_path OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(IS_ABSOLUTE "${_rt_path}" AND EXISTS "${_rt_path}")
+      list(APPEND NHTRACK_SANITIZER_PRELOAD ${_rt_path})
+    endif()
+  endforeach()
+  list(LENGTH NHTRACK_SANITIZER_PRELOAD _n_rt)
+  if(NOT _n_rt EQUAL 2)
+    set(NHTRACK_SANITIZER_PRELOAD "")
+  endif()
+  list(JOIN NHTRACK_SANITIZER_PRELOAD ":" NHTRACK_SANITIZER_PRELOAD)
+endif()
+if(NHTRACK_SANITIZE AND NHTRACK_BUILD_PYTHON STREQUAL "AUTO" AND NOT NHTRACK_SANITIZER_PRELOAD)
+  set(NHTRACK_PYTHON_WHY "not built with NHTRACK_SANITIZE=ON: ${CMAKE_CXX_COMPILER} -print-file-name gives no libasan.so and libubsan.so to preload into python3 (NHTRACK_BUILD_PYTHON=ON forces it)")
   message(STATUS "nhtrack: Python module ${NHTRACK_PYTHON_WHY}")
 elseif(NOT NHTRACK_BUILD_PYTHON STREQUAL "OFF")
   if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)

@@ -74,6 +74,12 @@ if(TARGET nhtrack_cli)
   add_test(NAME sweep_png_plots_what_the_outcome_was_judged_on
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_report_test.sh $<TARGET_FILE:nhtrack_cli>)
   set_tests_properties(sweep_png_plots_what_the_outcome_was_judged_on PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+  # any input (seeded mutations of the built-ins) ends with exit 0 or 2 within 10 s and 1 GB,
+  # nothing written on exit 2; NHTRACK_PROPERTY_CASES=N runs more
+  add_test(NAME property_any_input_ends_with_exit_0_or_2
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/property_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(property_any_input_ends_with_exit_0_or_2 PROPERTIES TIMEOUT 900
+    ENVIRONMENT "NHTRACK_SANITIZED=$<BOOL:${NHTRACK_SANITIZE}>")
   # the Slurm job array on a one-node Slurm started by the test (exit 77 = skipped without Slurm)
   add_test(NAME sweep_slurm_array_on_a_local_slurm
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
@@ -100,7 +106,15 @@ if(NHTRACK_PYTHON)
   if(TARGET nhtrack_cli)
     list(APPEND NHTRACK_PYTEST_ENV "NHTRACK_CLI=$<TARGET_FILE:nhtrack_cli>")
   endif()
-  foreach(t api cli_agreement step_loop plant_loop sweep docs)
+  set(NHTRACK_PY_SANITIZER_ENV "")
+  if(NHTRACK_SANITIZE AND NHTRACK_SANITIZER_PRELOAD)
+    # the uninstrumented python3 loads the sanitizer runtimes first (CMakeLists.txt); no leak
+    # check: CPython itself leaves its interned objects and module state allocated at exit
+    set(NHTRACK_PY_SANITIZER_ENV "LD_PRELOAD=${NHTRACK_SANITIZER_PRELOAD}"
+      "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1" "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+    list(APPEND NHTRACK_PYTEST_ENV ${NHTRACK_PY_SANITIZER_ENV})
+  endif()
+  foreach(t api errors cli_agreement step_loop plant_loop sweep docs)
     add_test(NAME python_${t}
       COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
               ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${t}.py)
@@ -109,16 +123,17 @@ if(NHTRACK_PYTHON)
   add_test(NAME python_install
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/install_test.sh ${PROJECT_BINARY_DIR}
             ${Python3_EXECUTABLE} ${NHTRACK_PYTHON_INSTALL_DIR})
-  set_tests_properties(python_install PROPERTIES TIMEOUT 900)
+  set_tests_properties(python_install PROPERTIES TIMEOUT 900 ENVIRONMENT "${NHTRACK_PY_SANITIZER_ENV}")
 else()
   add_test(NAME python_tests COMMAND sh -c
     "echo 'skipped: the Python module is not built: ${NHTRACK_PYTHON_WHY}'; exit 77")
   set_tests_properties(python_tests PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
-# a short libFuzzer run (fuzz/run_short.sh: build, then 25 s per target), only where clang is
+# a short libFuzzer run (fuzz/run_short.sh: build, then 25 s per target), only where clang is;
+# in the Release build only: the fuzz targets are their own ASan + UBSan build
 find_program(NHTRACK_CLANGXX_FUZZ clang++-14)
-if(NHTRACK_CLANGXX_FUZZ)
+if(NHTRACK_CLANGXX_FUZZ AND NOT NHTRACK_SANITIZE)
   add_test(NAME fuzz_short
     COMMAND bash ${PROJECT_SOURCE_DIR}/fuzz/run_short.sh ${PROJECT_BINARY_DIR}/fuzz 25)
   set_tests_properties(fuzz_short PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
