@@ -1,33 +1,59 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (not part of the default build): clang-14 with
-# -fsanitize=fuzzer,address,undefined, from the few library sources each target needs
-# (objects are kept in OUT_DIR/obj and rebuilt when their source is newer).
+# -fsanitize=fuzzer,address,undefined. The library's sources (the list in CMakeLists.txt's
+# add_library(nhtrack ...), without MuJoCo) are compiled once into OUT_DIR/libnhtrack_fuzz.a,
+# each object rebuilt only when its source or a header is newer; each target links against it.
 # usage: fuzz/build.sh [OUT_DIR]   (default build-fuzz); needs clang-14, libclang-rt-14-dev
+#        FUZZ_JOBS=N (default 2) parallel compilations; ccache is used when it is installed
 set -eu
 src=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:-$src/build-fuzz}
 mkdir -p "$out/obj"
 cxx=${CXX_FUZZ:-clang++-14}
-flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-       -I"$src/include" -I"$src/src" $(pkg-config --cflags eigen3 ginac muparser yaml-cpp))
-libs=($(pkg-config --libs ginac muparser yaml-cpp))
-obj() {  # SOURCE (relative to the source tree) -> prints its object
-  local o="$out/obj/$(echo "$1" | tr / _).o"
-  if [ ! -e "$o" ] || [ "$src/$1" -nt "$o" ]; then
-    "$cxx" "${flags[@]}" -c -o "$o" "$src/$1"
+launcher=()
+command -v ccache > /dev/null && launcher=(env CCACHE_BASEDIR="$src" ccache)
+# the library is instrumented for ASan and UBSan only; the fuzzer's coverage counters go into
+# every object too (-fsanitize=fuzzer-no-link), so mutations that reach new library code count
+flags=(-std=c++20 -fsized-deallocation -O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+       -I"$src/include" -I"$src/src" -I/usr/include/ompl-1.5
+       -DNHTRACK_SOURCE_DIR="\"$src\"" -DNHTRACK_INSTALL_DATADIR="\"\""
+       $(pkg-config --cflags eigen3 ginac muparser yaml-cpp))
+libs=($(pkg-config --libs ginac muparser yaml-cpp) -lompl -lpthread)
+
+# newest header: an object older than it is rebuilt (coarse, but never stale)
+newest_header=$(find "$src/include" "$src/src" -name '*.hpp' -printf '%T@ %p\n' | sort -n | tail -1 | cut -d' ' -f2)
+obj_of() { echo "$out/obj/$(echo "$1" | tr / _).o"; }
+compile() {  # SOURCE (relative to the source tree)
+  local o
+  o=$(obj_of "$1")
+  if [ ! -e "$o" ] || [ "$src/$1" -nt "$o" ] || [ "$newest_header" -nt "$o" ]; then
+    "${launcher[@]}" "$cxx" "${flags[@]}" -c -o "$o.tmp" "$src/$1" && mv "$o.tmp" "$o"
   fi
-  echo "$o"
 }
-common=(src/core/error.cpp src/io/yaml_reader.cpp src/model/robot.cpp)
-link() {  # TARGET SOURCES...
-  local t=$1
-  shift
-  local objs=()
-  for s in "$@" "${common[@]}"; do objs+=("$(obj "$s")"); done
-  "$cxx" "${flags[@]}" -o "$out/$t" "${objs[@]}" "${libs[@]}"
-  echo "built $out/$t"
-}
-link fuzz_expression fuzz/fuzz_expression.cpp src/reference/expression.cpp \
-  src/reference/expression_compile.cpp
-# fuzz_samples_csv.cpp is written but not built: samples_csv.cpp needs trace_csv_header()
-# from src/io/output.cpp, which pulls in the simulator and the scenario (most of the library)
+export -f compile obj_of
+export src out cxx newest_header
+export FLAGS_Q LAUNCHER_Q
+FLAGS_Q=$(printf '%q ' "${flags[@]}")
+LAUNCHER_Q=$(printf '%q ' "${launcher[@]}")
+
+lib_sources=($(sed -n '/^add_library(nhtrack$/,/^)/p' "$src/CMakeLists.txt" | grep -o 'src/[^ )]*\.cpp'))
+targets=(expression samples_csv scenario merge)
+all=("${lib_sources[@]}")
+for t in "${targets[@]}"; do all+=("fuzz/fuzz_$t.cpp"); done
+printf '%s\n' "${all[@]}" |
+  xargs -P "${FUZZ_JOBS:-2}" -I{} bash -c 'eval "flags=($FLAGS_Q)"; eval "launcher=($LAUNCHER_Q)"; compile {}'
+
+lib_objs=()
+for s in "${lib_sources[@]}"; do lib_objs+=("$(obj_of "$s")"); done
+lib=$out/libnhtrack_fuzz.a
+stale=0
+[ -e "$lib" ] || stale=1
+for o in "${lib_objs[@]}"; do [ "$o" -nt "$lib" ] && stale=1; done
+[ $stale = 1 ] && { rm -f "$lib"; ar rcs "$lib" "${lib_objs[@]}"; }
+
+for t in "${targets[@]}"; do
+  "$cxx" -std=c++20 -g -fsanitize=fuzzer,address,undefined -o "$out/fuzz_$t.tmp" \
+    "$(obj_of "fuzz/fuzz_$t.cpp")" "$lib" "${libs[@]}"
+  mv "$out/fuzz_$t.tmp" "$out/fuzz_$t"  # a running fuzzer keeps its binary
+  echo "built $out/fuzz_$t"
+done
