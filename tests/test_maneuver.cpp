@@ -186,4 +186,18 @@ TEST(Maneuver, BadSpecsNameTheField) {
   } catch (const InvalidInput& e) {
     EXPECT_STREQ(e.what(), "reference.goal[1]: nan: must be finite");
   }
+  // a heading OMPL cannot reduce modulo 2 pi (1e308 tripped its assertion and aborted)
+  s = spec({1.0, 0.0, 0.0});
+  try {
+    ManeuverPlan::plan(s, {0, 0, 1e308}, "reference");
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(),
+                 "reference.start[2]: 1e+308: must be within +/- 1e+06 rad for a planned manoeuvre "
+                 "(headings are continuous; wrap it)");
+  }
+  s = spec({1.0, 0.0, -2e6});
+  EXPECT_THROW(ManeuverPlan::plan(s, {0, 0, 0}, "reference"), InvalidInput);
+  s = spec({1.0, 0.0, 1e6});  // at the bound: planned
+  EXPECT_NO_THROW(ManeuverPlan::plan(s, {0, 0, 0}, "reference"));
 }

@@ -13,11 +13,25 @@ const char* to_string(ManeuverPlanner p) {
   return p == ManeuverPlanner::kReedsShepp ? "reeds_shepp" : "dubins";
 }
 
+namespace {
+// OMPL's Reeds-Shepp and Dubins code reduces headings modulo 2 pi in floating point and asserts
+// on what it gets back: beyond this the reduction has no precision left (1e308 aborted)
+constexpr double kMaxHeading_rad = 1e6;
+
+void check_heading(double theta, const std::string& f) {
+  if (std::abs(theta) > kMaxHeading_rad)
+    throw InvalidInput(f, format_number(theta),
+                       "must be within +/- " + format_number(kMaxHeading_rad) +
+                           " rad for a planned manoeuvre (headings are continuous; wrap it)");
+}
+}  // namespace
+
 void ManeuverSpec::validate(const std::string& field) const {
   auto finite3 = [&](const std::array<double, 3>& p, const std::string& f) {
     for (std::size_t i = 0; i < 3; ++i)
       if (!std::isfinite(p[i]))
         throw InvalidInput(f + "[" + std::to_string(i) + "]", format_number(p[i]), "must be finite");
+    check_heading(p[2], f + "[2]");
   };
   if (start) finite3(*start, field + ".start");
   finite3(goal, field + ".goal");
@@ -47,6 +61,7 @@ void ManeuverSpec::validate_against(const std::array<double, 3>& from,
     if (!std::isfinite(from[i]))
       throw InvalidInput(field + ".start[" + std::to_string(i) + "]", format_number(from[i]),
                          "must be finite");
+  check_heading(from[2], field + ".start[2]");
   // the planner works in units of the radius: keep the goal within kMaxDistanceInRadii of them
   const double d = std::hypot(goal[0] - from[0], goal[1] - from[1]);
   if (d > kMaxDistanceInRadii * turning_radius_m)
