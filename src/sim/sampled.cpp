@@ -54,7 +54,7 @@ struct HoldMap {
   Mat4 phi = Mat4::Identity();
   Mat4 psi = Mat4::Zero();
   double h = -1.0;
-  // of the q x q block of e (zero beyond it: Phi the identity and Psi h I there, unused)
+  // of the q x q block of e; beyond q, Phi is the identity and Psi 0 (those entries stay 0)
   template <int Q>
   void set_block(const Mat4& e, double step) {
     using MQ = Eigen::Matrix<double, Q, Q>;
