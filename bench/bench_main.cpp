@@ -74,7 +74,7 @@ void BM_TorqueLawAndEstimatorRates(benchmark::State& st) {
   VelocityCommand cmd{0.3, 0.1, 0.5, -0.2};
   TorqueOutput out;
   const Vec4 th(3, 2, 0, 0);
-  const Vec3 tm(0.1, 0.2, 0.3);
+  const Vec4 tm(0.1, 0.2, 0.3, 0.0);
   for (auto _ : st) {
     in.loop.torque_controller().compute({in.s[3], in.s[4]}, cmd, th, tm, out);
     benchmark::DoNotOptimize(out);

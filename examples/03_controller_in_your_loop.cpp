@@ -22,7 +22,7 @@ int main() {
   Pose q{0, 0, 0};
   Velocity x2{0, 0};
   Vec4 theta_hat = Vec4::Zero();  // controller state, owned by the caller
-  Vec3 tau_m_hat = Vec3::Zero();
+  Vec4 tau_m_hat = Vec4::Zero();  // q entries used (the paper's 3)
   const double dt = 1e-3, sub = 1e-4;
   VelocityCommand cmd;
   TorqueOutput out;
