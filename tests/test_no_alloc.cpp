@@ -159,13 +159,15 @@ TEST(NoAlloc, CustomReferencesAllocateNothing) {
                                      load_scenario_file(data + "figure_eight_samples.yaml")};
   Scenario cusp = scenarios[2];
   cusp.reference.samples.file = data + "cusp_v.csv";  // build() fits it afresh
+  cusp.duration_s = 2.0;  // the file's end: samples that end in motion cannot be held past it
   scenarios.push_back(cusp);
-  // a run of 3650 s: the expression's heading table covers it, and t = 3700 s is sampled 50 s
-  // past the table's end (within the 60 s that sample() follows)
-  for (Scenario& sc : scenarios) sc.duration_s = 3650.0;
+  // the expression: a run of 3650 s, so that its heading table covers it, and t = 3700 s is
+  // sampled 50 s past the table's end (within the 60 s that sample() follows)
+  scenarios[0].duration_s = 3650.0;
   for (const Scenario& sc : scenarios) {
     const ClosedLoop loop(sc);
     for (double t : {0.5, 1.5, 12.0, 3700.0}) {
+      if (t > sc.duration_s && &sc != &scenarios[0]) continue;
       const std::size_t k = loop.reference().piece_at(t);
       ClosedLoop at = loop;
       at.set_piece(k);
