@@ -108,6 +108,9 @@ bad "sweep.json without keys" '^empty1/sweep.json: scenario: \(missing\): is req
 copy s2 badjson
 sed -i '3s/.*/  "seed": ,/' badjson/sweep.json
 bad "broken JSON" '^badjson/sweep.json:3:[0-9]+: sweep.json: \(not JSON\): is not valid JSON' s1 badjson
+copy s2 hugenum
+sed -i '3s/.*/  "seed": 0.8e41130831500088,/' hugenum/sweep.json
+bad "number out of double's range (found by fuzz_merge)" '^hugenum/sweep.json: sweep.json: \(not readable\): is not valid JSON: .*number overflow' s1 hugenum
 copy s2 nocsv
 rm nocsv/runs.csv
 bad "no runs.csv" '^merge: nocsv: has no runs.csv' s1 nocsv

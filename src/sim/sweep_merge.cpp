@@ -74,6 +74,10 @@ Shard read_json(const std::string& dir) {
     throw InvalidInput("sweep.json", text.empty() ? "(empty)" : "(not JSON)",
                        std::string("is not valid JSON: ") + e.what(),
                        where_at(s.json_path, text, e.byte > 0 ? e.byte - 1 : 0));
+  } catch (const json::exception& e) {
+    // a number out of double's range (0.8e41130831500088, found by fuzz_merge) and the like
+    throw InvalidInput("sweep.json", "(not readable)", std::string("is not valid JSON: ") + e.what(),
+                       SourceLocation{s.json_path, 0, 0});
   }
   const SourceLocation at{s.json_path, 0, 0};
   if (!s.j.is_object()) throw InvalidInput("sweep.json", s.j.dump(), "must be an object", at);
