@@ -65,7 +65,8 @@ if(TARGET nhtrack_cli)
     SKIP_RETURN_CODE 77)
   add_test(NAME reference_limits_cli
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reference_limits_cli_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(reference_limits_cli PROPERTIES TIMEOUT 120)
+  set_tests_properties(reference_limits_cli PROPERTIES TIMEOUT 120
+    ENVIRONMENT "NHTRACK_SANITIZED=$<BOOL:${NHTRACK_SANITIZE}>")
   add_test(NAME sweep_shards_merge_to_the_unsharded_result
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_shards_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(sweep_shards_merge_to_the_unsharded_result PROPERTIES TIMEOUT 600)

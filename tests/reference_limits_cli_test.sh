@@ -42,7 +42,10 @@ awk 'BEGIN { print "t_s,x_m,y_m"; for (i = 0; i < 200000; i++) printf "%.3f,%.9f
 printf 'name: t\nduration_s: 1\nreference: {type: samples, file: rows2e5.csv}\n%s\n' "$init" > rows2e5.yaml
 /usr/bin/time -f '%M' -o mem timeout 60 "$bin" validate rows2e5.yaml > out 2>&1 || fail "a 2e5-row samples file: $(cat out)"
 echo "2e5-row samples file: peak RSS $(tail -n 1 mem) kB"
-[ "$(tail -n 1 mem)" -lt 200000 ] || fail "a 2e5-row samples file took $(tail -n 1 mem) kB (limit 200000)"
+# the bound is for the Release build: ASan's shadow memory and quarantine tripled it (585 MB)
+if [ "${NHTRACK_SANITIZED:-0}" != 1 ]; then
+  [ "$(tail -n 1 mem)" -lt 200000 ] || fail "a 2e5-row samples file took $(tail -n 1 mem) kB (limit 200000)"
+fi
 # more than 1e6 rows: rejected at the first row past the limit, naming it
 awk 'BEGIN { print "t_s,x_m,y_m"; for (i = 0; i <= 1000000; i++) printf "%d,%d,0\n", i, i }' > rows1e6.csv
 printf 'name: t\nduration_s: 1\nreference: {type: samples, file: rows1e6.csv}\n%s\n' "$init" > rows1e6.yaml
