@@ -131,11 +131,12 @@ else()
   set_tests_properties(python_tests PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
-# a short libFuzzer run (fuzz/run_short.sh: build, then 25 s per target), only where clang is;
+# a short libFuzzer run (fuzz/run_short.sh: build, then a fixed seed and number of runs per
+# target, about 25 s each), only where clang is;
 # in the Release build only: the fuzz targets are their own ASan + UBSan build
 find_program(NHTRACK_CLANGXX_FUZZ clang++-14)
 if(NHTRACK_CLANGXX_FUZZ AND NOT NHTRACK_SANITIZE)
   add_test(NAME fuzz_short
-    COMMAND bash ${PROJECT_SOURCE_DIR}/fuzz/run_short.sh ${PROJECT_BINARY_DIR}/fuzz 25)
+    COMMAND bash ${PROJECT_SOURCE_DIR}/fuzz/run_short.sh ${PROJECT_BINARY_DIR}/fuzz 60)
   set_tests_properties(fuzz_short PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 endif()

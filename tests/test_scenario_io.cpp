@@ -59,6 +59,14 @@ TEST(ScenarioIo, MissingRequiredFields) {
   EXPECT_EQ(error_of("name: t\nduration_s: 3\nreference: {a_m: 3}\n"
                      "initial_state: {x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0, w_rad_per_s: 0}\n"),
             "s.yaml:3:12: reference.type: (missing): is required");
+  // a reference that is not a mapping (a subscript on a scalar threw yaml-cpp's BadSubscript
+  // past the loader; found by fuzz_scenario in CI)
+  const std::string state =
+      "initial_state: {x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0, w_rad_per_s: 0}\n";
+  EXPECT_EQ(error_of("duration_s: 3\nreference: circle\n" + state),
+            "s.yaml:2:12: reference: circle: must be a mapping with a type key");
+  EXPECT_EQ(error_of("duration_s: 3\nreference: [circle]\n" + state),
+            "s.yaml:2:12: reference: [circle]: must be a mapping with a type key");
 }
 
 TEST(ScenarioIo, NonFiniteAndOutOfRangeNumbers) {

@@ -284,8 +284,10 @@ void read_scenario(Reader& r, const YAML::Node& n, Scenario& sc, bool is_file) {
         r.map(n, "", kTopKeys, [](const std::string&, const YAML::Node&, const std::string&) {});
         r.fail(n, req, "(missing)", "is required");
       }
-    if (!n["reference"]["type"])
-      r.fail(n["reference"], "reference.type", "(missing)", "is required");
+    const YAML::Node ref = n["reference"];
+    if (!ref.IsMap())
+      r.fail(ref, "reference", node_text(ref), "must be a mapping with a type key");
+    if (!ref["type"]) r.fail(ref, "reference.type", "(missing)", "is required");
   }
   r.map(n, "", kTopKeys, [&](const std::string& k, const YAML::Node& v, const std::string& path) {
     if (k == "name") sc.name = r.text(v, path);
@@ -453,11 +455,16 @@ Scenario load(const YAML::Node& root, const std::string& source, std::span<const
   Scenario sc;
   sc.name = default_name;
   LocationMap where;
-  {
+  try {
     Reader r(source, false, where);
     read_scenario(r, root, sc, true);
+    apply_layer(sc, ov, where);
+  } catch (const YAML::Exception& e) {
+    // a yaml-cpp exception escaping the reader (a subscript on a scalar, a failed
+    // conversion) is a bug in the reader's checks; it still ends as bad input, with the place
+    throw InvalidInput("(scenario)", e.msg, "is not a valid scenario document",
+                       SourceLocation{source, e.mark.line + 1, e.mark.column + 1});
   }
-  apply_layer(sc, ov, where);
   try {
     sc.resolve_duration();
     sc.validate();
