@@ -5,7 +5,7 @@
 # (exact_hold). Output grid 1 s, so that each run is cheap. Prints Markdown rows; then the
 # tables of the robust options (scripts/make_field.py: the field profile side by side with the
 # faithful controller, noise seeds, field_park, latency margin, far starts, lowest rates).
-# usage: bash scripts/make_robustness.sh [NHTRACK_BINARY]
+# usage: bash scripts/make_robustness.sh [NHTRACK_BINARY [first]]   (first: only the first table)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${1:-build/nhtrack}
@@ -37,4 +37,4 @@ PY
     done
   done
 done
-/usr/bin/python3 scripts/make_field.py "$bin"
+[ "${2:-}" = first ] || /usr/bin/python3 scripts/make_field.py "$bin"

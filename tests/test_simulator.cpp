@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <regex>
 
 #include "nhtrack/core/error.hpp"
@@ -102,6 +103,65 @@ TEST(Integrators, LandsExactlyOnTheIntervalEnd) {
                          return true;
                        });
     EXPECT_NEAR(last, 1.2345, 1e-12);
+  }
+}
+
+// The step budget's projection (integrator.hpp): rk4 with h = 2^-10 s, so every time is exact.
+// After the first window of 100 000 steps (t = 100 001 h), N_used + (t_end - t) / h is compared
+// with max_steps; 290 s need 296 960 steps in all.
+TEST(Integrators, StepBudgetProjectsTheStepsLeft) {
+  IntegratorOptions o;
+  o.kind = IntegratorKind::kRk4;
+  o.step_s = 1.0 / 1024;
+  auto run = [&](long max_steps, double t_end) {
+    Linear sys;
+    S2 x = exact(0.0);
+    StepBudget budget(max_steps, t_end);
+    const IntervalOutcome r =
+        integrate_interval(o, sys, x, 0.0, t_end, budget, [](double, double, const S2&, auto&&) { return true; });
+    return std::make_pair(r, budget.used());
+  };
+  // fits exactly (296 960 <= 296 960): never stopped early
+  auto [fits, n_fits] = run(296'960, 290.0);
+  EXPECT_EQ(fits.kind, IntervalOutcome::kDone) << fits.message;
+  EXPECT_EQ(n_fits, 296'960);
+  // one step short: stopped at the first window's end, not at the budget
+  auto [short_by_one, n_short] = run(296'959, 290.0);
+  EXPECT_EQ(short_by_one.kind, IntervalOutcome::kFailed);
+  EXPECT_EQ(n_short, 100'001);
+  EXPECT_EQ(short_by_one.message,
+            "integrator.max_steps (296959) would be exceeded: at t = 97.6572265625 s the last 100000 "
+            "steps were 0.000977 s each, and the 192.343 s left need about 1.97e+05 more (stiff or "
+            "diverging dynamics)");
+  // without projection (t_end = inf) the same budget runs out at its end
+  StepBudget plain(296'959, std::numeric_limits<double>::infinity());
+  Linear sys;
+  S2 x = exact(0.0);
+  const IntervalOutcome r =
+      integrate_interval(o, sys, x, 0.0, 290.0, plain, [](double, double, const S2&, auto&&) { return true; });
+  EXPECT_EQ(r.kind, IntervalOutcome::kFailed);
+  EXPECT_EQ(r.message, "exceeded integrator.max_steps at t = 290 s");
+}
+
+// A loop that cannot finish stops within a few windows, on the continuous simulator and on the
+// sampled-data loop (it used to take 20 million steps, 30 s of CPU for figure_eight at 10 Hz).
+TEST(Simulator, ARunThatCannotFinishStopsEarly) {
+  Scenario fe = test::builtin("figure_eight");
+  fe.control.rate_hz = 10;
+  fe.control.estimator_update = EstimatorUpdate::kEuler;
+  Scenario huge = test::builtin("circle");
+  huge.disturbance.amplitude = 1e9;
+  huge.integrator.max_steps = 1'000'000;  // the same early stop, sooner
+  for (const Scenario* sc : {&fe, &huge}) {
+    const SimResult r = simulate(*sc, {false});
+    EXPECT_EQ(r.summary.status, Status::kStepLimit) << sc->name;
+    EXPECT_NE(r.summary.message.find("integrator.max_steps (" +
+                                     std::to_string(sc->integrator.max_steps) +
+                                     ") would be exceeded: at t = "),
+              std::string::npos)
+        << r.summary.message;
+    EXPECT_LE(r.summary.integrator.steps, 10 * StepBudget::kWindow) << sc->name;
+    EXPECT_LT(r.summary.t_end, sc->duration_s) << sc->name;
   }
 }
 

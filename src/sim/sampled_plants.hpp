@@ -94,7 +94,7 @@ class IdealPlant {
       const Pose dq = pose_rate({s[0], s[1], s[2]}, {s[3], s[4]});
       ds = {dq.x, dq.y, dq.theta, a(0), a(1)};
     };
-    const auto r = integrate_interval(integ_, sys, x_, t0, t1, integ_.max_steps - steps_,
+    const auto r = integrate_interval(integ_, sys, x_, t0, t1, budget_,
                                       [](double, double, const auto&, auto&&) { return true; });
     return finish(r, err);
   }
@@ -117,7 +117,7 @@ class IdealPlant {
       ds = {dq.x, dq.y, dq.theta, a(0), a(1), s[3],
             tc > 0.0 ? (cmd.right_n_m - s[6]) / tc : 0.0, tc > 0.0 ? (cmd.left_n_m - s[7]) / tc : 0.0};
     };
-    const auto r = integrate_interval(integ_, sys, xs_, t0, t1, integ_.max_steps - steps_,
+    const auto r = integrate_interval(integ_, sys, xs_, t0, t1, budget_,
                                       [](double, double, const auto&, auto&&) { return true; });
     return finish(r, err);
   }
@@ -175,6 +175,8 @@ class IdealPlant {
   double theta0_ = 0.0;
   long rhs_evals_ = 0;
   long steps_ = 0;
+  // the integrator's accepted steps against integrator.max_steps, projected to the run's end
+  StepBudget budget_{integ_.max_steps, sc_.duration_s};
 };
 
 #ifdef NHTRACK_HAVE_MUJOCO

@@ -195,9 +195,8 @@ class Run {
       cache_s_ = s;
       cache_valid_ = true;
     };
-    const long budget = integ_.max_steps - steps_;
     const IntervalOutcome r = integrate_interval(
-        integ_, sys, x, ta, tb, budget,
+        integ_, sys, x, ta, tb, budget_,
         [&](double t_old, double t_new, const State& xn, auto&& at) {
           // the step end first: the dense output (dop853) evaluates inside the step after it
           const Observation end = observe(xn, t_new);
@@ -228,6 +227,8 @@ class Run {
   long gi_ = 0;
   double tol_ = 0.0;
   long steps_ = 0;
+  // accepted steps against integrator.max_steps, projected to the run's end (integrator.hpp)
+  StepBudget budget_{integ_.max_steps, sc_.duration_s};
   long rhs_evals_ = 0;
   long dense_evals_ = 0;
   Status status_ = Status::kOk;

@@ -14,6 +14,17 @@
 //           land on tb. A state between step ends is an extra RK4 step of the remaining
 //           length from the previous step end (the main trajectory is unchanged).
 //
+// The step budget (StepBudget). A run may take at most integrator.max_steps accepted steps
+// in all (N_max). So that a run which cannot finish within them stops early instead of
+// grinding to N_max (a stiff or diverging loop, e.g. a huge disturbance), the budget also
+// projects: after every window of W = 100 000 accepted steps that advanced the time by
+// dt_W [s], the steps still needed at that window's rate are
+//   N_rest = (t_end - t) W / dt_W
+// and when N_used + N_rest > N_max the run stops at t, with status step_limit and a message
+// naming the window's mean step dt_W / W [s]. A run that would finish within the budget at
+// its current rate is never stopped early; a fixed-step rk4 run that needs more than N_max
+// steps stops after its first window.
+//
 // After every accepted step, observer(t_old, t_new, x_new, at) is called, where
 // at(t, out) gives the state at any t in [t_old, t_new]. Returning false stops.
 // norm_size > 0: dop853's error norm counts only the first norm_size entries (the rest are
@@ -23,14 +34,59 @@
 #include <algorithm>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
+#include <cstdio>
 #include <exception>
+#include <limits>
 #include <string>
+#include <utility>
 
 #include "nhtrack/core/error.hpp"
 #include "nhtrack/sim/dop853.hpp"
 #include "nhtrack/sim/scenario.hpp"
 
 namespace nhtrack {
+
+// A run's accepted-step budget, shared by the intervals it integrates (see the header).
+class StepBudget {
+ public:
+  static constexpr long kWindow = 100'000;
+  // t_end = +inf: the budget only counts (no projection)
+  StepBudget(long max_steps, double t_end) : max_steps_(max_steps), t_end_(t_end) {}
+  long used() const { return used_; }
+  long max_steps() const { return max_steps_; }
+  // One more accepted step ending at t; false (and `message` set) when the run must stop.
+  bool step(double t, std::string& message) {
+    if (window_steps_ == 0) window_t0_ = t;  // the window's first step end
+    ++used_;
+    if (used_ > max_steps_) {
+      message = "exceeded integrator.max_steps at t = " + format_number(t) + " s";
+      return false;
+    }
+    if (++window_steps_ <= kWindow) return true;
+    const double dt = t - window_t0_;
+    const double rest = std::isfinite(t_end_) && t < t_end_
+                            ? (t_end_ - t) * static_cast<double>(kWindow) / std::max(dt, 1e-300)
+                            : 0.0;
+    window_steps_ = 0;
+    if (static_cast<double>(used_) + rest <= static_cast<double>(max_steps_)) return true;
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "integrator.max_steps (%ld) would be exceeded: at t = %s s the last %ld steps "
+                  "were %.3g s each, and the %.6g s left need about %.3g more (stiff or "
+                  "diverging dynamics)",
+                  max_steps_, format_number(t).c_str(), kWindow, dt / static_cast<double>(kWindow),
+                  t_end_ - t, rest);
+    message = buf;
+    return false;
+  }
+
+ private:
+  long max_steps_;
+  double t_end_;
+  long used_ = 0;
+  long window_steps_ = 0;
+  double window_t0_ = 0.0;
+};
 
 struct IntervalOutcome {
   enum Kind { kDone, kStopped, kFailed } kind = kDone;
@@ -41,7 +97,7 @@ struct IntervalOutcome {
 
 template <class StateT, class Sys, class Observer>
 IntervalOutcome integrate_interval(const IntegratorOptions& opt, Sys& sys, StateT& x, double ta,
-                                   double tb, long step_budget, Observer&& observer,
+                                   double tb, StepBudget& budget, Observer&& observer,
                                    std::size_t norm_size = 0) {
   namespace odeint = boost::numeric::odeint;
   IntervalOutcome out;
@@ -61,10 +117,8 @@ IntervalOutcome integrate_interval(const IntegratorOptions& opt, Sys& sys, State
       while (t < tb) {
         const auto [t_old, t_new] = st.do_step(system);
         t = t_new;
-        if (++out.steps > step_budget) {
-          out.message = "exceeded integrator.max_steps at t = " + format_number(t) + " s";
-          return finish(IntervalOutcome::kFailed);
-        }
+        ++out.steps;
+        if (!budget.step(t, out.message)) return finish(IntervalOutcome::kFailed);
         auto at = [&](double tg, StateT& xg) {
           st.prepare_dense(system);
           st.calc_state(tg, xg);
@@ -98,9 +152,9 @@ IntervalOutcome integrate_interval(const IntegratorOptions& opt, Sys& sys, State
           return out;
         }
         t = t_new;
-        if (++out.steps > step_budget) {
+        ++out.steps;
+        if (!budget.step(t, out.message)) {
           out.kind = IntervalOutcome::kFailed;
-          out.message = "exceeded integrator.max_steps at t = " + format_number(t) + " s";
           return out;
         }
         auto at = [&dense](double tg, StateT& xg) { dense.calc_state(tg, xg); };
@@ -129,9 +183,9 @@ IntervalOutcome integrate_interval(const IntegratorOptions& opt, Sys& sys, State
     const double t_old = t;
     rk.do_step(system, x, t, t_next - t);
     t = t_next;
-    if (++out.steps > step_budget) {
+    ++out.steps;
+    if (!budget.step(t, out.message)) {
       out.kind = IntervalOutcome::kFailed;
-      out.message = "exceeded integrator.max_steps at t = " + format_number(t) + " s";
       return out;
     }
     auto at = [&](double tg, StateT& xg) {
@@ -144,6 +198,15 @@ IntervalOutcome integrate_interval(const IntegratorOptions& opt, Sys& sys, State
     }
   }
   return out;
+}
+
+// The same with a budget of step_budget accepted steps and no projection.
+template <class StateT, class Sys, class Observer>
+IntervalOutcome integrate_interval(const IntegratorOptions& opt, Sys& sys, StateT& x, double ta,
+                                   double tb, long step_budget, Observer&& observer,
+                                   std::size_t norm_size = 0) {
+  StepBudget budget(step_budget, std::numeric_limits<double>::infinity());
+  return integrate_interval(opt, sys, x, ta, tb, budget, std::forward<Observer>(observer), norm_size);
 }
 
 }  // namespace nhtrack
