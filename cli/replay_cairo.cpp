@@ -492,8 +492,12 @@ ReplayFrames::ReplayFrames(const ReplayRun& run, int width_px, int height_px) : 
   const double clip = p99 > 0 && peak > 3 * p99 ? 1.2 * p99 : 0;
   S tq = both(tr.tau_right_n_m, &m.run.ideal.tau_right_n_m), tl = both(tr.tau_left_n_m, &m.run.ideal.tau_left_n_m);
   tq.insert(tq.end(), tl.begin(), tl.end());
-  m.make_panel(c, 2, std::string("τ_r solid, τ_l dashed [N m]") + (clip > 0 ? "; clipped ±" + num(clip) : ""), tq,
-               false, {}, clip);
+  // the run's peak (summary.json, every integration step) can lie between two trace samples
+  const bool hidden_peak = m.run.peak_abs_wheel_torque_n_m > peak * (1 + 1e-3);
+  m.make_panel(c, 2,
+               std::string("τ_r solid, τ_l dashed [N m]") + (clip > 0 ? "; clipped ±" + num(clip) : "") +
+                   (hidden_peak ? "; run peak " + num(m.run.peak_abs_wheel_torque_n_m) + " between samples" : ""),
+               tq, false, {}, clip);
   S es = both(tr.m_hat_kg, &m.run.ideal.m_hat_kg), ei = both(tr.i_hat_kg_m2, &m.run.ideal.i_hat_kg_m2);
   es.insert(es.end(), ei.begin(), ei.end());
   m.make_panel(c, 3, "M̂ [kg] solid, Î [kg m²] dashed; dotted: plant", es, false,

@@ -1,5 +1,6 @@
 #include "replay_data.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -171,6 +172,8 @@ void read_summary_json(const std::string& text, const std::string& sname, Replay
   run.plant_type = str("plant.type");
   run.t_end_s = num("t_end");
   run.position_tolerance_m = num("convergence.position_tolerance_m");
+  run.peak_abs_wheel_torque_n_m =
+      std::max(num("peak_abs_wheel_torque.right"), num("peak_abs_wheel_torque.left"));
   run.true_mass_kg = num("plant.effective_mass_kg");
   run.true_inertia_kg_m2 = num("plant.effective_yaw_inertia_kg_m2");
   run.wheel_radius_m = positive("plant.wheel_radius_m");
@@ -183,7 +186,7 @@ void read_summary_json(const std::string& text, const std::string& sname, Replay
   else if (run.outcome == "diverged") s.outcome = Outcome::kDiverged;
   else if (run.outcome == "collided") s.outcome = Outcome::kCollided;
   else
-    throw InvalidInput("outcome", run.outcome, "must be converged, not_converged or diverged",
+    throw InvalidInput("outcome", run.outcome, "must be converged, not_converged, diverged or collided",
                        {sname, 0, 0});
   s.message = str("message");
   s.t_end = run.t_end_s;

@@ -8,7 +8,8 @@
 //   header has all three (a run with sensing on, or an own loop's write_run), the pose the
 //   controller believed x_believed_m, y_believed_m, theta_believed_rad.
 // Fields read from summary.json: scenario, outcome, message, t_end, final_error.theta_e,
-// convergence.{final_position_error_m, position_tolerance_m}, plant.{type,
+// convergence.{final_position_error_m, position_tolerance_m}, peak_abs_wheel_torque.{right,
+// left}, plant.{type,
 // effective_mass_kg, effective_yaw_inertia_kg_m2, wheel_radius_m, half_track_m}, warnings.
 // A missing or malformed one is bad input (InvalidInput "FILE:LINE:COL: FIELD: VALUE: rule");
 // nothing is defaulted.
@@ -44,6 +45,9 @@ struct ReplayRun {
   std::string plant_type;             // ideal, mujoco
   double t_end_s = 0.0;
   double position_tolerance_m = 0.0;  // the goal's
+  // the run's peak |wheel torque| over every integration step (summary.json
+  // peak_abs_wheel_torque); the trace's samples may miss it
+  double peak_abs_wheel_torque_n_m = 0.0;
   double true_mass_kg = 0.0;          // the plant's effective M and I (dashed in the plots)
   double true_inertia_kg_m2 = 0.0;
   double wheel_radius_m = 0.0;        // r, footprint

@@ -284,6 +284,7 @@ function panel(id, title, series, opt) {
     g.stroke();
   });
   g.restore();
+  v.c.setAttribute('data-note', opt.note || '');
   if (opt.note) { g.fillStyle = 'rgba(255,255,255,0.8)'; g.fillRect(L + 1, Tp + 1, g.measureText(opt.note).width + 6, 15); g.fillStyle = '#a33'; g.fillText(opt.note, L + 4, Tp + 12); }
   return P;
 }
@@ -296,9 +297,14 @@ panels.push(panel('panel-heading', 'heading error θ_e [rad], wrapped to (−π,
 const ta = sortedAbs('tr').concat(sortedAbs('tl')).sort(function (p, q) { return p - q; });
 const p99 = ta[Math.floor(0.99 * (ta.length - 1))], peak = ta[ta.length - 1];
 const clip = (p99 > 0 && peak > 3 * p99) ? 1.2 * p99 : 0;
+// the run's peak (summary.json, every integration step) can lie between two trace samples
+const runPeak = Math.max.apply(null, runs.map(function (r) { return r.peak; }));
+const notes = [];
+if (clip) notes.push('clipped at ±' + fmtv(clip) + '; peak on the trace ' + fmtv(peak));
+if (runPeak > peak * (1 + 1e-3)) notes.push('run peak ' + fmtv(runPeak) + ' N m, between trace samples (summary.json)');
 panels.push(panel('panel-torque', 'wheel torques [N m]: τ_r solid, τ_l dashed',
   S('tr').concat(bodies.map(function (b) { return {b: b, key: 'tl', colour: b.colour, dash: [6, 3]}; })),
-  {clip: clip, note: clip ? 'clipped at ±' + fmtv(clip) + '; peak ' + fmtv(peak) : ''}));
+  {clip: clip, note: notes.join('; ')}));
 const trueLines = [];
 runs.forEach(function (r) { trueLines.push({v: r.M, colour: '#444'}, {v: r.I, colour: '#444'}); });
 panels.push(panel('panel-estimates', 'M̂ [kg] solid, Î [kg m²] dashed; dotted: plant', S('M').concat(bodies.map(function (b) {

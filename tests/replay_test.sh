@@ -168,6 +168,20 @@ if [ "$part" = browser ]; then
   browse late.dom late.log --dump-dom "file://$work/par/replay.html?t=99"
   grep -q 'data-t="40"' late.dom && grep -q '?t=99 is outside \[0, 40\] s; showing t = 40 s.' late.dom || fail "?t=99 not clamped with a note"
 
+  # the torque panel: a coarse trace (0.5 s) misses the run's peak (6.07 N m against 5.15 on the
+  # samples), and the panel says the summary's peak; on the 10 ms grid it holds it, and no note
+  for g in 0.5 0.01; do
+    "$bin" run circle --set duration_s=3 --set output_dt_s=$g --out "pk$g" --no-figure > /dev/null || fail "circle at output_dt_s=$g"
+    browse "pk$g.dom" "pk$g.log" --dump-dom "file://$work/pk$g/replay.html?t=1"
+    console_clean "pk$g.log" "replay.html at output_dt_s=$g"
+  done
+  want=$($py -c "import json; p = json.load(open('pk0.5/summary.json'))['peak_abs_wheel_torque']; print('%.4g' % max(p.values()))")
+  note=$(grep -o '<canvas [^>]*id="panel-torque"[^>]*>' pk0.5.dom | grep -o 'data-note="[^"]*"')
+  [ "$note" = "data-note=\"run peak $want N m, between trace samples (summary.json)\"" ] ||
+    fail "torque panel of a coarse trace: $note (want the run peak $want N m)"
+  note=$(grep -o '<canvas [^>]*id="panel-torque"[^>]*>' pk0.01.dom | grep -o 'data-note="[^"]*"')
+  [ "$note" = 'data-note=""' ] || fail "torque panel of a 10 ms trace has a note: $note"
+
   browse sw.dom sw.log --dump-dom "file://$work/sw/report.html"
   console_clean sw.log report.html
   grep -q '<table id="percentiles">' sw.dom || fail "report: no percentile table"
