@@ -78,8 +78,12 @@ int cmd_run(const RunArgs& a) {
   // physics runs are shown beside the ideal model under the same controller and rate
   std::string ideal_csv;
   if (sc.plant.kind == PlantKind::kMujoco) {
+    // the ideal model of the MJCF: its effective M and I (the scenario's robot block may
+    // describe another robot; r and R must already match the model)
     Scenario ideal = sc;
     ideal.plant.kind = PlantKind::kIdeal;
+    ideal.robot.mass_kg = s.plant.effective_mass_kg;
+    ideal.robot.yaw_inertia_kg_m2 = s.plant.effective_yaw_inertia_kg_m2;
     ideal.actuator_limits.wheel_torque_n_m = s.plant.torque_limit_n_m;  // the model's limits too
     const SimResult ir = simulate(ideal);
     files.write("summary_ideal.json", summary_json(ir.summary));
@@ -108,8 +112,12 @@ int cmd_run(const RunArgs& a) {
       rr.track = read_trace_csv(csv_tmp, out + "/trace.csv");
       if (!ideal_csv.empty()) rr.ideal = read_trace_csv(ideal_csv, out + "/trace_ideal.csv");
       const std::string title =
-          sc.name + (ideal_csv.empty() ? "" : " on MuJoCo at " + fmt(sc.control.rate_hz, 5) +
-                                                  " Hz, with the ideal model as a ghost");
+          sc.name + (ideal_csv.empty()
+                         ? ""
+                         : " on MuJoCo at " + fmt(sc.control.rate_hz, 5) +
+                               " Hz, with the ideal model (the MJCF's effective M = " +
+                               fmt(s.plant.effective_mass_kg, 4) + " kg, I = " +
+                               fmt(s.plant.effective_yaw_inertia_kg_m2, 4) + " kg m²) as a ghost");
       files.write("replay.html", replay_html({rr}, ReplayKind::kRun, title));
     } catch (const InvalidInput& e) {  // the run's own files: not the user's input
       std::cerr << "nhtrack: warning: replay failed: " << e.what() << "\n";

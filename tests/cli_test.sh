@@ -150,6 +150,18 @@ grep -q '^plant.model: broken.xml: MuJoCo could not load the model: ' mjbad.err 
 grep -q 'using 1000 Hz' mj.err || fail "no note about the default rate"
 [ -s mj/trace_ideal.csv ] && [ -s mj/figure.png ] || fail "mujoco run lacks the ideal overlay or figure"
 grep -q '"type": "mujoco"' mj/summary.json || fail "summary lacks the plant"
+# the ideal-model ghost of an MJCF is that model's effective M and I (the tug: 25.4 kg,
+# 1.304 kg m^2), not the scenario's 10 kg robot block
+"$bin" run circle --plant mujoco:"$src/models/tug.xml" --set plant.chassis_body=tug_base --set plant.right_actuator=tug_drive_right --set plant.left_actuator=tug_drive_left --set control.rate_hz=1000 --set duration_s=1 --out mjtug --no-figure > /dev/null 2>&1 || fail "tug run"
+/usr/bin/python3 - mjtug <<'EOF' || fail "the tug's ideal ghost is not the tug's effective M and I"
+import json, sys
+m = json.load(open(sys.argv[1] + "/summary.json"))["plant"]
+g = json.load(open(sys.argv[1] + "/summary_ideal.json"))["plant"]
+print("tug", m["effective_mass_kg"], m["effective_yaw_inertia_kg_m2"], "ghost", g["effective_mass_kg"], g["effective_yaw_inertia_kg_m2"])
+assert abs(m["effective_mass_kg"] - 25.4) < 1e-6 and abs(m["effective_yaw_inertia_kg_m2"] - 1.3041666667) < 1e-6
+assert g["effective_mass_kg"] == m["effective_mass_kg"] and g["effective_yaw_inertia_kg_m2"] == m["effective_yaw_inertia_kg_m2"]
+EOF
+grep -q "the MJCF's effective M = 25.4 kg, I = 1.304 kg m²" mjtug/replay.html || fail "the tug replay's title does not name the ghost's M and I"
 
 # --- outcome, warnings and --strict ------------------------------------------------------
 "$bin" run parallel --out par --no-figure > par.out; rc=$?
