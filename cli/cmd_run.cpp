@@ -89,15 +89,15 @@ int cmd_run(const RunArgs& a) {
     files.write("summary_ideal.json", summary_json(ir.summary));
     ideal_csv = files.temp_path("trace_ideal.csv");
     std::ofstream f(ideal_csv, std::ios::binary);
-    f << trace_csv(ir.trace, np, ir.summary.sensed, ir.summary.wheel_friction,
-                   ir.summary.internal_model_size);
+    write_trace_csv(f, ir.trace, np, ir.summary.sensed, ir.summary.wheel_friction,
+                    ir.summary.internal_model_size);
     if (!f) throw InvalidInput("--out", out, "cannot write trace_ideal.csv");
   }
   const std::string csv_tmp = files.temp_path("trace.csv");
   {
     std::ofstream f(csv_tmp, std::ios::binary);
-    f << trace_csv(res.trace, np, res.summary.sensed, res.summary.wheel_friction,
-                   res.summary.internal_model_size);
+    write_trace_csv(f, res.trace, np, res.summary.sensed, res.summary.wheel_friction,
+                    res.summary.internal_model_size);
     if (!f) throw InvalidInput("--out", out, "cannot write trace.csv");
   }
   // replay.html: read back from the staged files, as animate and compare read a run directory

@@ -403,8 +403,21 @@ TEST(Simulator, RejectsRunsTooLargeToRecord) {
   } catch (const InvalidInput& e) {
     EXPECT_STREQ(e.what(),
                  "output_dt_s: 0.01: gives 1e+14 output points over duration_s = 1e+12 s; at most "
-                 "1e8 are allowed");
+                 "1e6 are allowed (output_dt_s >= 1e+06 s for this duration)");
   }
+  // the property test's case: 1e6 s at the default 10 ms would be 1e8 rows (2.7 GB of
+  // reference.csv, or bad_alloc under a 1 GB limit); exactly 1e6 points are accepted
+  sc.duration_s = 1e6;
+  try {
+    sc.validate();
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(),
+                 "output_dt_s: 0.01: gives 1e+08 output points over duration_s = 1e+06 s; at most "
+                 "1e6 are allowed (output_dt_s >= 1 s for this duration)");
+  }
+  sc.output_dt_s = 1.0;
+  EXPECT_NO_THROW(sc.validate());
 }
 
 TEST(Simulator, SummaryStatisticsMatchTheTrace) {

@@ -41,13 +41,15 @@ void trace_row_values(const TraceRow& r, int np, double* out, int q) {
   *o = r.saturated ? 1.0 : 0.0;
 }
 
-std::string trace_csv(const Trace& rows, int np, bool with_believed, bool wheel_friction, int q) {
+void write_trace_csv(std::ostream& os, const Trace& rows, int np, bool with_believed,
+                     bool wheel_friction, int q) {
   std::string out = trace_csv_header(np, wheel_friction, q);
   if (with_believed) {
     out.pop_back();
     out += ",x_believed_m,y_believed_m,theta_believed_rad\n";
   }
-  out.reserve(out.size() + rows.size() * 400);
+  constexpr std::size_t kChunk = 1 << 16;
+  out.reserve(kChunk + 1024);
   const int n = trace_column_count(np, q);
   double v[trace_column_count(4, 4)];
   for (const TraceRow& r : rows) {
@@ -64,8 +66,18 @@ std::string trace_csv(const Trace& rows, int np, bool with_believed, bool wheel_
       }
     }
     out += '\n';
+    if (out.size() >= kChunk) {
+      os.write(out.data(), static_cast<std::streamsize>(out.size()));
+      out.clear();
+    }
   }
-  return out;
+  os.write(out.data(), static_cast<std::streamsize>(out.size()));
+}
+
+std::string trace_csv(const Trace& rows, int np, bool with_believed, bool wheel_friction, int q) {
+  std::ostringstream os;
+  write_trace_csv(os, rows, np, with_believed, wheel_friction, q);
+  return std::move(os).str();
 }
 
 std::string summary_json(const Summary& s) {

@@ -234,11 +234,14 @@ void Scenario::validate() const {
                              format_number(c.duration_s()) + " s",
                          SourceLocation{c.spec().file, line, 1});
   }
-  if (duration_s / output_dt_s > 1e8)
+  // the trace is held in memory: 1e6 rows are about 0.7 GB with the replay, within the 1 GB
+  // that any input may take (docs/scenarios.md, Limits)
+  if (duration_s / output_dt_s > kMaxOutputPoints)
     throw InvalidInput("output_dt_s", format_number(output_dt_s),
                        "gives " + format_number(std::floor(duration_s / output_dt_s)) +
                            " output points over duration_s = " + format_number(duration_s) +
-                           " s; at most 1e8 are allowed");
+                           " s; at most 1e6 are allowed (output_dt_s >= " +
+                           format_number(duration_s / kMaxOutputPoints) + " s for this duration)");
   if (control.rate_hz > 0.0 && duration_s * control.rate_hz > 1e10)
     throw InvalidInput("duration_s", format_number(duration_s),
                        "needs more than 1e10 control samples at " + format_number(control.rate_hz) +

@@ -5,6 +5,7 @@
 // partial or overwritten output behind.
 #pragma once
 
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,10 @@ std::string trace_csv_header(int num_params, bool with_wheel_friction = false,
 // (x_believed_m, y_believed_m, theta_believed_rad), for runs whose sensing is not truth
 std::string trace_csv(const Trace& rows, int num_params, bool with_believed = false,
                       bool with_wheel_friction = false, int internal_model_size = 3);
+// The same text written to os in chunks of about 64 kB (a long trace's text is never held
+// whole in memory). The caller checks os.
+void write_trace_csv(std::ostream& os, const Trace& rows, int num_params, bool with_believed = false,
+                     bool with_wheel_friction = false, int internal_model_size = 3);
 // The values of one trace.csv row, in the header's order (theta_e wrapped to (-pi, pi],
 // saturated as 1 or 0); out must hold trace_column_count(num_params, q) values.
 constexpr int trace_column_count(int num_params, int internal_model_size = 3) {

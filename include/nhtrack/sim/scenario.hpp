@@ -221,6 +221,11 @@ struct InitialState {
   double x_m = 0.0, y_m = 0.0, theta_rad = 0.0, v_m_per_s = 0.0, w_rad_per_s = 0.0;
 };
 
+// The most output-grid points a run may have (duration_s / output_dt_s): the trace and the
+// replay read back from its CSV are held in memory: a 7200 s circle (720 000 points) peaks
+// at 492 MB, so about 0.7 GB at this limit.
+constexpr double kMaxOutputPoints = 1e6;
+
 struct Scenario {
   std::string name = "unnamed";
   RobotParams robot;
@@ -238,7 +243,7 @@ struct Scenario {
   bool duration_auto = false;
   static constexpr double kAutoSettleS = 18.0;
   IntegratorOptions integrator;
-  double output_dt_s = 0.01;
+  double output_dt_s = 0.01;  // at most kMaxOutputPoints grid points over duration_s
   ControlOptions control;
   ActuatorLimits actuator_limits;
   PlantSpec plant;
