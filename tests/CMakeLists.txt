@@ -77,10 +77,14 @@ if(TARGET nhtrack_cli)
   add_test(NAME sweep_png_plots_what_the_outcome_was_judged_on
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_report_test.sh $<TARGET_FILE:nhtrack_cli>)
   set_tests_properties(sweep_png_plots_what_the_outcome_was_judged_on PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
-  # tests/property_test.sh (any input ends with exit 0 or 2 within 10 s of CPU and 1 GB, nothing
-  # written on exit 2) is not registered yet: it still finds inputs that break the bounds
-  # (issue 19: an OMPL assertion for initial_state.theta_rad=1e308, runs that grind toward
-  # max_steps for disturbance.offset=1e9); run it by hand: bash tests/property_test.sh BIN . N SEED
+  # any input ends with exit 0, 2 (nothing written) or 3 (a run's partial trace) within 10 s of
+  # CPU and 1 GB: 300 seeded mutations (tests/property_test.sh; more by hand: BIN . N SEED). The
+  # bounds are the Release build's; the ASan build runs 5-10x slower and reserves terabytes
+  if(NOT NHTRACK_SANITIZE)
+    add_test(NAME any_input_ends_within_the_bounds
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/property_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR} 300 1)
+    set_tests_properties(any_input_ends_within_the_bounds PROPERTIES TIMEOUT 900)
+  endif()
   # the Slurm job array on a one-node Slurm started by the test (exit 77 = skipped without Slurm)
   add_test(NAME sweep_slurm_array_on_a_local_slurm
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})

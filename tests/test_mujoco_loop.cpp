@@ -8,6 +8,7 @@
 
 #include "nhtrack/core/error.hpp"
 #include "nhtrack/io/scenario_io.hpp"
+#include "nhtrack/sim/collision.hpp"
 #include "nhtrack/sim/simulator.hpp"
 #include "test_util.hpp"
 
@@ -126,4 +127,40 @@ TEST(MujocoLoop, AnyRateFrom10HzTo10kHzRuns) {
     EXPECT_NEAR(n, std::round(n), 1e-6) << rate;  // whole physics steps per period
     EXPECT_LE(s.plant.timestep_s, 0.001 + 1e-15) << rate;
   }
+}
+
+// A reference that drives through an obstacle is collided on MuJoCo too (issue 18), judged on
+// the true pose: a straight line at 0.5 m/s along x into a box whose near face is at x = 2 m.
+// The contact time is not assumed from the ideal model (3.6 s there): at the reported time,
+// the footprint placed at the trace's pose (interpolated between its 10 ms rows) reaches the
+// face, to the 1 mm the robot moves in 2 ms.
+TEST(MujocoLoop, LineIntoABoxIsCollidedWhereTheFootprintReachesIt) {
+  const Scenario sc = on_mujoco(
+      "line", {{"reference", "{type: line, x0_m: 0, y0_m: 0, heading_rad: 0, speed_m_per_s: 0.5}"},
+               {"initial_state", "{x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0.5, w_rad_per_s: 0}"},
+               {"disturbance.enabled", "false"},
+               {"duration_s", "6"},
+               {"obstacles", "[{center: [2.5, 0], size: [1, 1], yaw_rad: 0}]"}});
+  const SimResult r = simulate(sc);
+  const Summary& s = r.summary;
+  ASSERT_EQ(s.outcome, Outcome::kCollided) << s.message;
+  EXPECT_EQ(s.plant.type, "mujoco");
+  EXPECT_EQ(s.collided_with, 0);
+  EXPECT_EQ(s.min_clearance_m, 0.0);
+  ASSERT_GT(s.collided_at_s, 3.0);
+  ASSERT_LT(s.collided_at_s, 4.5);
+  // the trace's pose at collided_at_s
+  std::size_t k = 1;
+  while (k + 1 < r.trace.size() && r.trace[k].t < s.collided_at_s) ++k;
+  const TraceRow& a = r.trace[k - 1];
+  const TraceRow& b = r.trace[k];
+  const double u = (s.collided_at_s - a.t) / (b.t - a.t);
+  const Pose q{a.pose.x + u * (b.pose.x - a.pose.x), a.pose.y + u * (b.pose.y - a.pose.y),
+               a.pose.theta + u * (b.pose.theta - a.pose.theta)};
+  double front = -1e9;
+  for (const Point2& p : place(sc.footprint_polygon(), q)) front = std::max(front, p[0]);
+  EXPECT_NEAR(front, 2.0, 1e-3) << "t = " << s.collided_at_s << " s, pose " << q.x << ", " << q.y
+                                << ", " << q.theta;
+  EXPECT_EQ(outcome_line(s).rfind("line: collided: the footprint met obstacles[0] at t = ", 0), 0u)
+      << outcome_line(s);
 }
