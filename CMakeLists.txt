@@ -146,10 +146,21 @@ if(NHTRACK_SANITIZE AND NOT NHTRACK_BUILD_PYTHON STREQUAL "OFF")
   endif()
   list(JOIN NHTRACK_SANITIZER_PRELOAD ":" NHTRACK_SANITIZER_PRELOAD)
 endif()
-if(NHTRACK_SANITIZE AND NHTRACK_BUILD_PYTHON STREQUAL "AUTO")
-  # not yet by default: the module's tests have not been run under the preloaded runtimes
-  set(NHTRACK_PYTHON_WHY "not built by default with NHTRACK_SANITIZE=ON (NHTRACK_BUILD_PYTHON=ON builds it; its tests then run with ${NHTRACK_SANITIZER_PRELOAD} preloaded into python3)")
-  message(STATUS "nhtrack: Python module ${NHTRACK_PYTHON_WHY}")
+# what every Python test and example runs with under the sanitizers (the uninstrumented
+# python3 loads the runtimes first; no leak check: CPython itself leaves its interned objects
+# and module state allocated at exit)
+set(NHTRACK_PY_SANITIZER_ENV "")
+if(NHTRACK_SANITIZE AND NHTRACK_SANITIZER_PRELOAD)
+  set(NHTRACK_PY_SANITIZER_ENV "LD_PRELOAD=${NHTRACK_SANITIZER_PRELOAD}"
+    "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1" "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+endif()
+if(NHTRACK_SANITIZE AND NOT NHTRACK_SANITIZER_PRELOAD AND NOT NHTRACK_BUILD_PYTHON STREQUAL "OFF")
+  # an instrumented module cannot load into python3 without the runtimes preloaded
+  set(NHTRACK_PYTHON_WHY "with NHTRACK_SANITIZE=ON it needs the compiler's libasan.so and libubsan.so (${CMAKE_CXX_COMPILER} -print-file-name=) to preload into python3; they were not found")
+  if(NHTRACK_BUILD_PYTHON STREQUAL "ON")
+    message(FATAL_ERROR "NHTRACK_BUILD_PYTHON=ON: the Python module ${NHTRACK_PYTHON_WHY}")
+  endif()
+  message(STATUS "nhtrack: Python module not built: ${NHTRACK_PYTHON_WHY}")
 elseif(NOT NHTRACK_BUILD_PYTHON STREQUAL "OFF")
   if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
     set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for the nhtrack module and its tests")

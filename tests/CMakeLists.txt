@@ -111,14 +111,8 @@ if(NHTRACK_PYTHON)
   if(TARGET nhtrack_cli)
     list(APPEND NHTRACK_PYTEST_ENV "NHTRACK_CLI=$<TARGET_FILE:nhtrack_cli>")
   endif()
-  set(NHTRACK_PY_SANITIZER_ENV "")
-  if(NHTRACK_SANITIZE AND NHTRACK_SANITIZER_PRELOAD)
-    # the uninstrumented python3 loads the sanitizer runtimes first (CMakeLists.txt); no leak
-    # check: CPython itself leaves its interned objects and module state allocated at exit
-    set(NHTRACK_PY_SANITIZER_ENV "LD_PRELOAD=${NHTRACK_SANITIZER_PRELOAD}"
-      "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1" "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
-    list(APPEND NHTRACK_PYTEST_ENV ${NHTRACK_PY_SANITIZER_ENV})
-  endif()
+  # under the sanitizers: the runtimes preloaded (NHTRACK_PY_SANITIZER_ENV, CMakeLists.txt)
+  list(APPEND NHTRACK_PYTEST_ENV ${NHTRACK_PY_SANITIZER_ENV})
   foreach(t api errors cli_agreement step_loop plant_loop sweep docs)
     add_test(NAME python_${t}
       COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
