@@ -160,6 +160,7 @@ int cmd_run(const RunArgs& a) {
                  fmt(s.convergence.final_position_error_m, 3) + " m and " +
                  fmt(std::abs(s.final_error.theta_e), 3) + " rad at t = " + fmt(s.t_end, 6) + " s";
     }
+    fr.obstacles = s.obstacles;
     const std::string err = render_run_figure(fr);
     if (!err.empty()) {
       std::cerr << "nhtrack: warning: figure failed: " << err << "\n";

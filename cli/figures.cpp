@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <unistd.h>
+#include "nhtrack/core/error.hpp"
 
 namespace nhtrack::cli {
 namespace fs = std::filesystem;
@@ -104,6 +105,14 @@ std::string panels(const FigureRequest& r, const std::string& term) {
   if (r.have_ends)
     s << "$NHENDS << EOD\nx,y\n" << r.end_x << "," << r.end_y << "\n" << r.goal_x << "," << r.goal_y
       << "\nEOD\n";
+  if (!r.obstacles.empty()) {  // one closed polygon per block, blank lines between
+    s << "$NHOBST << EOD\nx,y\n";
+    for (const auto& o : r.obstacles) {
+      for (const auto& q : o) s << format_number(q[0]) << "," << format_number(q[1]) << "\n";
+      s << format_number(o.front()[0]) << "," << format_number(o.front()[1]) << "\n\n";
+    }
+    s << "EOD\n";
+  }
   s << "set multiplot layout 2,2 title " << quote(r.title) << " noenhanced\n";
   // (a) path; the key sits below the panel, off the data
   s << "set title '(a) motion in the (x, y) plane; x [m] across'\nunset xlabel\nset ylabel 'y [m]'\n"
@@ -111,7 +120,11 @@ std::string panels(const FigureRequest& r, const std::string& term) {
   std::vector<std::pair<std::string, std::pair<int, int>>> series = {{d, {kX, kY}}, {d, {kXr, kYr}}};
   if (ov) series.push_back({o, {kX, kY}});
   s << path_tics(series);
-  s << "plot " << d << " using " << kXr << ":" << kYr
+  s << "plot ";
+  if (!r.obstacles.empty())
+    s << "$NHOBST using 1:2 with filledcurves closed fc rgb '#8d6e63' fs solid 1 border lc rgb "
+         "'#4e342e' title 'obstacles', ";
+  s << d << " using " << kXr << ":" << kYr
     << " with lines lw 2 dt 2 lc rgb '#888888' title 'reference', " << d << " using "
     << kX << ":" << kY << " with lines lw 2 lc rgb '#1f77b4' title " << lab;
   if (ov)

@@ -1,6 +1,7 @@
 // Figures rendered by gnuplot (found on PATH at run time), headless: pngcairo and svg.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,8 @@ struct FigureRequest {
   // the robot's last position and the reference's (the goal when the reference stops) [m]
   bool have_ends = false;
   double end_x = 0.0, end_y = 0.0, goal_x = 0.0, goal_y = 0.0;
+  // the scenario's obstacles, world-frame polygons [m], filled in panel (a)
+  std::vector<std::vector<std::array<double, 2>>> obstacles;
 };
 
 // The paper's four panels: (a) x-y path, (b) errors, (c) wheel torques, (d) M_hat, I_hat.

@@ -203,6 +203,19 @@ struct ReplayFrames::Impl {
     }
     cairo_restore(c);
   }
+  // the scenario's obstacles, filled brown (#8d6e63) with a dark edge, as replay.html draws them
+  void obstacles(cairo_t* c, const Map& mp) const {
+    for (const auto& o : run.obstacles) {
+      for (std::size_t k = 0; k < o.size(); ++k)
+        k ? cairo_line_to(c, mp.X(o[k][0]), mp.Y(o[k][1])) : cairo_move_to(c, mp.X(o[k][0]), mp.Y(o[k][1]));
+      cairo_close_path(c);
+      colour(c, rgb("#8d6e63"));
+      cairo_fill_preserve(c);
+      colour(c, rgb("#4e342e"));
+      cairo_set_line_width(c, 1);
+      cairo_stroke(c);
+    }
+  }
   void grid(cairo_t* c, const Map& m, const Rect& r) const {
     const double step = nice(r.w / m.s / 8);
     cairo_save(c);
@@ -433,6 +446,8 @@ ReplayFrames::ReplayFrames(const ReplayRun& run, int width_px, int height_px) : 
     for (std::size_t i = 0; i < b->x->size(); ++i)
       x0 = std::min(x0, (*b->x)[i]), x1 = std::max(x1, (*b->x)[i]), y0 = std::min(y0, (*b->y)[i]),
       y1 = std::max(y1, (*b->y)[i]);
+  for (const auto& o : m.run.obstacles)
+    for (const auto& q : o) x0 = std::min(x0, q[0]), x1 = std::max(x1, q[0]), y0 = std::min(y0, q[1]), y1 = std::max(y1, q[1]);
   const double pad = std::max(1.5 * m.radius, 0.04 * std::max(x1 - x0, y1 - y0));
   x0 -= pad, x1 += pad, y0 -= pad, y1 += pad;
   const double s = std::min((kView.w - 56) / (x1 - x0), (kView.h - 56) / (y1 - y0));
@@ -457,6 +472,7 @@ ReplayFrames::ReplayFrames(const ReplayRun& run, int width_px, int height_px) : 
   cairo_rectangle(c, kView.x, kView.y, kView.w, kView.h);
   cairo_clip(c);
   m.grid(c, m.view, kView);
+  m.obstacles(c, m.view);
   m.reference_path(c, m.view, 2, kView);
   for (const Body& b : m.bodies) {
     colour(c, b.col, 0.2);
@@ -557,6 +573,7 @@ const unsigned char* ReplayFrames::draw(double t, const std::string& caption) {
   cairo_rectangle(c, kClose.x + 0.5, kClose.y + 0.5, kClose.w - 1, kClose.h - 1);
   cairo_clip(c);
   m.grid(c, cm, kClose);
+  m.obstacles(c, cm);
   m.reference_path(c, cm, 1.5, kClose);
   m.trails(c, cm, t, kClose);
   m.robots(c, cm, t);

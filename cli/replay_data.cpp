@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -174,6 +175,30 @@ void read_summary_json(const std::string& text, const std::string& sname, Replay
   run.position_tolerance_m = num("convergence.position_tolerance_m");
   run.peak_abs_wheel_torque_n_m =
       std::max(num("peak_abs_wheel_torque.right"), num("peak_abs_wheel_torque.left"));
+  run.obstacles.clear();
+  run.min_clearance_m = std::numeric_limits<double>::quiet_NaN();
+  if (j.contains("obstacles")) {
+    const auto& o = j["obstacles"];
+    auto bad = [&] {
+      throw InvalidInput("obstacles", o.dump().substr(0, 80),
+                         "must be a list of polygons, each at least 3 [x, y] points of finite numbers",
+                         {sname, 0, 0});
+    };
+    if (!o.is_array()) bad();
+    for (const auto& poly : o) {
+      if (!poly.is_array() || poly.size() < 3) bad();
+      std::vector<std::array<double, 2>> pts;
+      for (const auto& pt : poly) {
+        if (!pt.is_array() || pt.size() != 2 || !pt[0].is_number() || !pt[1].is_number()) bad();
+        const std::array<double, 2> q{pt[0].get<double>(), pt[1].get<double>()};
+        if (!std::isfinite(q[0]) || !std::isfinite(q[1])) bad();
+        pts.push_back(q);
+      }
+      run.obstacles.push_back(std::move(pts));
+    }
+    const auto& c = at("min_clearance_m");
+    if (c.is_number()) run.min_clearance_m = c.get<double>();
+  }
   run.true_mass_kg = num("plant.effective_mass_kg");
   run.true_inertia_kg_m2 = num("plant.effective_yaw_inertia_kg_m2");
   run.wheel_radius_m = positive("plant.wheel_radius_m");

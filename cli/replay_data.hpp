@@ -9,12 +9,13 @@
 //   controller believed x_believed_m, y_believed_m, theta_believed_rad.
 // Fields read from summary.json: scenario, outcome, message, t_end, final_error.theta_e,
 // convergence.{final_position_error_m, position_tolerance_m}, peak_abs_wheel_torque.{right,
-// left}, plant.{type,
+// left}, obstacles and min_clearance_m (when the run had obstacles), plant.{type,
 // effective_mass_kg, effective_yaw_inertia_kg_m2, wheel_radius_m, half_track_m}, warnings.
 // A missing or malformed one is bad input (InvalidInput "FILE:LINE:COL: FIELD: VALUE: rule");
 // nothing is defaulted.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,10 @@ struct ReplayRun {
   // the run's peak |wheel torque| over every integration step (summary.json
   // peak_abs_wheel_torque); the trace's samples may miss it
   double peak_abs_wheel_torque_n_m = 0.0;
+  // the scenario's obstacles, world-frame polygons [m] (summary.json obstacles; empty without),
+  // and the footprint's smallest clearance from them over the run [m] (NaN without)
+  std::vector<std::vector<std::array<double, 2>>> obstacles;
+  double min_clearance_m = 0.0;
   double true_mass_kg = 0.0;          // the plant's effective M and I (dashed in the plots)
   double true_inertia_kg_m2 = 0.0;
   double wheel_radius_m = 0.0;        // r, footprint

@@ -138,6 +138,9 @@ std::string replay_html(std::vector<ReplayRun> runs, ReplayKind kind, const std:
                   {"plant", r.plant_type},
                   {"tol", r.position_tolerance_m},
                   {"peak", r.peak_abs_wheel_torque_n_m},
+                  {"obstacles", r.obstacles},
+                  {"clearance", r.obstacles.empty() ? nlohmann::json(nullptr)
+                                                    : nlohmann::json(r.min_clearance_m)},
                   {"M", r.true_mass_kg},
                   {"I", r.true_inertia_kg_m2},
                   {"radius", footprint_radius(r.wheel_radius_m, r.half_track_m)},

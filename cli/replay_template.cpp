@@ -127,6 +127,10 @@ bodies.concat([refBody]).forEach(function (b) {
   for (let i = 0; i < b.tr.x.length; ++i) grow(b.tr.x[i], b.tr.y[i]);
   rmax = Math.max(rmax, b.run.radius);
 });
+// the scenarios' obstacles (world-frame polygons), drawn filled in both views
+const obstacles = [];
+runs.forEach(function (r) { (r.obstacles || []).forEach(function (o) { obstacles.push(o); }); });
+obstacles.forEach(function (o) { o.forEach(function (q) { grow(q[0], q[1]); }); });
 const pad = Math.max(1.5 * rmax, 0.04 * Math.max(bx.x1 - bx.x0, bx.y1 - bx.y0));
 bx = {x0: bx.x0 - pad, x1: bx.x1 + pad, y0: bx.y0 - pad, y1: bx.y1 + pad};
 function fit(v, b, m) {
@@ -186,15 +190,29 @@ function robot(ctx, T, b, p, ghost) {
   }
   ctx.restore();
 }
-// static layer of the overview: grid, the reference's whole path, every path faintly
+function drawObstacles(ctx, T) {
+  ctx.save(); ctx.fillStyle = '#8d6e63'; ctx.strokeStyle = '#4e342e'; ctx.lineWidth = 1;
+  obstacles.forEach(function (o) {
+    ctx.beginPath();
+    o.forEach(function (q, k) { if (k) ctx.lineTo(X(T, q[0]), Y(T, q[1])); else ctx.moveTo(X(T, q[0]), Y(T, q[1])); });
+    ctx.closePath(); ctx.fill(); ctx.stroke();
+  });
+  ctx.restore();
+}
+view.c.setAttribute('data-obstacles', String(obstacles.length));
+// static layer of the overview: grid, obstacles, the reference's whole path, every path faintly
 grid(view.octx, TV, view.w, view.h);
+drawObstacles(view.octx, TV);
 view.octx.save(); view.octx.lineWidth = 2; view.octx.setLineDash([6, 4]); view.octx.strokeStyle = '#aaa';
 path(view.octx, TV, refBody.tr, refBody.tr.t.length - 1);
 view.octx.setLineDash([]); view.octx.globalAlpha = 0.2;
 bodies.forEach(function (b) { view.octx.strokeStyle = b.colour; path(view.octx, TV, b.tr, b.tr.t.length - 1); });
 view.octx.restore();
+const clearances = runs.filter(function (r) { return r.clearance !== null && r.clearance !== undefined; })
+  .map(function (r) { return r.label + ' ' + fmtv(r.clearance) + ' m'; });
 $('view-caption').textContent = 'the (x, y) plane, whole run in view; footprints to scale (1 m = ' +
-  fmtv(TV.s) + ' px); faint: the whole path, solid: the trail so far';
+  fmtv(TV.s) + ' px); faint: the whole path, solid: the trail so far' +
+  (obstacles.length ? '; brown: obstacles, smallest clearance of the footprint ' + clearances.join(', ') : '');
 const spanClose = 14 * rmax;
 $('closeup-caption').textContent = 'close-up following the ' + bodies[0].label + ', ' + fmtv(spanClose) +
   ' m across (1 m = ' + fmtv(close.w / spanClose) + ' px)';
@@ -221,6 +239,7 @@ function drawClose(t) {
   const T = {s: s, ox: v.w / 2 - s * p[0], oy: v.h / 2 + s * p[1]};
   ctx.clearRect(0, 0, v.w, v.h);
   grid(ctx, T, v.w, v.h);
+  drawObstacles(ctx, T);
   ctx.save(); ctx.lineWidth = 1.5; ctx.setLineDash([6, 4]); ctx.strokeStyle = '#aaa';
   path(ctx, T, refBody.tr, refBody.tr.t.length - 1); ctx.restore();
   scene(ctx, T, t, v.w, v.h, true);

@@ -85,6 +85,24 @@ grep -q '"status": "diverged"' div/summary.json || fail "summary lacks status di
 [ "$(head -c 4 good/figure.png | od -An -tx1 | tr -d ' ')" = "89504e47" ] || fail "figure.png is not a PNG"
 [ -s good/figure.png ] || fail "figure.png empty"
 grep -q '<svg' good/figure.svg || fail "figure.svg is not an SVG"
+# obstacles are filled brown (#8d6e63) in panel (a) and listed in summary.json; none without
+"$bin" run line --set 'reference={type: line, x0_m: 0, y0_m: 0, heading_rad: 0, speed_m_per_s: 0.5}' \
+  --set 'initial_state={x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0.5, w_rad_per_s: 0}' \
+  --set disturbance.enabled=false --set duration_s=6 \
+  --set 'obstacles=[{center: [1.5, 1], size: [1, 0.5], yaw_rad: 0.3}, {points: [[3.5, -0.5], [4, -0.5], [3.7, 0.6]]}]' \
+  --out obfig > /dev/null || fail "obstacle run with a figure"
+/usr/bin/python3 "$src/tests/image_stats.py" colour obfig/figure.png 8d6e63 5000 1000000 || fail "the figure does not fill the obstacles"
+/usr/bin/python3 "$src/tests/image_stats.py" colour good/figure.png 8d6e63 0 20 || fail "a figure without obstacles has their colour"
+/usr/bin/python3 - obfig/summary.json <<'EOF' || fail "summary.json's obstacles are not the scenario's polygons"
+import json, math, sys
+o = json.load(open(sys.argv[1]))["obstacles"]
+c, s = math.cos(0.3), math.sin(0.3)
+box = [[1.5 + c * dx - s * dy, 1 + s * dx + c * dy] for dx, dy in [(-0.5, -0.25), (0.5, -0.25), (0.5, 0.25), (-0.5, 0.25)]]
+assert len(o) == 2 and o[1] == [[3.5, -0.5], [4, -0.5], [3.7, 0.6]], o
+# the rectangle's corners, in some order and starting point
+assert sorted(map(tuple, (map(lambda p: round(p, 12), q) for q in o[0]))) == sorted(map(tuple, (map(lambda p: round(p, 12), q) for q in box))), o[0]
+EOF
+grep -q '"obstacles"' good/summary.json && fail "a run without obstacles lists some"
 head -1 good/trace.csv | grep -q '^t_s,x_m,y_m,theta_rad' || fail "trace header lacks units"
 [ "$(wc -l < good/trace.csv)" = 302 ] || fail "trace rows: $(wc -l < good/trace.csv) (want 301 + header)"
 for k in scenario status t_end final_error max_abs_error_last_5s rms_error peak_abs_tau_bar \

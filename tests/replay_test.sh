@@ -168,6 +168,22 @@ if [ "$part" = browser ]; then
   browse late.dom late.log --dump-dom "file://$work/par/replay.html?t=99"
   grep -q 'data-t="40"' late.dom && grep -q '?t=99 is outside \[0, 40\] s; showing t = 40 s.' late.dom || fail "?t=99 not clamped with a note"
 
+  # obstacles are drawn (brown #8d6e63, in both views) with the footprint's smallest clearance
+  # in the caption: a box beside a straight line, 0.3434 m from the footprint (summary.json)
+  "$bin" run line --set 'reference={type: line, x0_m: 0, y0_m: 0, heading_rad: 0, speed_m_per_s: 0.5}' \
+    --set 'initial_state={x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0.5, w_rad_per_s: 0}' \
+    --set disturbance.enabled=false --set duration_s=6 \
+    --set 'obstacles=[{center: [1.5, 1], size: [1, 0.5], yaw_rad: 0.3}]' --out obx --no-figure > /dev/null || fail "obstacle run"
+  browse obx.dom obx.log --dump-dom "file://$work/obx/replay.html?t=3"
+  console_clean obx.log "replay.html with an obstacle"
+  grep -q 'data-obstacles="1"' obx.dom || fail "the obstacle replay does not count its obstacle"
+  cl=$($py -c "import json; print('%.4g' % json.load(open('obx/summary.json'))['min_clearance_m'])")
+  grep -q "brown: obstacles, smallest clearance of the footprint line $cl m" obx.dom || fail "the obstacle replay's caption lacks the clearance $cl m"
+  browse /dev/null obx.shot.log --window-size=1280,1000 --screenshot="$work/obx.png" "file://$work/obx/replay.html?t=3"
+  $py "$stats" colour obx.png 8d6e63 2000 1000000 || fail "the obstacle is not drawn"
+  grep -q 'data-obstacles="0"' par/replay.html.0.dom || fail "a replay without obstacles counts some"
+  $py "$stats" colour par/replay.html.20.png 8d6e63 0 0 || fail "a replay without obstacles has their colour"
+
   # the torque panel: a coarse trace (0.5 s) misses the run's peak (6.07 N m against 5.15 on the
   # samples), and the panel says the summary's peak; on the 10 ms grid it holds it, and no note
   for g in 0.5 0.01; do
@@ -246,6 +262,17 @@ if [ "$part" = video ]; then
   ffmpeg -v error -sseof -0.2 -i bel.mp4 -frames:v 1 -f rawvideo -pix_fmt rgb24 bel.rgb
   $py "$stats" colour bel.rgb:1280x720 7e57c2 30 1000000 810,64,1270,364 || fail "animate draws no believed ghost"
   $py "$stats" colour last.rgb:1280x720 7e57c2 0 0 || fail "a truth run's video has the believed ghost's colour"
+  # obstacles: a box beside a line, drawn brown (#8d6e63) in the overview (x 10-800, y 64-504)
+  # and in the close-up; none in a run without obstacles
+  "$bin" run line --set 'reference={type: line, x0_m: 0, y0_m: 0, heading_rad: 0, speed_m_per_s: 0.5}' \
+    --set 'initial_state={x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0.5, w_rad_per_s: 0}' \
+    --set disturbance.enabled=false --set duration_s=6 \
+    --set 'obstacles=[{center: [1.5, 1], size: [1, 0.5], yaw_rad: 0.3}]' --out obx --no-figure --no-replay > /dev/null || fail "obstacle run"
+  "$bin" animate obx --out obx.mp4 --fps 10 --speed 2 > /dev/null 2>&1 || fail "animate an obstacle run"
+  ffmpeg -v error -sseof -0.2 -i obx.mp4 -frames:v 1 -f rawvideo -pix_fmt rgb24 obx.rgb
+  $py "$stats" colour obx.rgb:1280x720 8d6e63 2000 1000000 10,64,800,504 || fail "animate draws no obstacle in the overview"
+  $py "$stats" colour obx.rgb:1280x720 8d6e63 200 1000000 810,64,1270,364 || fail "animate draws no obstacle in the close-up"
+  $py "$stats" colour last.rgb:1280x720 8d6e63 0 20 || fail "a video without obstacles has their colour (2 stray pixels of the parallel run match it)"
   # a 3 s run at 10 fps and 4x: ceil(3 * 10 / 4) + 1 = 9 frames, 0.9 s; GIF and MP4
   for ext in gif mp4; do
     "$bin" animate short --out "s.$ext" --fps 10 --speed 4 --size 640x360 > /dev/null 2>&1 || fail "animate $ext"

@@ -129,6 +129,7 @@ std::string summary_json(const Summary& s) {
     j["min_clearance_m"] = s.min_clearance_m;
     j["collided_at_s"] = or_null(true, s.collided_at_s);
     j["collided_with"] = s.collided_with >= 0 ? json(s.collided_with) : json(nullptr);
+    j["obstacles"] = s.obstacles;  // [[[x, y], ...], ...] [m], world frame
   }
   if (!std::isnan(s.duration_s_resolved)) j["duration_s_resolved"] = s.duration_s_resolved;
   j["corridor"] = {{"max_path_distance_m", or_null(true, s.corridor_max_path_distance_m)}};

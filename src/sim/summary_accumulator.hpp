@@ -189,6 +189,7 @@ class SummaryAccumulator {
     s.swing_max_heading_excursion_rad = corridor_.max_heading_excursion_rad();
     if (!collision_.empty()) {
       s.has_obstacles = true;
+      s.obstacles = collision_.obstacles();
       s.min_clearance_m = collision_.min_clearance_m();
       s.collided_at_s = collision_.collided_at_s();
       s.collided_with = collision_.collided_with();

@@ -51,6 +51,7 @@ class CollisionChecker {
   CollisionChecker(Polygon2 footprint, std::vector<Polygon2> obstacles);
 
   bool empty() const { return obstacles_.empty(); }
+  const std::vector<Polygon2>& obstacles() const { return obstacles_; }
   // the next grid pose (t increasing)
   void add_pose(double t, const Pose& q);
 

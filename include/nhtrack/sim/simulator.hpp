@@ -34,6 +34,7 @@
 // implausible torques and negative estimates.
 #pragma once
 
+#include <array>
 #include <limits>
 #include <string>
 #include <vector>
@@ -167,6 +168,8 @@ struct Summary {
   // the grid poses [m], first contact of the swept footprint [s] (NaN: none) and with which
   // obstacle (index into Scenario::obstacles, -1: none).
   bool has_obstacles = false;
+  // the obstacles as polygons in the world frame [m] (vertices in order), for the replays
+  std::vector<std::vector<std::array<double, 2>>> obstacles;
   double min_clearance_m = std::numeric_limits<double>::quiet_NaN();
   double collided_at_s = std::numeric_limits<double>::quiet_NaN();
   int collided_with = -1;
