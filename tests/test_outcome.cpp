@@ -126,6 +126,17 @@ TEST(Outcome, Warnings) {
   s.min_theta_hat = Vec2(0.0, 0.0);
   judge_outcome(sc, s);
   EXPECT_FALSE(has(s, "estimate_negative"));
+  // rounding: an unexcited line's estimates (-1.44e-19 kg, -3.21e-19 kg m^2) are within 1e-9
+  // of the plant's M = 10 kg and I = 5 kg m^2; 2e-8 kg below 0 is not
+  s = clean();
+  s.min_theta_hat = Vec2(-1.44e-19, -3.21e-19);
+  judge_outcome(sc, s);
+  EXPECT_FALSE(has(s, "estimate_negative"));
+  s = clean();
+  s.min_theta_hat = Vec2(-2e-8, -3.21e-19);
+  judge_outcome(sc, s);
+  ASSERT_TRUE(has(s, "estimate_negative"));
+  EXPECT_EQ(s.warnings[0].message, "the estimates went negative: min M_hat = -2e-08 kg");
   // with projection onto [0, 30] kg: the integrator's overshoot past 0 (park_parallel's
   // -1.34e-6 kg) is on the box; a real negative estimate, or any without projection, is not
   {

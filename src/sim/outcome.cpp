@@ -74,13 +74,15 @@ void judge_outcome(const Scenario& sc, Summary& s) {
   }
   // With projection onto a box [lo, hi] the estimate can pass lo only by the integrator's
   // overshoot of the projected rate (park_parallel: M_hat = -1.34e-6 kg on [0, 30]); a value
-  // within 1e-6 (hi - lo) below lo counts as on the box. Without projection, or further below,
-  // any negative value is reported.
+  // within 1e-6 (hi - lo) below lo counts as on the box. Without projection, a value within
+  // 1e-9 of the plant's M (I) below 0 is rounding (an unexcited run's estimates stay at 0 to
+  // 1e-19: a line tracked exactly from its own start); anything further below is reported.
   const auto& tc = sc.torque_controller;
   auto negative = [&](int i) {
     const double v = s.min_theta_hat(i);
     if (!(v < 0.0)) return false;
-    if (!tc.projection) return true;
+    const double scale = i == 0 ? sc.robot.mass_kg : sc.robot.yaw_inertia_kg_m2;
+    if (!tc.projection) return !(v >= -1e-9 * scale);
     const Vec2& box = i == 0 ? tc.projection_mass_kg : tc.projection_yaw_inertia_kg_m2;
     return !(v >= box(0) - 1e-6 * (box(1) - box(0)));
   };
