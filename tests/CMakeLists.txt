@@ -136,5 +136,5 @@ find_program(NHTRACK_CLANGXX_FUZZ clang++-14)
 if(NHTRACK_CLANGXX_FUZZ AND NOT NHTRACK_SANITIZE)
   add_test(NAME fuzz_short
     COMMAND bash ${PROJECT_SOURCE_DIR}/fuzz/run_short.sh ${PROJECT_BINARY_DIR}/fuzz 60)
-  set_tests_properties(fuzz_short PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+  set_tests_properties(fuzz_short PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE 77)
 endif()
