@@ -56,6 +56,7 @@ add_library(nhtrack
   src/reference/samples.cpp
   src/reference/samples_csv.cpp
   src/reference/speed_profile.cpp
+  src/reference/obstacle_planner.cpp
   src/reference/waypoints.cpp
   src/reference/maneuver.cpp
   src/control/velocity_controller.cpp

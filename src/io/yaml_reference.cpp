@@ -297,7 +297,8 @@ const std::vector<std::string> kReferenceTypes = {
 const std::vector<std::string> kManeuverKeys = {
     "planner",           "start",              "goal",
     "turning_radius_m",  "max_speed_m_per_s",  "max_accel_m_per_s2",
-    "max_lateral_accel_m_per_s2", "max_jerk_m_per_s3"};
+    "max_lateral_accel_m_per_s2", "max_jerk_m_per_s3",  "min_clearance_m",
+    "obstacle_planner",  "plan_time_budget_s"};
 
 void read_maneuver_key(Reader& r, const std::string& k, const YAML::Node& v, const std::string& path,
                        ManeuverSpec& m) {
@@ -305,6 +306,10 @@ void read_maneuver_key(Reader& r, const std::string& k, const YAML::Node& v, con
     m.planner = r.choice(v, path, {"reeds_shepp", "dubins"}) == "reeds_shepp"
                     ? ManeuverPlanner::kReedsShepp
                     : ManeuverPlanner::kDubins;
+  } else if (k == "obstacle_planner") {
+    m.obstacle_planner = r.choice(v, path, {"rrt_star", "informed_rrt_star"}) == "rrt_star"
+                             ? ObstaclePlanner::kRrtStar
+                             : ObstaclePlanner::kInformedRrtStar;
   } else if (k == "start" || k == "goal") {
     const auto p = r.numbers(v, path, {3});
     const std::array<double, 3> a{p[0], p[1], p[2]};
@@ -316,6 +321,8 @@ void read_maneuver_key(Reader& r, const std::string& k, const YAML::Node& v, con
     else if (k == "max_speed_m_per_s") m.max_speed_m_per_s = x;
     else if (k == "max_accel_m_per_s2") m.max_accel_m_per_s2 = x;
     else if (k == "max_lateral_accel_m_per_s2") m.max_lateral_accel_m_per_s2 = x;
+    else if (k == "min_clearance_m") m.min_clearance_m = x;
+    else if (k == "plan_time_budget_s") m.plan_time_budget_s = x;
     else m.max_jerk_m_per_s3 = x;
   }
 }
@@ -333,6 +340,13 @@ void emit_maneuver_keys(YAML::Emitter& em, const ManeuverSpec& m) {
   emit_num(em, "max_accel_m_per_s2", m.max_accel_m_per_s2);
   emit_num(em, "max_lateral_accel_m_per_s2", m.max_lateral_accel_m_per_s2);
   emit_num(em, "max_jerk_m_per_s3", m.max_jerk_m_per_s3);
+  // the obstacle-planning keys only when set (the output of a scenario without them is unchanged)
+  const ManeuverSpec d;
+  if (m.min_clearance_m != d.min_clearance_m) emit_num(em, "min_clearance_m", m.min_clearance_m);
+  if (m.obstacle_planner != d.obstacle_planner)
+    em << YAML::Key << "obstacle_planner" << YAML::Value << to_string(m.obstacle_planner);
+  if (m.plan_time_budget_s != d.plan_time_budget_s)
+    emit_num(em, "plan_time_budget_s", m.plan_time_budget_s);
 }
 
 std::vector<std::string> reference_keys(ReferenceKind k) {

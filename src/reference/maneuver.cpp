@@ -5,7 +5,9 @@
 #include <ompl/base/spaces/ReedsSheppStateSpace.h>
 
 #include "nhtrack/core/error.hpp"
+#include "nhtrack/reference/obstacle_planner.hpp"
 #include "nhtrack/reference/reference.hpp"
+#include "rs_pieces.hpp"
 
 namespace nhtrack {
 
@@ -26,6 +28,10 @@ void check_heading(double theta, const std::string& f) {
 }
 }  // namespace
 
+const char* to_string(ObstaclePlanner p) {
+  return p == ObstaclePlanner::kRrtStar ? "rrt_star" : "informed_rrt_star";
+}
+
 void ManeuverSpec::validate(const std::string& field) const {
   auto finite3 = [&](const std::array<double, 3>& p, const std::string& f) {
     for (std::size_t i = 0; i < 3; ++i)
@@ -44,6 +50,10 @@ void ManeuverSpec::validate(const std::string& field) const {
   positive("max_accel_m_per_s2", max_accel_m_per_s2);
   positive("max_lateral_accel_m_per_s2", max_lateral_accel_m_per_s2);
   positive("max_jerk_m_per_s3", max_jerk_m_per_s3);
+  positive("plan_time_budget_s", plan_time_budget_s);
+  if (!(std::isfinite(min_clearance_m) && min_clearance_m >= 0.0))
+    throw InvalidInput(field + ".min_clearance_m", format_number(min_clearance_m),
+                       "must be finite and >= 0");
   if (turning_radius_m < kMinTurningRadius_m)
     throw InvalidInput(field + ".turning_radius_m", format_number(turning_radius_m),
                        "must be >= " + format_number(kMinTurningRadius_m) + " m");
@@ -77,34 +87,13 @@ void ManeuverSpec::validate_against(const std::array<double, 3>& from,
                            format_number(kMaxDistance_m) + " m are supported");
 }
 
-namespace {
-
-constexpr double kMinSegment_m = 1e-9;  // shorter planner segments are dropped
-
-struct Raw {
-  int kind;
-  double signed_length_m;
-};
-
-// the planner's segments, in metres, signed
-std::vector<Raw> plan_segments(const ManeuverSpec& spec, const std::array<double, 3>& a) {
+std::vector<ManeuverPiece> rs_pieces(const ompl::base::StateSpace& space, ManeuverPlanner planner,
+                                     double rho, const ompl::base::State* s1,
+                                     const ompl::base::State* s2) {
   namespace ob = ompl::base;
-  const double rho = spec.turning_radius_m;
-  std::vector<Raw> out;
-  auto set = [](ob::State* s, const std::array<double, 3>& p) {
-    auto* se2 = s->as<ob::SE2StateSpace::StateType>();
-    se2->setXY(p[0], p[1]);
-    se2->setYaw(p[2]);
-  };
-  if (spec.planner == ManeuverPlanner::kReedsShepp) {
-    ob::ReedsSheppStateSpace space(rho);
-    ob::State* s1 = space.allocState();
-    ob::State* s2 = space.allocState();
-    set(s1, a);
-    set(s2, spec.goal);
-    const auto path = space.reedsShepp(s1, s2);
-    space.freeState(s1);
-    space.freeState(s2);
+  std::vector<ManeuverPiece> out;
+  if (planner == ManeuverPlanner::kReedsShepp) {
+    const auto path = static_cast<const ob::ReedsSheppStateSpace&>(space).reedsShepp(s1, s2);
     for (int i = 0; i < 5; ++i) {
       const auto t = path.type_[i];
       if (t == ob::ReedsSheppStateSpace::RS_NOP) continue;
@@ -114,14 +103,7 @@ std::vector<Raw> plan_segments(const ManeuverSpec& spec, const std::array<double
       out.push_back({kind, path.length_[i] * rho});
     }
   } else {
-    ob::DubinsStateSpace space(rho);
-    ob::State* s1 = space.allocState();
-    ob::State* s2 = space.allocState();
-    set(s1, a);
-    set(s2, spec.goal);
-    const auto path = space.dubins(s1, s2);
-    space.freeState(s1);
-    space.freeState(s2);
+    const auto path = static_cast<const ob::DubinsStateSpace&>(space).dubins(s1, s2);
     for (int i = 0; i < 3; ++i) {
       const auto t = path.type_[i];
       const int kind = t == ob::DubinsStateSpace::DUBINS_LEFT    ? 1
@@ -133,8 +115,38 @@ std::vector<Raw> plan_segments(const ManeuverSpec& spec, const std::array<double
   return out;
 }
 
+namespace {
+
+constexpr double kMinSegment_m = 1e-9;  // shorter planner segments are dropped
+
+using Raw = ManeuverPiece;
+
+// the planner's segments, in metres, signed
+std::vector<Raw> plan_segments(const ManeuverSpec& spec, const std::array<double, 3>& a) {
+  namespace ob = ompl::base;
+  const double rho = spec.turning_radius_m;
+  auto set = [](ob::State* s, const std::array<double, 3>& p) {
+    auto* se2 = s->as<ob::SE2StateSpace::StateType>();
+    se2->setXY(p[0], p[1]);
+    se2->setYaw(p[2]);
+  };
+  std::unique_ptr<ob::SE2StateSpace> space;
+  if (spec.planner == ManeuverPlanner::kReedsShepp) space = std::make_unique<ob::ReedsSheppStateSpace>(rho);
+  else space = std::make_unique<ob::DubinsStateSpace>(rho);
+  ob::State* s1 = space->allocState();
+  ob::State* s2 = space->allocState();
+  set(s1, a);
+  set(s2, spec.goal);
+  std::vector<Raw> out = rs_pieces(*space, spec.planner, rho, s1, s2);
+  space->freeState(s1);
+  space->freeState(s2);
+  return out;
+}
+
+}  // namespace
+
 // pose after signed distance d along a segment of kind k from (x0, y0, th0)
-void advance(int kind, double rho, double x0, double y0, double th0, double d, double& x,
+void advance_pose(int kind, double rho, double x0, double y0, double th0, double d, double& x,
              double& y, double& th) {
   if (kind == 0) {
     x = x0 + d * std::cos(th0);
@@ -146,6 +158,13 @@ void advance(int kind, double rho, double x0, double y0, double th0, double d, d
   th = th0 + kappa * d;
   x = x0 + (std::sin(th) - std::sin(th0)) / kappa;
   y = y0 - (std::cos(th) - std::cos(th0)) / kappa;
+}
+
+namespace {
+
+void advance(int kind, double rho, double x0, double y0, double th0, double d, double& x,
+             double& y, double& th) {
+  advance_pose(kind, rho, x0, y0, th0, d, x, y, th);
 }
 
 // the profile time at which the distance travelled reaches s (bisection; s(t) is monotone)
@@ -164,13 +183,17 @@ double time_at(const SpeedProfile& p, double s) {
 
 std::shared_ptr<const ManeuverPlan> ManeuverPlan::plan(const ManeuverSpec& spec,
                                                        const std::array<double, 3>& start,
-                                                       const std::string& field) {
+                                                       const std::string& field,
+                                                       const PlanningSpace* space) {
   spec.validate_against(start, field);
+  const bool around = space && !space->obstacles.empty();
   auto plan = std::shared_ptr<ManeuverPlan>(new ManeuverPlan());
   plan->rho_ = spec.turning_radius_m;
   const double rho = spec.turning_radius_m;
   double x = start[0], y = start[1], th = start[2];
-  for (const Raw& r : plan_segments(spec, start)) {
+  const std::vector<Raw> raw =
+      around ? plan_around_obstacles(spec, start, *space, field) : plan_segments(spec, start);
+  for (const Raw& r : raw) {
     const double len = std::abs(r.signed_length_m);
     if (len < kMinSegment_m) continue;
     const double sigma = r.signed_length_m < 0.0 ? -1.0 : 1.0;

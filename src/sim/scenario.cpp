@@ -75,7 +75,7 @@ IntegratorOptions resolved_integrator(const IntegratorOptions& o, bool profiled_
   return out;
 }
 
-Reference ReferenceSpec::build() const {
+Reference ReferenceSpec::build(const PlanningSpace* space) const {
   switch (kind) {
     case ReferenceKind::kLine:
       return Reference::line(line);
@@ -110,14 +110,15 @@ Reference ReferenceSpec::build() const {
         throw InvalidInput("reference.start", "(missing)",
                            "is required to build a maneuver without a scenario (which starts it "
                            "at initial_state)");
-      return Reference::maneuver(ManeuverPlan::plan(maneuver, *maneuver.start, "reference"));
+      return Reference::maneuver(ManeuverPlan::plan(maneuver, *maneuver.start, "reference", space));
   }
   return Reference::paper_line();
 }
 
-Reference ReferenceSpec::build(const std::array<double, 3>& default_start) const {
-  if (kind != ReferenceKind::kManeuver || maneuver.start) return build();
-  return Reference::maneuver(ManeuverPlan::plan(maneuver, default_start, "reference"));
+Reference ReferenceSpec::build(const std::array<double, 3>& default_start,
+                               const PlanningSpace* space) const {
+  if (kind != ReferenceKind::kManeuver || maneuver.start) return build(space);
+  return Reference::maneuver(ManeuverPlan::plan(maneuver, default_start, "reference", space));
 }
 
 Polygon2 ObstacleSpec::polygon() const {
@@ -142,8 +143,15 @@ void Scenario::resolve_duration() {
 
 Reference Scenario::build_reference() const {
   // an expression's heading table reaches the end of the run (duration_s is checked later)
-  const Reference r =
-      reference.build({initial_state.x_m, initial_state.y_m, initial_state.theta_rad});
+  // a maneuver plans around the obstacles (none: the exact path)
+  PlanningSpace space;
+  if (!obstacles.empty()) {
+    validate_obstacles();  // before the planner sees them
+    space.footprint = footprint_polygon();
+    for (const ObstacleSpec& o : obstacles) space.obstacles.push_back(o.polygon());
+  }
+  const Reference r = reference.build({initial_state.x_m, initial_state.y_m, initial_state.theta_rad},
+                                      space.obstacles.empty() ? nullptr : &space);
   return std::isfinite(duration_s) && duration_s > 0.0 ? r.covering(duration_s) : r;
 }
 
@@ -196,6 +204,29 @@ void finite(const char* field, double v) {
   if (!std::isfinite(v)) throw InvalidInput(field, format_number(v), "must be finite");
 }
 }  // namespace
+
+void Scenario::validate_obstacles() const {
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    const ObstacleSpec& o = obstacles[i];
+    const std::string f = "obstacles[" + std::to_string(i) + "]";
+    if (o.rectangle) {
+      for (double v : {o.center_x_m, o.center_y_m, o.yaw_rad})
+        if (!std::isfinite(v)) throw InvalidInput(f, format_number(v), "must be finite");
+      if (!(std::isfinite(o.length_m) && o.length_m > 0 && std::isfinite(o.width_m) && o.width_m > 0))
+        throw InvalidInput(f + ".size", "[" + format_number(o.length_m) + ", " + format_number(o.width_m) + "]",
+                           "length and width must be finite and > 0");
+    } else if (const std::string e = simple_polygon_error(o.points); !e.empty()) {
+      throw InvalidInput(f + ".points", std::to_string(o.points.size()) + " points", e);
+    }
+  }
+  if (!footprint.empty()) {
+    if (const std::string e = simple_polygon_error(footprint); !e.empty())
+      throw InvalidInput("robot.footprint", std::to_string(footprint.size()) + " points", e);
+    if (!is_convex(footprint))
+      throw InvalidInput("robot.footprint", std::to_string(footprint.size()) + " points",
+                         "must be convex (the swept check covers each step by a convex hull)");
+  }
+}
 
 void Scenario::validate() const {
   robot.validate("robot");
@@ -313,26 +344,7 @@ void Scenario::validate() const {
   positive("goal.max_tilt_rad", goal.max_tilt_rad);
   positive("goal.drift_window_s", goal.drift_window_s);
   positive("goal.max_estimate_drift_per_h", goal.max_estimate_drift_per_h);
-  for (std::size_t i = 0; i < obstacles.size(); ++i) {
-    const ObstacleSpec& o = obstacles[i];
-    const std::string f = "obstacles[" + std::to_string(i) + "]";
-    if (o.rectangle) {
-      for (double v : {o.center_x_m, o.center_y_m, o.yaw_rad})
-        if (!std::isfinite(v)) throw InvalidInput(f, format_number(v), "must be finite");
-      if (!(std::isfinite(o.length_m) && o.length_m > 0 && std::isfinite(o.width_m) && o.width_m > 0))
-        throw InvalidInput(f + ".size", "[" + format_number(o.length_m) + ", " + format_number(o.width_m) + "]",
-                           "length and width must be finite and > 0");
-    } else if (const std::string e = simple_polygon_error(o.points); !e.empty()) {
-      throw InvalidInput(f + ".points", std::to_string(o.points.size()) + " points", e);
-    }
-  }
-  if (!footprint.empty()) {
-    if (const std::string e = simple_polygon_error(footprint); !e.empty())
-      throw InvalidInput("robot.footprint", std::to_string(footprint.size()) + " points", e);
-    if (!is_convex(footprint))
-      throw InvalidInput("robot.footprint", std::to_string(footprint.size()) + " points",
-                         "must be convex (the swept check covers each step by a convex hull)");
-  }
+  validate_obstacles();
   for (const auto& [f, v] : {std::pair{"goal.corridor_m", goal.corridor_m},
                              std::pair{"goal.max_swing_rad", goal.max_swing_rad}})
     if (!std::isnan(v) && !(std::isfinite(v) && v > 0.0))

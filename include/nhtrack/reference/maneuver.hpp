@@ -37,6 +37,10 @@ struct ReferenceSample;
 
 enum class ManeuverPlanner { kReedsShepp, kDubins };
 const char* to_string(ManeuverPlanner p);  // reeds_shepp, dubins
+// The planner used when the scenario has obstacles (obstacle_planner.hpp).
+enum class ObstaclePlanner { kRrtStar, kInformedRrtStar };
+const char* to_string(ObstaclePlanner p);  // rrt_star, informed_rrt_star
+struct PlanningSpace;
 
 struct ManeuverSpec {
   ManeuverPlanner planner = ManeuverPlanner::kReedsShepp;
@@ -47,6 +51,11 @@ struct ManeuverSpec {
   double max_accel_m_per_s2 = 0.5;
   double max_lateral_accel_m_per_s2 = 0.5;
   double max_jerk_m_per_s3 = 1.0;
+  // Used only with obstacles (obstacle_planner.hpp): the clearance the planned footprint keeps
+  // from every obstacle [m], >= 0; the algorithm; the wall-clock cap on planning [s], > 0.
+  double min_clearance_m = 0.05;
+  ObstaclePlanner obstacle_planner = ObstaclePlanner::kRrtStar;
+  double plan_time_budget_s = 60.0;
 
   // Limits (docs/scenarios.md), checked before OMPL is called: turning_radius_m >= 0.01 m and
   // >= 1/1000 of the start-goal distance (OMPL's Reeds-Shepp code asserts on far goals in
@@ -79,10 +88,13 @@ class ManeuverPlan {
     SpeedProfile profile;
   };
 
-  // Plans from `start` to spec.goal. Throws InvalidInput under `field` for a bad spec.
+  // Plans from `start` to spec.goal: the exact Reeds-Shepp (Dubins) path, or, when `space` has
+  // obstacles, the path around them (obstacle_planner.hpp). Throws InvalidInput under `field`
+  // for a bad spec or when no path is found.
   static std::shared_ptr<const ManeuverPlan> plan(const ManeuverSpec& spec,
                                                   const std::array<double, 3>& start,
-                                                  const std::string& field);
+                                                  const std::string& field,
+                                                  const PlanningSpace* space = nullptr);
 
   const std::vector<Stretch>& stretches() const { return stretches_; }
   // Segment `seg` of stretch `st` at local time tau [s] from the segment's start.

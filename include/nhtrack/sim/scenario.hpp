@@ -18,6 +18,7 @@
 #include "nhtrack/reference/reference.hpp"
 #include "nhtrack/reference/samples.hpp"
 #include "nhtrack/reference/maneuver.hpp"
+#include "nhtrack/reference/obstacle_planner.hpp"
 #include "nhtrack/reference/waypoints.hpp"
 #include "nhtrack/sensing/actuator.hpp"
 #include "nhtrack/sensing/sensing.hpp"
@@ -61,8 +62,10 @@ struct ReferenceSpec {
 
   // A maneuver without `start` needs the scenario's initial pose: use
   // Scenario::build_reference(), or build(start) with it. build() then throws InvalidInput.
-  Reference build() const;
-  Reference build(const std::array<double, 3>& default_start) const;
+  // With `space` (obstacles), a maneuver plans around them (obstacle_planner.hpp).
+  Reference build(const PlanningSpace* space = nullptr) const;
+  Reference build(const std::array<double, 3>& default_start,
+                  const PlanningSpace* space = nullptr) const;
 };
 
 enum class VelocityControllerKind { kPaper, kKanayama, kPolar };
@@ -268,6 +271,8 @@ struct Scenario {
   void resolve_duration();
   // Throws InvalidInput for the first invalid field.
   void validate() const;
+  // The obstacles and robot.footprint part of validate().
+  void validate_obstacles() const;
   // The reference; a maneuver without `start` starts at the initial_state pose.
   Reference build_reference() const;
 };
