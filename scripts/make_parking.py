@@ -26,7 +26,8 @@ import yaml
 
 import parking_lib as L
 
-SCEN = ["park_parallel", "park_garage", "dock", "field_park"]
+SCEN = ["park_parallel", "park_garage", "park_slot", "park_bay", "dock", "field_park"]
+NEW = ["park_slot", "park_bay"]  # issue 18: no issue-10 file; their own start ranges (the goal is in the slot)
 ISSUE10_COMMIT = "1bca427"  # the built-ins' files before issue 18 item 5
 SWEEP_SEED = 10
 SWEEP_RUNS = 20
@@ -40,9 +41,16 @@ PAIRS = {
     "dock": ((3.0, 5.0), (1.0, 3.0), (math.pi / 2 - 0.4, math.pi / 2 + 0.4),
              (-0.5, 0.5), (-0.3, 0.3), (-0.2, 0.2)),
 }
-PAIR_SCEN = ["park_parallel", "park_garage", "dock"]  # field_park: the option table only (cost)
+# park_slot and park_bay: the start only (the goal is fixed by the obstacles around it)
+PAIRS["park_slot"] = ((0.6, 1.4), (0.1, 0.5), (-0.3, 0.3))
+PAIRS["park_bay"] = ((-2.0, -1.0), (0.0, 0.6), (-0.3, 0.3))
+PAIR_SCEN = ["park_parallel", "park_garage", "park_slot", "park_bay", "dock"]  # field_park: the option table only (cost)
 PAIR_KEYS = ["reference.goal[0]", "reference.goal[1]", "reference.goal[2]",
              "initial_state.x_m", "initial_state.y_m", "initial_state.theta_rad"]
+
+
+def pair_keys(name):
+    return PAIR_KEYS[3:] if name in NEW else PAIR_KEYS
 OPTIONS = ["faithful", "issue 10", "built-in"]
 CORRIDOR_M, SWING_RAD = 0.05, 0.2
 
@@ -52,7 +60,9 @@ def targets(pname):
 
 
 def issue10_yaml(a, name):
-    """The built-in as its file was at ISSUE10_COMMIT, as nhtrack reads it."""
+    """The built-in as its file was at ISSUE10_COMMIT, as nhtrack reads it (None: not there)."""
+    if name in NEW:
+        return None
     txt = subprocess.run(["git", "-C", L.ROOT, "show", f"{ISSUE10_COMMIT}:scenarios/{name}.yaml"],
                          capture_output=True, text=True, check=True).stdout
     path = os.path.join(a.out, f"{name}_issue10_file.yaml")
@@ -84,7 +94,7 @@ def option_yaml(shipped, old, option):
         return copy.deepcopy(shipped)
     if option == "issue 10":
         return copy.deepcopy(old)
-    sc = copy.deepcopy(old)  # faithful: the paper's law and gains, zero estimates
+    sc = copy.deepcopy(old if old is not None else shipped)  # faithful: the paper's law and gains, zero estimates
     vc, tc = sc["velocity_controller"], sc["torque_controller"]
     sc["velocity_controller"] = {k: vc[k] for k in ("type", "k0_per_s", "k1_per_s", "epsilon",
                                                     "gamma", "t0_s")}
@@ -104,6 +114,8 @@ def run_list(a, shipped, old):
     for name in SCEN:
         for pname, (_, _, nominal, _, _) in L.PLANTS.items():
             for opt in OPTIONS:
+                if opt == "issue 10" and old[name] is None:
+                    continue
                 corners = TUG_CORNERS if pname == "tug" and opt != "faithful" else [(1.2, 1.2)]
                 for cm, ci in corners:
                     sc = with_nominal(option_yaml(shipped[name], old[name], opt),
@@ -159,12 +171,12 @@ def pairs_of(a, name):
     out = os.path.join(a.out, f"pairs_{name}")
     cmd = [a.bin, "sweep", name, "--runs", str(SWEEP_RUNS), "--seed", str(SWEEP_SEED),
            "--threads", str(a.jobs), "--out", out, "--set", "duration_s=1"]
-    for key, (lo, hi) in zip(PAIR_KEYS, PAIRS[name]):
+    for key, (lo, hi) in zip(pair_keys(name), PAIRS[name]):
         cmd += ["--vary", f"{key}=uniform({lo:.17g}, {hi:.17g})"]
     p = subprocess.run(cmd, capture_output=True, text=True)
     with open(out + ".log", "w") as f:
         f.write(" ".join(cmd) + "\n" + p.stdout + p.stderr)
-    return [[f"{k}={row[k]}" for k in PAIR_KEYS] for row in csv.DictReader(open(os.path.join(out, "runs.csv")))]
+    return [[f"{k}={row[k]}" for k in pair_keys(name)] for row in csv.DictReader(open(os.path.join(out, "runs.csv")))]
 
 
 def main():
@@ -228,6 +240,8 @@ def main():
     for name in SCEN:
         for pname in L.PLANTS:
             for opt in OPTIONS:
+                if (name, pname, opt) not in results:
+                    continue
                 rs = results[(name, pname, opt)]
                 if any(r is None for r in rs):
                     doc.append(f"| {name} | {pname} | {opt} | failed | | | | | | | no |")
@@ -244,7 +258,7 @@ def main():
         doc.append(f"- {name}: {describe(shipped[name])}")
     doc += ["", SWEEP_TEXT.format(seed=SWEEP_SEED, runs=SWEEP_RUNS), ""]
     for name in PAIR_SCEN:
-        rng = ", ".join(f"{k} in [{lo:.3g}, {hi:.3g}]" for k, (lo, hi) in zip(PAIR_KEYS, PAIRS[name]))
+        rng = ", ".join(f"{k} in [{lo:.3g}, {hi:.3g}]" for k, (lo, hi) in zip(pair_keys(name), PAIRS[name]))
         doc.append(f"- {name}: {rng}")
     doc += ["", "| scenario | plant | pairs meeting every target | worst final position error (pair) | "
             "worst final heading error (pair) | worst corridor (pair) | worst swing (pair) | clearance | "
@@ -283,7 +297,7 @@ def main():
         if not r["ok"]:
             misses.append(f"- the dock case on the {pname} plant: {r['pos']:.3g} m, {r['head']:.3g} rad, "
                           f"swing {r['swing']:.3g} rad.")
-    L.PARK[:] = ["park_parallel", "park_garage", "dock"]
+    L.PARK[:] = ["park_parallel", "park_garage", "park_slot", "park_bay", "dock"]
     figure(a, os.path.join(os.path.dirname(a.doc), "figures", "parking_maneuvers.png"))
     doc += ["", "## Where the targets are not met", ""]
     doc += misses if misses else ["- Every row of the three tables meets every target."]
@@ -317,10 +331,12 @@ def figure(a, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.4))
+    fig, axes = plt.subplots(1, len(L.PARK), figsize=(4.4 * len(L.PARK), 4.4))
     for ax, name in zip(axes, L.PARK):
         out = os.path.join(a.out, f"{name}_ideal_built-in_1.2_1.2")
         rows = list(csv.DictReader(open(os.path.join(out, "trace.csv"))))
+        for poly in json.load(open(os.path.join(out, "summary.json"))).get("obstacles", []):
+            ax.fill(*zip(*poly), color="#8d6e63", alpha=0.8, lw=0)
         xr = [float(r["x_r_m"]) for r in rows]
         yr = [float(r["y_r_m"]) for r in rows]
         vr = [float(r["v_r_m_per_s"]) for r in rows]
@@ -364,8 +380,12 @@ corners to the option table and `--pair-plants` chooses the plants of the 20 pai
 default; the MuJoCo plants cost about 10 s a run at 1 kHz on a loaded machine).
 
 `nhtrack run park_parallel` reverses into a slot beside the start, `park_garage` reverses into a
-slot at 90°, `dock` drives forward to a pose and `field_park` is park_parallel with a sensed,
-sampled loop (docs/robustness.md). Each is a `reference.type: maneuver` (OMPL's Reeds–Shepp or
+slot at 90°, `park_slot` reverses parallel into a gap between two parked boxes with a kerb
+behind it, `park_bay` reverses into a bay between two boxes (15 cm each side), `dock` drives
+forward to a pose and `field_park` is park_parallel with a sensed, sampled loop
+(docs/robustness.md). park_slot and park_bay are planned around their obstacles
+(docs/scenarios.md, "With `obstacles`"); they are new in issue 18, so they have no `issue 10` row,
+and their 20 pairs draw the start only (the goal is fixed by the boxes). Each is a `reference.type: maneuver` (OMPL's Reeds–Shepp or
 Dubins path, timed rest to rest) tracked by the paper's law while it moves, then a final
 approach once it has stopped. Change the pose with `--set reference.goal=[x, y, theta]` and
 `--set initial_state.x_m=...`. All runs: the paper's disturbance scaled by 1/10, judged at the
@@ -381,7 +401,7 @@ projection box (scaled with them) and, in the built-ins, the initial estimates.
 largest distance from the planned path while the reference moves, `corridor.max_path_distance_m`)
 ≤ 5 cm, swing (the largest heading excursion from the goal heading after the stop,
 `swing.max_heading_excursion_rad`) ≤ 0.2 rad, no collision. Clearance is `min_clearance_m` of a run
-with obstacles (—: these scenarios have none). Peak wheel torque is the applied one (on MuJoCo
+with obstacles, the footprint's smallest distance to them along the true path (—: no obstacles). Peak wheel torque is the applied one (on MuJoCo
 clamped at the motor limit, 3 N m shipped, 6 N m tug; `saturated`: the fraction of control
 samples at the limit).
 

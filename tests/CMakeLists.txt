@@ -31,6 +31,7 @@ add_executable(nhtrack_tests
   test_reference_limits.cpp
   test_corridor.cpp
   test_collision.cpp
+  test_obstacle_plan.cpp
   test_shuffle.cpp
 )
 target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json

@@ -44,9 +44,9 @@ expect 2 "malformed.yaml:6:1: (document): (end of file): malformed YAML: end of 
 v=$("$bin" --version 2>&1); rc=$?
 [ "$rc" = 0 ] && [ "$v" = "nhtrack $(sed -n 's/^project(nhtrack VERSION \([0-9.]*\).*/\1/p' "$src/CMakeLists.txt")" ] ||
   fail "--version: exit $rc, printed '$v'"
-expect 2 "scenario: nope.yaml: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, dock, field_circle, field_park)" -- "$bin" validate nope.yaml
-expect 2 "scenario: nope.yaml: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, dock, field_circle, field_park)" -- "$bin" run nope.yaml
-expect 2 "scenario: circel: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, dock, field_circle, field_park); did you mean 'circle'?" -- "$bin" run circel
+expect 2 "scenario: nope.yaml: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, park_slot, park_bay, dock, field_circle, field_park)" -- "$bin" validate nope.yaml
+expect 2 "scenario: nope.yaml: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, park_slot, park_bay, dock, field_circle, field_park)" -- "$bin" run nope.yaml
+expect 2 "scenario: circel: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, park_slot, park_bay, dock, field_circle, field_park); did you mean 'circle'?" -- "$bin" run circel
 expect 2 "--set robot.mass_kg=-3: robot.mass_kg: -3: must be finite and > 0" -- "$bin" run circle --set robot.mass_kg=-3 --out o1
 expect 2 "--set: robotmass: must have the form KEY=VALUE (e.g. robot.mass_kg=12)" -- "$bin" show circle --set robotmass
 [ -e o1 ] && fail "a bad run created its output directory"
@@ -213,6 +213,17 @@ for p in ideal mujoco; do
   "$bin" run boxline.yaml --plant $p --out bl-$p --no-figure > /dev/null 2>&1 || fail "boxline on $p failed"
   /usr/bin/python3 -c "import json,sys; j=json.load(open('bl-$p/summary.json')); sys.exit(0 if j['outcome']=='collided' and abs(j['collided_at_s']-3.6)<1e-5 else 1)" ||
     fail "boxline on $p: $(grep -E 'outcome|collided_at' bl-$p/summary.json)"
+done
+# an infeasible slot (issue 18): park_slot's gap closed to 0.3 m, shorter than the footprint's
+# 0.4 m length, is exit 2 before anything runs, naming the box, and writes nothing
+narrow='obstacles=[{center: [-0.55, -0.6], size: [0.8, 0.54], yaw_rad: 0}, {center: [0.55, -0.6], size: [0.8, 0.54], yaw_rad: 0}, {center: [0, -1.1], size: [3, 0.2], yaw_rad: 0}]'
+expect 2 "--set $narrow: obstacles[0]: 4 points: overlaps the goal footprint at [0, -0.6, 0] or comes closer to it than reference.min_clearance_m = 0.05 m" -- "$bin" run park_slot --set "$narrow" --out narrow
+[ ! -e narrow ] || fail "an infeasible slot wrote narrow/"
+# park_slot and park_bay plan around their boxes and keep clear of them on the ideal plant
+for s in park_slot park_bay; do
+  "$bin" run $s --out $s --no-figure > /dev/null || fail "$s failed"
+  /usr/bin/python3 -c "import json,sys; j=json.load(open('$s/summary.json')); sys.exit(0 if j['collided_at_s'] is None and j['min_clearance_m'] > 0.02 else 1)" ||
+    fail "$s: $(grep -E 'collided_at|min_clearance' $s/summary.json)"
 done
 "$bin" run garage --set velocity_controller.type=kanayama --out kg --no-figure > /dev/null
 grep -q '"code": "implausible_torque"' kg/summary.json || fail "kanayama garage lacks implausible_torque"

@@ -85,6 +85,27 @@ TEST(ObstaclePlan, WithoutObstaclesThePathIsTheExactOne) {
   const auto same = ManeuverPlan::plan(sc.reference.maneuver, start_of(sc), "reference", &none);
   EXPECT_EQ(exact->word(), same->word());
   EXPECT_EQ(exact->total_length_m(), same->total_length_m());
+  // an obstacle off the exact path: that path is the plan (the optimum), with no sampling
+  PlanningSpace far;
+  far.footprint = sc.footprint_polygon();
+  far.obstacles = {{{10.0, 10.0}, {11.0, 10.0}, {11.0, 11.0}, {10.0, 11.0}}};
+  ObstaclePlanStats st;
+  const auto pieces = plan_around_obstacles(sc.reference.maneuver, start_of(sc), far, "reference", &st);
+  EXPECT_EQ(st.iterations, 0u);
+  double len = 0.0;
+  for (const ManeuverPiece& p : pieces) len += std::abs(p.signed_length_m);
+  EXPECT_NEAR(len, exact->total_length_m(), 1e-12);
+  const auto planned = ManeuverPlan::plan(sc.reference.maneuver, start_of(sc), "reference", &far);
+  EXPECT_EQ(exact->word(), planned->word());
+  // and one on it makes the planner sample, and the plan go around it (longer)
+  PlanningSpace on = far;
+  const Reference exact_ref = Reference::maneuver(exact);
+  const ReferenceSample mid = exact_ref.sample(0.5 * exact_ref.rest_time_s());
+  on.obstacles = {{{mid.x - 0.05, mid.y - 0.05}, {mid.x + 0.05, mid.y - 0.05},
+                   {mid.x + 0.05, mid.y + 0.05}, {mid.x - 0.05, mid.y + 0.05}}};
+  const auto around = plan_around_obstacles(sc.reference.maneuver, start_of(sc), on, "reference", &st);
+  EXPECT_GT(st.iterations, 0u);
+  EXPECT_GT(st.length_m, exact->total_length_m());
 }
 
 TEST(ObstaclePlan, GoalOrStartFootprintOnAnObstacleNamesIt) {

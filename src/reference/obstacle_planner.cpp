@@ -1,6 +1,8 @@
 #include "nhtrack/reference/obstacle_planner.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <list>
 #include <mutex>
@@ -10,7 +12,8 @@
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/spaces/DubinsStateSpace.h>
 #include <ompl/base/spaces/ReedsSheppStateSpace.h>
-#include <ompl/datastructures/NearestNeighborsSqrtApprox.h>
+#include <ompl/datastructures/NearestNeighbors.h>
+#include <ompl/util/Exception.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/planners/rrt/InformedRRTstar.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
@@ -228,6 +231,80 @@ int nearest_to_segment(const World& w, const Pose3& a, const Pose3& b) {
   return best;
 }
 
+// Exact nearest neighbours under the Reeds-Shepp (Dubins) path length d, which is never below
+// the Euclidean distance e between the positions: candidates are taken in order of e, and d is
+// computed only while e can still beat the k-th best d (or is within the radius). The same
+// answers as a linear scan, in a deterministic order (d, then insertion), at a fraction of the
+// path-length evaluations (OMPL's linear and approximate structures evaluate d for every
+// element, about 1 ms per query at 1000 states; this was 94 % of planning time).
+template <typename T>
+class PathLengthNeighbors : public ompl::NearestNeighbors<T> {
+ public:
+  void clear() override { data_.clear(); }
+  bool reportsSortedResults() const override { return true; }
+  void add(const T& d) override { data_.push_back(d); }
+  void add(const std::vector<T>& d) override { data_.insert(data_.end(), d.begin(), d.end()); }
+  bool remove(const T& d) override {
+    for (std::size_t i = data_.size(); i-- > 0;)
+      if (data_[i] == d) {
+        data_.erase(data_.begin() + static_cast<std::ptrdiff_t>(i));
+        return true;
+      }
+    return false;
+  }
+  T nearest(const T& d) const override {
+    std::vector<T> one;
+    nearestK(d, 1, one);
+    if (one.empty()) throw ompl::Exception("no elements in the nearest-neighbour structure");
+    return one[0];
+  }
+  void nearestK(const T& q, std::size_t k, std::vector<T>& out) const override {
+    out.clear();
+    if (k == 0) return;
+    order(q);
+    std::vector<std::pair<double, std::size_t>> best;  // (d, index), sorted, at most k
+    for (const auto& [e, i] : lower_) {
+      if (best.size() == k && e > best.back().first) break;
+      const std::pair<double, std::size_t> c{this->distFun_(data_[i], q), i};
+      if (best.size() == k && !(c < best.back())) continue;
+      best.insert(std::upper_bound(best.begin(), best.end(), c), c);
+      if (best.size() > k) best.pop_back();
+    }
+    for (const auto& b : best) out.push_back(data_[b.second]);
+  }
+  void nearestR(const T& q, double r, std::vector<T>& out) const override {
+    out.clear();
+    order(q);
+    std::vector<std::pair<double, std::size_t>> in;
+    for (const auto& [e, i] : lower_) {
+      if (e > r) break;
+      const double d = this->distFun_(data_[i], q);
+      if (d <= r) in.emplace_back(d, i);
+    }
+    std::sort(in.begin(), in.end());
+    for (const auto& b : in) out.push_back(data_[b.second]);
+  }
+  std::size_t size() const override { return data_.size(); }
+  void list(std::vector<T>& d) const override { d = data_; }
+
+ private:
+  static const ob::SE2StateSpace::StateType* se2(const T& t) {
+    return t->state->template as<ob::SE2StateSpace::StateType>();
+  }
+  // lower_: (e, index) for every element, ascending
+  void order(const T& q) const {
+    const auto* a = se2(q);
+    lower_.resize(data_.size());
+    for (std::size_t i = 0; i < data_.size(); ++i) {
+      const auto* b = se2(data_[i]);
+      lower_[i] = {std::hypot(a->getX() - b->getX(), a->getY() - b->getY()), i};
+    }
+    std::sort(lower_.begin(), lower_.end());
+  }
+  std::vector<T> data_;
+  mutable std::vector<std::pair<double, std::size_t>> lower_;
+};
+
 struct Planned {
   std::vector<ManeuverPiece> pieces;
   ObstaclePlanStats stats;
@@ -254,6 +331,24 @@ Planned plan_uncached(const ManeuverSpec& spec, const Pose3& start, const Planni
   std::shared_ptr<ob::SE2StateSpace> sp;
   if (spec.planner == ManeuverPlanner::kReedsShepp) sp = std::make_shared<ob::ReedsSheppStateSpace>(rho);
   else sp = std::make_shared<ob::DubinsStateSpace>(rho);
+  ob::ScopedState<ob::SE2StateSpace> s0(sp), s1(sp);
+  s0->setXY(start[0], start[1]);
+  s0->setYaw(start[2]);
+  s1->setXY(spec.goal[0], spec.goal[1]);
+  s1->setYaw(spec.goal[2]);
+
+  // the exact shortest path, when it is clear, is the optimum: no sampling
+  {
+    Planned direct;
+    direct.pieces = rs_pieces(*sp, spec.planner, rho, s0.get(), s1.get());
+    if (walk_clear(w, direct.pieces, rho, start, delta_m)) {
+      for (const ManeuverPiece& p : direct.pieces) direct.stats.length_m += std::abs(p.signed_length_m);
+      direct.stats.planner_length_m = direct.stats.length_m;
+      direct.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+      return direct;
+    }
+  }
+
   // bounds: start, goal and obstacle vertices, grown by 2 rho + r_F + c
   double lo_x = std::min(start[0], spec.goal[0]), hi_x = std::max(start[0], spec.goal[0]);
   double lo_y = std::min(start[1], spec.goal[1]), hi_y = std::max(start[1], spec.goal[1]);
@@ -273,11 +368,6 @@ Planned plan_uncached(const ManeuverSpec& spec, const Pose3& start, const Planni
   si->setMotionValidator(std::make_shared<PathValidator>(si, w, spec.planner, rho, delta_m));
   si->setup();
 
-  ob::ScopedState<ob::SE2StateSpace> s0(sp), s1(sp);
-  s0->setXY(start[0], start[1]);
-  s0->setYaw(start[2]);
-  s1->setXY(spec.goal[0], spec.goal[1]);
-  s1->setYaw(spec.goal[2]);
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   pdef->setStartAndGoalStates(s0, s1, 1e-9);
   pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
@@ -292,7 +382,7 @@ Planned plan_uncached(const ManeuverSpec& spec, const Pose3& start, const Planni
     p->reseed();
     planner = p;
   }
-  planner->setNearestNeighbors<ompl::NearestNeighborsSqrtApprox>();
+  planner->setNearestNeighbors<PathLengthNeighbors>();
   planner->setProblemDefinition(pdef);
   planner->setup();
 

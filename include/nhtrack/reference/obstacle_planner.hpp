@@ -1,6 +1,8 @@
-// A manoeuvre around obstacles (issue 18): OMPL's asymptotically optimal RRT* (or Informed
-// RRT*) in the Reeds-Shepp state space (Dubins when the manoeuvre is forward-only), then a
-// deterministic shortcut, then the Reeds-Shepp (Dubins) segments between the kept states.
+// A manoeuvre around obstacles (issue 18). When the exact shortest Reeds-Shepp (Dubins) path
+// from start to goal is valid (below), it is the plan: the optimum, with no sampling. Otherwise
+// OMPL's asymptotically optimal RRT* (or Informed RRT*) in the Reeds-Shepp state space (Dubins
+// when the manoeuvre is forward-only), then a deterministic shortcut, then the Reeds-Shepp
+// (Dubins) segments between the kept states.
 //
 // Validity. A pose q = (x, y, theta) is valid when, for every obstacle O_i,
 //   dist(F(q), O_i) >= c     (c = reference.min_clearance_m [m]; with c = 0: F(q) and O_i
@@ -26,7 +28,10 @@
 // planner stops after a number of iterations, not after a time: at the first iteration n1
 // with an exact solution plus kRefineIterations, or at kMaxIterations. The wall-clock
 // budget (reference.plan_time_budget_s) is only a safety cap: hitting it is an error.
-// Nearest neighbours: NearestNeighborsSqrtApprox (GNAT, the default, draws random pivots).
+// Nearest neighbours: exact, by the path length L(a, b) >= |p_a - p_b| (the Euclidean distance
+// of the positions bounds any path's length from below): candidates in order of |p_a - p_b|,
+// L computed while it can still win; ties broken by insertion order (GNAT, OMPL's default,
+// draws random pivots, and its linear structures compute L for every state: 94 % of the time).
 //
 // Errors (InvalidInput, exit 2): the start or goal footprint within c of obstacles[i] (field
 // obstacles[i]); no exact solution in kMaxIterations (field reference.goal, naming the first
