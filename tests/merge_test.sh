@@ -184,4 +184,15 @@ done
 "$bin" sweep circle --runs 2 --seed 18446744073709551615 --vary 'robot.mass_kg=rel(10%)' --set duration_s=1 \
   --out top > /dev/null 2>&1
 grep -q '"seed": 18446744073709551615' top/sweep.json || fail "--seed 2^64-1 not kept"
+# a failed row whose message is not UTF-8 (bytes of a user's file echoed in it): the merged
+# sweep.json carries U+FFFD for the byte (JSON holds only UTF-8), runs.csv the bytes as written;
+# it threw nlohmann's type_error out of merge (exit 1), found by fuzz_merge after 457 722 runs
+"$bin" sweep circle --runs 2 --seed 1 --vary 'robot.mass_kg=uniform(-2, -1)' --set duration_s=1 \
+  --out fails > /dev/null 2>&1 || true
+sed -i "2s/must be finite/must be \xff finite/" fails/runs.csv
+rc=0
+"$bin" merge fails --out u8 > /dev/null 2> err || rc=$?
+[ "$rc" -eq 0 ] || fail "a message that is not UTF-8: exit $rc: $(cat err)"
+grep -q "must be "$'\xef\xbf\xbd'" finite" u8/sweep.json || fail "no U+FFFD in sweep.json: $(grep -m1 must u8/sweep.json)"
+grep -q "must be "$'\xff'" finite" u8/runs.csv || fail "runs.csv lost the byte"
 echo "merge: ok"

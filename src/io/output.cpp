@@ -162,7 +162,7 @@ std::string summary_json(const Summary& s) {
                 {"torque_limit_n_m", std::isfinite(s.plant.torque_limit_n_m)
                                          ? nlohmann::json(s.plant.torque_limit_n_m)
                                          : nlohmann::json("unlimited")}};
-  return j.dump(2) + "\n";
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 void ensure_writable_dir(const std::string& dir) {

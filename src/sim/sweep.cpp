@@ -525,7 +525,7 @@ std::string SweepStats::json(const Scenario& base, const std::vector<VarySpec>& 
   j["wall_time_s"] = timing.wall_time_s;
   j["throughput_runs_per_s"] =
       timing.wall_time_s > 0 ? static_cast<double>(runs_) / timing.wall_time_s : 0.0;
-  return j.dump(2) + "\n";
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 std::string sweep_json(const Scenario& base, const std::vector<VarySpec>& specs,

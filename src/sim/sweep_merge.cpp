@@ -390,7 +390,7 @@ void merge_sweeps(const std::vector<std::string>& dirs, std::string& runs_csv,
   j["wall_time_s"] = wall;
   j["throughput_runs_per_s"] = thr;
   runs_csv = std::move(csv);
-  sweep_json_text = j.dump(2) + "\n";
+  sweep_json_text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace nhtrack
