@@ -244,8 +244,43 @@ TEST(AdaptiveTorque, RejectsBadGainsWithExactMessages) {
                  "negative semidefinite (largest eigenvalue 1)");
   }
   p = {};
+  p.e(0, 1) = 1001;  // a wrong sign of the bound would reject the paper's 3
+  p.e(1, 0) = -1001;
+  try {
+    AdaptiveTorqueController c(p);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(),
+                 "torque_controller.e: [[0, 1001, 0], [-1001, 0, 0], [0, 0, 0]]: entries must be "
+                 "within +/- 1000 1/s (the integrator resolves the internal model's fastest mode)");
+  }
+  p.e(0, 1) = 1000;
+  p.e(1, 0) = -1000;
+  EXPECT_NO_THROW(AdaptiveTorqueController{p});
+  p = {};
   p.gamma(0, 1) = 0.5;
   EXPECT_THROW(AdaptiveTorqueController{p}, InvalidInput);  // not symmetric
+}
+
+// The disturbance frequency is bounded (the property test's seed 8 case 320: 1e6 rad/s took
+// 17 s of CPU on a 60 s circle); the bound itself and its negative are accepted.
+TEST(Disturbance, FrequencyBeyondTheLimitIsRejected) {
+  DisturbanceParams d;
+  for (double w : {1000.0, -1000.0, 3.0}) {
+    d.frequency_rad_per_s = w;
+    EXPECT_NO_THROW(d.validate()) << w;
+  }
+  for (double w : {1e6, -1000.5}) {
+    d.frequency_rad_per_s = w;
+    try {
+      d.validate();
+      FAIL() << w;
+    } catch (const InvalidInput& e) {
+      EXPECT_EQ(std::string(e.what()), "disturbance.frequency_rad_per_s: " + format_number(w) +
+                                           ": must be within +/- 1000 rad/s (the integrator "
+                                           "resolves every period)");
+    }
+  }
 }
 
 TEST(Disturbance, PaperExampleAndInternalModel) {

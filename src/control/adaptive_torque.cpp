@@ -190,6 +190,10 @@ void validate_internal_model(const AdaptiveTorqueParams& p, const std::string& p
   const Eigen::MatrixXd pq = p.p.topLeftCorner(q, q), eq = p.e.topLeftCorner(q, q);
   require_spd(pq, pf + ".p");
   require_finite(eq, pf + ".e");
+  if (eq.cwiseAbs().maxCoeff() > kMaxDisturbanceFrequency_rad_per_s)
+    throw InvalidInput(pf + ".e", matrix_text(eq),
+                       "entries must be within +/- " + format_number(kMaxDisturbanceFrequency_rad_per_s) +
+                           " 1/s (the integrator resolves the internal model's fastest mode)");
   require_finite(p.f.leftCols(q), pf + ".f");
   require_finite(Eigen::VectorXd(p.tau_m_hat0.head(q)), pf + ".tau_m_hat0");
   // the padding beyond q (set_internal_model) must be inert

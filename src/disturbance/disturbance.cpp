@@ -17,6 +17,10 @@ void fin(const char* prefix, const char* name, double v) {
 void DisturbanceParams::validate(const char* prefix) const {
   fin(prefix, "amplitude", amplitude);
   fin(prefix, "frequency_rad_per_s", frequency_rad_per_s);
+  if (std::abs(frequency_rad_per_s) > kMaxDisturbanceFrequency_rad_per_s)
+    throw InvalidInput(std::string(prefix) + ".frequency_rad_per_s", format_number(frequency_rad_per_s),
+                       "must be within +/- " + format_number(kMaxDisturbanceFrequency_rad_per_s) +
+                           " rad/s (the integrator resolves every period)");
   fin(prefix, "offset", offset);
   fin(prefix, "transient_gain", transient_gain);
 }

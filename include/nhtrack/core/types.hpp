@@ -32,4 +32,10 @@ constexpr double kPi = 3.14159265358979323846;
 // Wraps an angle to (-pi, pi]. For display only; the controllers use continuous angles.
 double wrap_angle(double a);
 
+// The fastest disturbance (and internal model, torque_controller.e) accepted [rad/s]: the
+// integrator resolves every period, so a run's steps grow with omega x duration_s; at
+// omega = 1e6 a 60 s circle took 17 s of CPU (docs/scenarios.md, limits).
+constexpr double kMaxDisturbanceFrequency_rad_per_s = 1000.0;
+
+
 }  // namespace nhtrack
