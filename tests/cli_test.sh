@@ -219,6 +219,9 @@ done
 narrow='obstacles=[{center: [-0.55, -0.6], size: [0.8, 0.54], yaw_rad: 0}, {center: [0.55, -0.6], size: [0.8, 0.54], yaw_rad: 0}, {center: [0, -1.1], size: [3, 0.2], yaw_rad: 0}]'
 expect 2 "--set $narrow: obstacles[0]: 4 points: overlaps the goal footprint at [0, -0.6, 0] or comes closer to it than reference.min_clearance_m = 0.05 m" -- "$bin" run park_slot --set "$narrow" --out narrow
 [ ! -e narrow ] || fail "an infeasible slot wrote narrow/"
+# a sampled plan is the same in two processes (fixed seed, exact nearest neighbours, iteration stop)
+"$bin" reference park_slot --out slot1 --no-figure > /dev/null && "$bin" reference park_slot --out slot2 --no-figure > /dev/null &&
+  cmp slot1/reference.csv slot2/reference.csv || fail "park_slot's plan differs between two processes"
 # park_slot and park_bay plan around their boxes and keep clear of them on the ideal plant
 for s in park_slot park_bay; do
   "$bin" run $s --out $s --no-figure > /dev/null || fail "$s failed"

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
 #include <list>
 #include <mutex>
@@ -369,7 +368,13 @@ Planned plan_uncached(const ManeuverSpec& spec, const Pose3& start, const Planni
   si->setup();
 
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  pdef->setStartAndGoalStates(s0, s1, 1e-9);
+  // Reeds-Shepp: the tree grows from the goal (a slot is the narrow end; a tree rooted there
+  // grows out of it, where one from the start must hit it by a lucky connection), and the path
+  // is driven the other way. On park_slot's 20 drawn starts: all 20 planned, about 1 s each;
+  // from the start, 6 found no path in 4000 iterations and the rest took 16-23 s.
+  const bool from_goal = spec.planner == ManeuverPlanner::kReedsShepp;
+  if (from_goal) pdef->setStartAndGoalStates(s1, s0, 1e-9);
+  else pdef->setStartAndGoalStates(s0, s1, 1e-9);
   pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
 
   std::shared_ptr<og::RRTstar> planner;
@@ -432,6 +437,10 @@ Planned plan_uncached(const ManeuverSpec& spec, const Pose3& start, const Planni
   for (std::size_t k = 0; k + 1 < keep.size(); ++k)
     for (const ManeuverPiece& p : rs_pieces(*sp, spec.planner, rho, st[keep[k]], st[keep[k + 1]]))
       out.pieces.push_back(p);
+  if (from_goal) {  // the same path driven the other way: pieces reversed, each length negated
+    std::reverse(out.pieces.begin(), out.pieces.end());
+    for (ManeuverPiece& p : out.pieces) p.signed_length_m = -p.signed_length_m;
+  }
   for (const ManeuverPiece& p : out.pieces) out.stats.length_m += std::abs(p.signed_length_m);
   out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
   return out;

@@ -2,7 +2,10 @@
 // from start to goal is valid (below), it is the plan: the optimum, with no sampling. Otherwise
 // OMPL's asymptotically optimal RRT* (or Informed RRT*) in the Reeds-Shepp state space (Dubins
 // when the manoeuvre is forward-only), then a deterministic shortcut, then the Reeds-Shepp
-// (Dubins) segments between the kept states.
+// (Dubins) segments between the kept states. In the Reeds-Shepp space the tree is rooted at the
+// goal and the path found is driven backwards (segments reversed, lengths negated: a path from
+// the goal to the start, run the other way, is a path from the start to the goal of the same
+// length), because the goal is the narrow end of a parking problem.
 //
 // Validity. A pose q = (x, y, theta) is valid when, for every obstacle O_i,
 //   dist(F(q), O_i) >= c     (c = reference.min_clearance_m [m]; with c = 0: F(q) and O_i
