@@ -228,6 +228,11 @@ for s in park_slot park_bay; do
   /usr/bin/python3 -c "import json,sys; j=json.load(open('$s/summary.json')); sys.exit(0 if j['collided_at_s'] is None and j['min_clearance_m'] > 0.02 else 1)" ||
     fail "$s: $(grep -E 'collided_at|min_clearance' $s/summary.json)"
 done
+# a type change of the velocity controller (docs/scenarios.md): the shared keys carry over, the
+# new type's gains are its defaults, the old type's are not shown
+"$bin" show park_parallel --set velocity_controller.type=kanayama > vk.yaml
+grep -q '^  kx_per_s: 10$' vk.yaml && grep -q '^    max_heading_rad: 0.18$' vk.yaml && grep -q '^  final_approach: polar$' vk.yaml &&
+  ! grep -q 'k0_per_s' vk.yaml || fail "velocity_controller type change: $(sed -n '/^velocity_controller/,/^torque/p' vk.yaml | tr '\n' ' ')"
 "$bin" run garage --set velocity_controller.type=kanayama --out kg --no-figure > /dev/null
 grep -q '"code": "implausible_torque"' kg/summary.json || fail "kanayama garage lacks implausible_torque"
 # the goal section: show prints it, and it is applied
