@@ -222,6 +222,10 @@ expect 2 "--set $narrow: obstacles[0]: 4 points: overlaps the goal footprint at 
 # a sampled plan is the same in two processes (fixed seed, exact nearest neighbours, iteration stop)
 "$bin" reference park_slot --out slot1 --no-figure > /dev/null && "$bin" reference park_slot --out slot2 --no-figure > /dev/null &&
   cmp slot1/reference.csv slot2/reference.csv || fail "park_slot's plan differs between two processes"
+# the size limits of obstacles (checked before the quadratic polygon checks)
+many=$(/usr/bin/python3 -c "print('obstacles=[' + ', '.join('{center: [%d, 50], size: [0.5, 0.5], yaw_rad: 0}' % i for i in range(257)) + ']')")
+expect 2 "--set $many: obstacles: 257 obstacles: at most 256 are supported" -- "$bin" run line --set "$many" --out manyobs
+[ ! -e manyobs ] || fail "257 obstacles wrote manyobs/"
 # park_slot and park_bay plan around their boxes and keep clear of them on the ideal plant
 for s in park_slot park_bay; do
   "$bin" run $s --out $s --no-figure > /dev/null || fail "$s failed"

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <list>
 #include <mutex>
@@ -304,6 +305,14 @@ class PathLengthNeighbors : public ompl::NearestNeighbors<T> {
   mutable std::vector<std::pair<double, std::size_t>> lower_;
 };
 
+// CPU time of the calling thread [s]: the budget does not depend on the machine's load or on
+// the other threads of a sweep (a wall-clock budget could turn a plan into an error under load)
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 struct Planned {
   std::vector<ManeuverPiece> pieces;
   ObstaclePlanStats stats;
@@ -311,7 +320,7 @@ struct Planned {
 
 Planned plan_uncached(const ManeuverSpec& spec, const Pose3& start, const PlanningSpace& space,
                       const std::string& field) {
-  const auto t_begin = std::chrono::steady_clock::now();
+  const double t_begin = thread_cpu_s();
   const double rho = spec.turning_radius_m, c = spec.min_clearance_m;
   const World w(space, c);
   // the start and goal footprints must be clear
@@ -343,7 +352,7 @@ Planned plan_uncached(const ManeuverSpec& spec, const Pose3& start, const Planni
     if (walk_clear(w, direct.pieces, rho, start, delta_m)) {
       for (const ManeuverPiece& p : direct.pieces) direct.stats.length_m += std::abs(p.signed_length_m);
       direct.stats.planner_length_m = direct.stats.length_m;
-      direct.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+      direct.stats.seconds = (thread_cpu_s() - t_begin);
       return direct;
     }
   }
@@ -391,13 +400,13 @@ Planned plan_uncached(const ManeuverSpec& spec, const Pose3& start, const Planni
   planner->setProblemDefinition(pdef);
   planner->setup();
 
-  // stop on iterations (deterministic); the wall clock is only a cap
+  // stop on iterations (deterministic); the CPU-time budget is only a cap
   unsigned first = 0;
   bool timed_out = false;
   const ob::PlannerTerminationCondition ptc([&] {
     const unsigned it = planner->numIterations();
     if (first == 0 && std::isfinite(planner->bestCost().value())) first = it;
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count() >
+    if ((thread_cpu_s() - t_begin) >
         spec.plan_time_budget_s)
       timed_out = true;
     return timed_out || it >= kMaxIterations || (first > 0 && it >= first + kRefineIterations);
@@ -442,7 +451,7 @@ Planned plan_uncached(const ManeuverSpec& spec, const Pose3& start, const Planni
     for (ManeuverPiece& p : out.pieces) p.signed_length_m = -p.signed_length_m;
   }
   for (const ManeuverPiece& p : out.pieces) out.stats.length_m += std::abs(p.signed_length_m);
-  out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  out.stats.seconds = (thread_cpu_s() - t_begin);
   return out;
 }
 

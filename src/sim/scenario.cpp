@@ -206,6 +206,19 @@ void finite(const char* field, double v) {
 }  // namespace
 
 void Scenario::validate_obstacles() const {
+  // sizes first: the polygon checks are quadratic in the points, and every planned and
+  // simulated pose is checked against every obstacle
+  if (obstacles.size() > kMaxObstacles)
+    throw InvalidInput("obstacles", std::to_string(obstacles.size()) + " obstacles",
+                       "at most " + std::to_string(kMaxObstacles) + " are supported");
+  for (std::size_t i = 0; i < obstacles.size(); ++i)
+    if (!obstacles[i].rectangle && obstacles[i].points.size() > kMaxPolygonPoints)
+      throw InvalidInput("obstacles[" + std::to_string(i) + "].points",
+                         std::to_string(obstacles[i].points.size()) + " points",
+                         "at most " + std::to_string(kMaxPolygonPoints) + " are supported");
+  if (footprint.size() > kMaxPolygonPoints)
+    throw InvalidInput("robot.footprint", std::to_string(footprint.size()) + " points",
+                       "at most " + std::to_string(kMaxPolygonPoints) + " are supported");
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     const ObstacleSpec& o = obstacles[i];
     const std::string f = "obstacles[" + std::to_string(i) + "]";

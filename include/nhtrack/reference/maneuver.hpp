@@ -55,7 +55,7 @@ struct ManeuverSpec {
   // from every obstacle [m], >= 0; the algorithm; the wall-clock cap on planning [s], > 0.
   double min_clearance_m = 0.05;
   ObstaclePlanner obstacle_planner = ObstaclePlanner::kRrtStar;
-  double plan_time_budget_s = 60.0;
+  double plan_time_budget_s = 5.0;
 
   // Limits (docs/scenarios.md), checked before OMPL is called: turning_radius_m >= 0.01 m and
   // >= 1/1000 of the start-goal distance (OMPL's Reeds-Shepp code asserts on far goals in

@@ -29,8 +29,9 @@
 // and the state sampler's) is reseeded with setLocalSeed(kSeed) for each plan, so the same
 // inputs give the same plan in one process (a sweep, Python) and across processes. The
 // planner stops after a number of iterations, not after a time: at the first iteration n1
-// with an exact solution plus kRefineIterations, or at kMaxIterations. The wall-clock
-// budget (reference.plan_time_budget_s) is only a safety cap: hitting it is an error.
+// with an exact solution plus kRefineIterations, or at kMaxIterations. The time
+// budget (reference.plan_time_budget_s, CPU time of the planning thread, 5 s by default) is
+// only a safety cap: hitting it is an error.
 // Nearest neighbours: exact, by the path length L(a, b) >= |p_a - p_b| (the Euclidean distance
 // of the positions bounds any path's length from below): candidates in order of |p_a - p_b|,
 // L computed while it can still win; ties broken by insertion order (GNAT, OMPL's default,
@@ -70,7 +71,7 @@ struct ObstaclePlanStats {
   unsigned first_solution_iteration = 0;
   double planner_length_m = 0.0;    // the planner's path length, before the shortcut
   double length_m = 0.0;            // after it
-  double seconds = 0.0;             // wall-clock time of the plan (not part of the result)
+  double seconds = 0.0;             // CPU time of the plan [s] (not part of the result)
 };
 
 constexpr unsigned kObstaclePlanSeed = 42;

@@ -254,6 +254,9 @@ struct Scenario {
   SensingSpec sensing;    // what the controller reads (default: the plant's state)
   // Obstacles (none by default) and robot.footprint: a convex polygon in the robot frame
   // (footprint.hpp), empty = default_footprint(r, R), the outline of what the replay draws.
+  // At most kMaxObstacles obstacles and kMaxPolygonPoints points in a polygon (validate_obstacles).
+  static constexpr std::size_t kMaxObstacles = 256;
+  static constexpr std::size_t kMaxPolygonPoints = 256;
   std::vector<ObstacleSpec> obstacles;
   Polygon2 footprint;
   Polygon2 footprint_polygon() const {
