@@ -127,6 +127,21 @@ TEST(ObstaclePlan, BadKeysAreRejected) {
   sc.reference.maneuver.min_clearance_m = -0.01;
   EXPECT_EQ(error_of([&] { sc.build_reference(); }),
             "reference.min_clearance_m: -0.01: must be finite and >= 0");
+  // an obstacle thinner than 1 mm (a 1e-300 m kerb never finished planning)
+  sc = test::builtin("park_slot");
+  sc.obstacles[2].width_m = 1e-300;
+  EXPECT_EQ(error_of([&] { sc.build_reference(); }),
+            "obstacles[2].size: [3, 1e-300]: length and width must be >= 0.001 m (planned motions "
+            "are checked at half the thinnest obstacle's width)");
+  sc.obstacles[2].width_m = 1e-3;  // the bound itself
+  EXPECT_EQ(error_of([&] { sc.build_reference(); }), "(accepted)");
+  sc = test::builtin("park_slot");
+  sc.obstacles[0].rectangle = false;
+  sc.obstacles[0].points = {{0.0, 0.0}, {4.0, 0.0}, {4.0, 1e-4}, {0.0, 1e-4}};
+  EXPECT_EQ(error_of([&] { sc.build_reference(); }),
+            "obstacles[0].points: 4 points: its width (between the closest two parallel lines "
+            "enclosing it) is 1e-04 m; it must be >= 0.001 m (planned motions are checked at half "
+            "the thinnest obstacle's width)");
   sc = test::builtin("park_slot");
   sc.reference.maneuver.plan_time_budget_s = 0;
   EXPECT_EQ(error_of([&] { sc.build_reference(); }),

@@ -205,6 +205,15 @@ void finite(const char* field, double v) {
 }
 }  // namespace
 
+namespace {
+// the thinnest obstacle accepted [m]: planned motions are checked at poses spaced by half the
+// thinnest obstacle's width (obstacle_planner.hpp), so a thinner one means unbounded work
+// (a 1e-300 m kerb never finished planning; tests/property_test.sh seed 4)
+constexpr double kMinObstacleWidth_m = 1e-3;
+constexpr const char* kThinWhy =
+    " (planned motions are checked at half the thinnest obstacle's width)";
+}  // namespace
+
 void Scenario::validate_obstacles() const {
   // sizes first: the polygon checks are quadratic in the points, and every planned and
   // simulated pose is checked against every obstacle
@@ -228,8 +237,17 @@ void Scenario::validate_obstacles() const {
       if (!(std::isfinite(o.length_m) && o.length_m > 0 && std::isfinite(o.width_m) && o.width_m > 0))
         throw InvalidInput(f + ".size", "[" + format_number(o.length_m) + ", " + format_number(o.width_m) + "]",
                            "length and width must be finite and > 0");
+      if (std::min(o.length_m, o.width_m) < kMinObstacleWidth_m)
+        throw InvalidInput(f + ".size", "[" + format_number(o.length_m) + ", " + format_number(o.width_m) + "]",
+                           "length and width must be >= " + format_number(kMinObstacleWidth_m) + " m" +
+                               kThinWhy);
     } else if (const std::string e = simple_polygon_error(o.points); !e.empty()) {
       throw InvalidInput(f + ".points", std::to_string(o.points.size()) + " points", e);
+    } else if (const double w = polygon_width_m(o.points); w < kMinObstacleWidth_m) {
+      throw InvalidInput(f + ".points", std::to_string(o.points.size()) + " points",
+                         "its width (between the closest two parallel lines enclosing it) is " +
+                             format_number(w) + " m; it must be >= " +
+                             format_number(kMinObstacleWidth_m) + " m" + kThinWhy);
     }
   }
   if (!footprint.empty()) {
