@@ -379,8 +379,9 @@ Planned plan_uncached(const ManeuverSpec& spec, const Pose3& start, const Planni
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   // Reeds-Shepp: the tree grows from the goal (a slot is the narrow end; a tree rooted there
   // grows out of it, where one from the start must hit it by a lucky connection), and the path
-  // is driven the other way. On park_slot's 20 drawn starts: all 20 planned, about 1 s each;
-  // from the start, 6 found no path in 4000 iterations and the rest took 16-23 s.
+  // is driven the other way (measured once while it was built, not regenerated: on park_slot's
+  // 20 drawn starts all 20 planned in about 1 s each; from the start, 6 found no path in 4000
+  // iterations and the rest took 16-23 s).
   const bool from_goal = spec.planner == ManeuverPlanner::kReedsShepp;
   if (from_goal) pdef->setStartAndGoalStates(s1, s0, 1e-9);
   else pdef->setStartAndGoalStates(s0, s1, 1e-9);
