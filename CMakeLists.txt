@@ -80,6 +80,7 @@ add_library(nhtrack
   src/io/scenario_load.cpp
   src/sim/sweep.cpp
   src/sim/collision.cpp
+  src/model/polygon.cpp
   src/sim/sweep_merge.cpp
   src/sim/sampled.cpp
   src/sim/plant.cpp

@@ -23,7 +23,7 @@
 
 #include "nhtrack/core/error.hpp"
 #include "nhtrack/reference/maneuver.hpp"
-#include "nhtrack/sim/collision.hpp"
+#include "nhtrack/model/polygon.hpp"
 #include "rs_pieces.hpp"
 
 namespace nhtrack {

@@ -31,19 +31,9 @@
 
 #include "nhtrack/core/types.hpp"
 #include "nhtrack/model/footprint.hpp"
+#include "nhtrack/model/polygon.hpp"
 
 namespace nhtrack {
-
-// Distance between two closed polygons (0 when they overlap or touch) [m].
-double polygon_distance(const Polygon2& a, const Polygon2& b);
-// Whether two closed polygons overlap or touch.
-bool polygons_intersect(const Polygon2& a, const Polygon2& b);
-// Empty when p is a simple polygon with at least 3 vertices and non-zero area; otherwise why not.
-std::string simple_polygon_error(const Polygon2& p);
-// Whether a polygon is convex (either orientation).
-bool is_convex(const Polygon2& p);
-// F placed at pose q.
-Polygon2 place(const Polygon2& footprint, const Pose& q);
 
 class CollisionChecker {
  public:
