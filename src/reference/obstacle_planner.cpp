@@ -1,7 +1,6 @@
 #include "nhtrack/reference/obstacle_planner.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <ctime>
 #include <cmath>
 #include <list>
