@@ -30,8 +30,9 @@ velocity_controller:
   final_approach: polar
   handover: {delay_s: 0, blend_s: 2}
   # the heading-bounded shuffle (docs/derivation.md section 17): never more than 0.18 rad
-  # from the goal heading, lateral error beyond 3 mm (regularization_m) removed by strokes along the goal axis
-  polar: {k_rho_per_s: 2, k_alpha_per_s: 4, regularization_m: 0.003, direction: forward, max_heading_rad: 0.18, shuffle_period_s: 5}
+  # from the goal heading; lateral error beyond the 3 mm band (lateral_tolerance_m) removed by
+  # strokes along the goal axis, which fade out over the next 3 mm (regularization_m) and stop
+  polar: {k_rho_per_s: 2, k_alpha_per_s: 4, regularization_m: 0.003, direction: forward, max_heading_rad: 0.18, shuffle_period_s: 5, lateral_tolerance_m: 0.003}
 torque_controller:
   adaptive: true
   bandwidth_rad_per_s: 4  # issue 18: 2 before

@@ -72,50 +72,64 @@ LoopEnd kinematic_loop(const PolarVelocityController& c, Pose q, double t0, doub
 
 }  // namespace
 
-// v* and w* against the formula of velocity_controller.hpp, written out in goal coordinates
+// v* and w* against the formula of velocity_controller.hpp, written out in goal coordinates:
+// beyond the band plus rho0 (gate 1), in the fade (gate between 0 and 1) and inside the band
 TEST(ShuffleLaw, MatchesItsFormulaOnAHandExample) {
-  const double phi = 0.15, kx = 0.8, kpsi = 2.0, rho0 = 0.01, period = 6.0, y_tol = rho0;
-  for (auto d : {ApproachDirection::kForward, ApproachDirection::kReverse}) {
-    const PolarVelocityController c(shuffle(phi, d, kx, kpsi, rho0, period));
-    const Pose q = from_goal_frame(0.03, -0.04, 0.05);
-    const double t = 2.3;
-    const GoalFrame g = goal_frame(q);
-    const double s = d == ApproachDirection::kForward ? -1.0 : 1.0;
-    const double z = std::sqrt(g.y * g.y + rho0 * rho0) - rho0 - y_tol;  // the band is rho0
-    ASSERT_GT(z, 0.0);
-    const double ex = z * z / (z + rho0), a = ex / std::tan(phi), gate = ex / (ex + rho0);
-    const double om = 2 * kPi / period;
-    const double v = -kx * (g.x - s * a * (1 - std::cos(om * t)) / 2) + s * a * om / 2 * std::sin(om * t);
-    const double psi_d = -phi * gate * std::tanh(g.y / rho0) * std::tanh(v / (kx * rho0));
-    const Velocity u = c.command(t, q, kGoal);
-    EXPECT_NEAR(u.v, v, 1e-12);
-    EXPECT_NEAR(u.w, kpsi * (psi_d - g.psi), 1e-12);
-    // inside the band: no stroke, no steering; x_g and psi decay
-    const Pose in = from_goal_frame(0.03, 0.004, 0.05);
-    const GoalFrame gi = goal_frame(in);
-    const Velocity ui = c.command(t, in, kGoal);
-    EXPECT_NEAR(ui.v, -kx * gi.x, 1e-12);
-    EXPECT_NEAR(ui.w, -kpsi * gi.psi, 1e-12);
+  const double phi = 0.15, kx = 0.8, kpsi = 2.0, rho0 = 0.01, period = 6.0;
+  for (const double y_tol : {-1.0, 0.0, 0.015}) {  // -1: the default, the band is rho0
+    const double band = y_tol < 0.0 ? rho0 : y_tol;
+    for (auto d : {ApproachDirection::kForward, ApproachDirection::kReverse}) {
+      PolarControllerParams p = shuffle(phi, d, kx, kpsi, rho0, period);
+      p.lateral_tolerance_m = y_tol;
+      const PolarVelocityController c(p);
+      const double s = d == ApproachDirection::kForward ? -1.0 : 1.0, t = 2.3;
+      int faded = 0, full = 0;
+      for (const double y : {-0.05, -0.03, 0.021, 0.026, 0.004}) {
+        const Pose q = from_goal_frame(0.03, y, 0.05);
+        const GoalFrame g = goal_frame(q);
+        const double y_abs = std::sqrt(g.y * g.y + rho0 * rho0) - rho0;
+        const double u = (y_abs - band) / rho0;
+        const double gate = u <= 0 ? 0.0 : u >= 1 ? 1.0 : u * u * u * (10 - 15 * u + 6 * u * u);
+        faded += gate > 0.0 && gate < 1.0;
+        full += gate == 1.0;
+        const double a = gate * y_abs / std::tan(phi), om = 2 * kPi / period;
+        const double v = -kx * (g.x - s * a * (1 - std::cos(om * t)) / 2) +
+                         s * a * om / 2 * std::sin(om * t);
+        const double psi_d = -phi * gate * std::tanh(g.y / rho0) * std::tanh(v / (kx * rho0));
+        const Velocity c_u = c.command(t, q, kGoal);
+        EXPECT_NEAR(c_u.v, v, 1e-12) << y << " " << y_tol;
+        EXPECT_NEAR(c_u.w, kpsi * (psi_d - g.psi), 1e-12) << y << " " << y_tol;
+        if (gate == 0.0) {  // inside the band: no stroke, no steering; x_g and psi decay
+          EXPECT_NEAR(c_u.v, -kx * g.x, 1e-12);
+          EXPECT_NEAR(c_u.w, -kpsi * g.psi, 1e-12);
+        }
+      }
+      EXPECT_GE(faded, 1) << y_tol;  // the example visits the fade and the full stroke
+      EXPECT_GE(full, 1) << y_tol;
+    }
   }
 }
 
 // the exact rate from the duals against a central difference along the true motion
 TEST(ShuffleLaw, RateOfCommandMatchesCentralDifference) {
   for (auto d : {ApproachDirection::kForward, ApproachDirection::kReverse, ApproachDirection::kAuto}) {
-    const PolarVelocityController c(shuffle(0.15, d, 0.8, 2.0, 0.02));
-    const Pose q = from_goal_frame(0.05, 0.03, -0.08);
-    const Velocity x2{0.07, -0.2};
-    const double t = 1.7, h = 1e-6;
-    VelocityCommand out;
-    c.compute(t, q, x2, kGoal, out);
-    auto at = [&](double dt) {
-      const Pose p{q.x + x2.v * std::cos(q.theta) * dt, q.y + x2.v * std::sin(q.theta) * dt,
-                   q.theta + x2.w * dt};
-      return c.command(t + dt, p, kGoal);
-    };
-    const Velocity a = at(h), b = at(-h);
-    EXPECT_NEAR(out.v_dot, (a.v - b.v) / (2 * h), 1e-6);
-    EXPECT_NEAR(out.w_dot, (a.w - b.w) / (2 * h), 1e-6);
+    // rho0 = band = 2 cm: the smooth |y| is 1.6 cm (inside the band), 2.9 cm (in the fade), 5.3 cm
+    for (const double y : {0.03, 0.045, 0.07}) {
+      const PolarVelocityController c(shuffle(0.15, d, 0.8, 2.0, 0.02));
+      const Pose q = from_goal_frame(0.05, y, -0.08);
+      const Velocity x2{0.07, -0.2};
+      const double t = 1.7, h = 1e-6;
+      VelocityCommand out;
+      c.compute(t, q, x2, kGoal, out);
+      auto at = [&](double dt) {
+        const Pose p{q.x + x2.v * std::cos(q.theta) * dt, q.y + x2.v * std::sin(q.theta) * dt,
+                     q.theta + x2.w * dt};
+        return c.command(t + dt, p, kGoal);
+      };
+      const Velocity a = at(h), b = at(-h);
+      EXPECT_NEAR(out.v_dot, (a.v - b.v) / (2 * h), 1e-6) << y;
+      EXPECT_NEAR(out.w_dot, (a.w - b.w) / (2 * h), 1e-6) << y;
+    }
   }
 }
 
@@ -128,13 +142,15 @@ TEST(ShuffleLaw, AbeamRobotParksWithoutLeavingTheHeadingBound) {
   for (auto d : {ApproachDirection::kForward, ApproachDirection::kReverse}) {
     // the built-ins' stroke and heading gains and period
     const PolarVelocityController c(shuffle(phi, d, 2.0, 4.0, 0.002, 5.0));
-    const LoopEnd e = kinematic_loop(c, from_goal_frame(0.0, 0.05, 0.0), 0.0, 60.0);
+    const LoopEnd e = kinematic_loop(c, from_goal_frame(0.0, 0.05, 0.0), 0.0, 20.0);
     const GoalFrame g = goal_frame(e.q);
+
     EXPECT_LE(e.max_abs_psi, phi) << to_string(d);
-    // a tenth of the 5 cm left after 60 s (measured 4.7 mm: slow near the 2 mm band)
-    EXPECT_LT(std::abs(g.y), 0.005) << to_string(d);
-    EXPECT_LT(std::hypot(g.x, g.y), 0.01) << to_string(d);
-    EXPECT_LT(std::abs(g.psi), 0.01) << to_string(d);
+    // inside band + rho0 = 4 mm after 20 s (measured 3.78 mm), the strokes over and the
+    // heading settled (measured 4e-5 rad); the law without its own fade was at 4.7 mm after 60 s
+    EXPECT_LT(std::abs(g.y), 0.004) << to_string(d);
+    EXPECT_LT(std::hypot(g.x, g.y), 0.005) << to_string(d);
+    EXPECT_LT(std::abs(g.psi), 1e-3) << to_string(d);
     // the side: forward arrives from behind the goal, reverse from in front of it
     if (d == ApproachDirection::kReverse) EXPECT_GE(g.x, -1e-3);
     else EXPECT_LE(g.x, 1e-3);
@@ -147,6 +163,25 @@ TEST(ShuffleLaw, AbeamRobotParksWithoutLeavingTheHeadingBound) {
   plain.regularization_m = 0.01;
   const LoopEnd p = kinematic_loop(PolarVelocityController(plain), from_goal_frame(0.0, 0.05, 0.0), 0.0, 40.0);
   EXPECT_GT(p.max_abs_psi, 1.0);
+}
+
+// Inside the band the lateral error is left where it is: a robot 4 mm abeam with a 5 mm band
+// only brings x_g and the heading to 0 (no stroke; y_g moves by at most |x_g psi| k_x/(k_x+k_psi),
+// section 17); 15 mm abeam it is brought to the band's fade: the smooth |y| below band + rho0.
+TEST(ShuffleLaw, LateralErrorInsideTheBandIsLeft) {
+  PolarControllerParams p = shuffle(0.15, ApproachDirection::kReverse, 2.0, 4.0, 0.001, 5.0);
+  p.lateral_tolerance_m = 0.005;
+  const PolarVelocityController c(p);
+  const LoopEnd in = kinematic_loop(c, from_goal_frame(0.01, 0.004, 0.02), 0.0, 10.0);
+  const GoalFrame gi = goal_frame(in.q);
+  EXPECT_NEAR(gi.y, 0.004, 0.01 * 0.02 * 2.0 / 6.0 + 1e-9);
+  EXPECT_LT(std::abs(gi.x), 1e-6);
+  EXPECT_LT(std::abs(gi.psi), 1e-6);
+  const LoopEnd out = kinematic_loop(c, from_goal_frame(0.0, 0.015, 0.0), 0.0, 30.0);
+  const GoalFrame go = goal_frame(out.q);
+  EXPECT_LT(std::sqrt(go.y * go.y + 1e-6) - 0.001, 0.006);
+  EXPECT_GT(go.y, 0.004);  // not pushed deep into the band: the strokes stop at its edge
+  EXPECT_LT(std::abs(go.psi), 1e-3);
 }
 
 // A heading outside the bound is brought inside at the heading gain's rate and stays there.
@@ -184,22 +219,34 @@ TEST(ShuffleLaw, KeysAndTheirErrors) {
             std::string::npos);
   EXPECT_NE(err("velocity_controller.polar.regularization_m=0").find("with max_heading_rad"),
             std::string::npos);
+  EXPECT_EQ(err("velocity_controller.polar.lateral_tolerance_m=-0.001"),
+            "--set velocity_controller.polar.lateral_tolerance_m=-0.001: "
+            "velocity_controller.polar.lateral_tolerance_m: -0.001: must be finite and >= 0");
+  // the band defaults to regularization_m, and show prints what it resolved to
+  EXPECT_DOUBLE_EQ(sc.velocity_controller.polar.band_m(), 0.002);
+  EXPECT_NE(scenario_to_yaml(sc).find("lateral_tolerance_m: 0.002"), std::string::npos);
+  const Scenario banded = load_scenario_text(
+      base, "s.yaml", std::vector<Override>{parse_override("velocity_controller.polar.lateral_tolerance_m=0.005")});
+  EXPECT_DOUBLE_EQ(load_scenario_text(scenario_to_yaml(banded), "shown.yaml").velocity_controller.polar.band_m(), 0.005);
   // off by default: show prints no shuffle key
   const Scenario plain = test::builtin("parallel");
   EXPECT_EQ(scenario_to_yaml(plain).find("max_heading_rad"), std::string::npos);
 }
 
-// The parking built-ins on the ideal plant meet their swing, corridor and final-position goals
-// (issue 18). The final heading goal (0.01 rad) is not met by park_parallel and park_garage
-// (docs/parking.md), so it is not asserted here.
-TEST(ShuffleBuiltIns, ParkingBuiltInsMeetTheSwingBoundOnTheIdealPlant) {
-  for (const char* name : {"park_parallel", "park_garage", "dock"}) {
+// The five parking built-ins on the ideal plant meet every goal of their scenario (issue 18):
+// converged (within 1 cm and 0.01 rad over the last 2 s), the swing bound, the corridor, and no
+// collision. Before the band got its own fade (section 17), park_parallel, park_garage,
+// park_slot and park_bay ended 0.028-0.044 rad off: the strokes never stopped.
+TEST(ShuffleBuiltIns, ParkingBuiltInsMeetEveryGoalOnTheIdealPlant) {
+  for (const char* name : {"park_parallel", "park_garage", "dock", "park_slot", "park_bay"}) {
     const Scenario sc = test::builtin(name);
     const SimResult r = simulate(sc, {false});
     const Summary& s = r.summary;
+    EXPECT_EQ(s.outcome, Outcome::kConverged) << name;
     EXPECT_LE(s.swing_max_heading_excursion_rad, sc.goal.max_swing_rad) << name;
     EXPECT_LE(s.corridor_max_path_distance_m, sc.goal.corridor_m) << name;
     EXPECT_LE(std::hypot(s.final_error.x_e, s.final_error.y_e), sc.goal.position_tolerance_m) << name;
+    EXPECT_LE(std::abs(s.final_error.theta_e), sc.goal.heading_tolerance_rad) << name;
   }
 }
 

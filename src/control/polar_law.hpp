@@ -56,7 +56,7 @@ struct PolarGains {
   double rho0;               // regularization length [m], 0 = none
   double phi_max = 0.0;      // > 0: the heading-bounded shuffle law instead [rad]
   double omega = 0.0;        // its stroke frequency 2 pi / shuffle_period_s [rad/s]
-  double y_tol = 0.0;        // its lateral band left uncorrected [m] (= rho0)
+  double y_tol = 0.0;        // its lateral band left uncorrected [m] (lateral_tolerance_m)
 };
 
 template <class T>
@@ -72,9 +72,9 @@ T tanh_of(T z) {
 // Goal frame: x_g = -(cos theta_e x_e + sin theta_e y_e), y_g = sin theta_e x_e - cos theta_e y_e
 // [m] (the robot's position seen from the goal), psi = -wrap(theta_e) [rad] (its heading
 // relative to the goal heading); side s = +1 in front of the goal (reverse in), -1 behind
-// (forward in), auto: sgn(x_g). z = sqrt(y_g^2 + rho0^2) - rho0 - y_tol (y_tol = rho0), the excess lateral
-// error q = z^2 / (z + rho0) for z > 0, else 0 (C^1), A = q / tan phi_max [m], gate
-// g = q / (q + rho0); the stroke target x_t = s A (1 - cos omega t) / 2 and
+// (forward in), auto: sgn(x_g). The smooth |y| = sqrt(y_g^2 + rho0^2) - rho0, the gate
+// g = smoothstep5((|y| - y_tol) / rho0) (0 inside the band y_tol, 1 beyond y_tol + rho0, C^2),
+// A = g |y| / tan phi_max [m]; the stroke target x_t = s A (1 - cos omega t) / 2 and
 //   v* = -k_rho (x_g - x_t) + s A omega sin(omega t) / 2
 //   psi_d = -phi_max g tanh(y_g / rho0) tanh(v* / (k_rho rho0)),   w* = k_alpha (psi_d - psi).
 template <class T>
@@ -86,10 +86,9 @@ void shuffle_law(const PolarGains& g, const ErrorT<T>& e, T t, T& v, T& w) {
   using std::cos;
   using std::sin;
   using std::sqrt;
-  const T z = sqrt(y_g * y_g + g.rho0 * g.rho0) - g.rho0 - g.y_tol;
-  const T q = value_of(z) > 0.0 ? z * z / (z + g.rho0) : T(0.0);
-  const T gate = q / (q + g.rho0);
-  const T amp = q * (1.0 / std::tan(g.phi_max));
+  const T y_abs = sqrt(y_g * y_g + g.rho0 * g.rho0) - g.rho0;
+  const T gate = smoothstep5((y_abs - g.y_tol) * (1.0 / g.rho0));
+  const T amp = gate * y_abs * (1.0 / std::tan(g.phi_max));
   const T x_t = s * amp * (0.5 * (1.0 - cos(g.omega * t)));
   v = -g.k_rho * (x_g - x_t) + s * amp * (0.5 * g.omega) * sin(g.omega * t);
   const T psi_d = -g.phi_max * gate * tanh_of(y_g * (1.0 / g.rho0)) *

@@ -262,6 +262,10 @@ void PolarControllerParams::validate(const std::string& prefix) const {
         pf, "max_heading_rad", max_heading_rad, "must be in [0, pi/2) (0 = off)");
   check(std::isfinite(shuffle_period_s) && shuffle_period_s > 0.0, pf, "shuffle_period_s",
         shuffle_period_s, "must be finite and > 0");
+  // < 0 is the default's marker only (the band is then regularization_m)
+  check(std::isfinite(lateral_tolerance_m) &&
+            (lateral_tolerance_m >= 0.0 || lateral_tolerance_m == -1.0),
+        pf, "lateral_tolerance_m", lateral_tolerance_m, "must be finite and >= 0");
   if (max_heading_rad > 0.0)
     check(regularization_m > 0.0, pf, "regularization_m", regularization_m,
           "must be > 0 with max_heading_rad (the shuffle law's lateral scale)");
@@ -279,7 +283,7 @@ detail::PolarGains gains_of(const PolarControllerParams& p, ApproachDirection d)
                      : d == ApproachDirection::kReverse ? -1.0
                                                         : 0.0;
   return {p.gain_rho_per_s(), p.gain_alpha_per_s(), p.gain_h(), dir, p.regularization_m,
-          p.max_heading_rad, 2.0 * kPi / p.shuffle_period_s, p.regularization_m};
+          p.max_heading_rad, 2.0 * kPi / p.shuffle_period_s, p.band_m()};
 }
 }  // namespace
 

@@ -41,7 +41,7 @@ void read_polar(Reader& r, const YAML::Node& n, const std::string& f, PolarContr
   }
   r.map(n, f,
         join({"bandwidth_rad_per_s", "direction", "regularization_m", "max_heading_rad",
-              "shuffle_period_s"},
+              "shuffle_period_s", "lateral_tolerance_m"},
              kPolarGainKeys),
         [&](const std::string& k, const YAML::Node& v, const std::string& path) {
           if (k == "direction") {
@@ -68,6 +68,12 @@ void read_polar(Reader& r, const YAML::Node& n, const std::string& f, PolarContr
           }
           if (k == "shuffle_period_s") {
             p.shuffle_period_s = positive_number(r, v, path);
+            return;
+          }
+          if (k == "lateral_tolerance_m") {
+            p.lateral_tolerance_m = r.number(v, path);
+            if (!(std::isfinite(p.lateral_tolerance_m) && p.lateral_tolerance_m >= 0.0))
+              r.fail(v, path, node_text(v), "must be finite and >= 0");
             return;
           }
 
@@ -304,6 +310,7 @@ void emit_polar(YAML::Emitter& em, const PolarControllerParams& p) {
   if (p.max_heading_rad > 0.0) {  // only when on, so that show prints as before
     emit_num(em, "max_heading_rad", p.max_heading_rad);
     emit_num(em, "shuffle_period_s", p.shuffle_period_s);
+    emit_num(em, "lateral_tolerance_m", p.band_m());
   }
   em << YAML::EndMap;
 }

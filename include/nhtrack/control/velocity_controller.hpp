@@ -72,19 +72,22 @@
 // section 17). In the goal frame, with the robot at (x_g, y_g) and heading psi = -wrap(theta_e)
 // relative to the goal heading, and the goal at rest: dx_g/dt = v cos psi, dy_g/dt = v sin psi,
 // dpsi/dt = w. Side s = +1 when the robot arrives from in front of the goal (reverse), -1 from
-// behind (forward), auto: sgn(x_g). With the smooth |y|_d = sqrt(y_g^2 + rho0^2) - rho0 [m], the
-// stroke amplitude A = |y|_d / tan(phi_max) [m] (the travel over which a heading of phi_max
+// behind (forward), auto: sgn(x_g). With the smooth |y| = sqrt(y_g^2 + rho0^2) - rho0 [m], the
+// band y_tol = polar.lateral_tolerance_m [m] (default rho0), the C^2 gate
+// g = smoothstep5((|y| - y_tol) / rho0) in [0, 1] (0 inside the band, 1 beyond y_tol + rho0),
+// the stroke amplitude A = g |y| / tan(phi_max) [m] (the travel over which a heading of phi_max
 // would remove the lateral error) and omega = 2 pi / shuffle_period_s [rad/s]:
 //   x_t = s A (1 - cos omega t) / 2                                 (stroke target [m])
 //   v*  = -k_rho (x_g - x_t) + s A omega sin(omega t) / 2           [m/s]
-//   psi_d = -phi_max tanh(y_g / rho0) tanh(v* / (k_rho rho0))        [rad]
+//   psi_d = -phi_max g tanh(y_g / rho0) tanh(v* / (k_rho rho0))      [rad]
 //   w*  = k_alpha (psi_d - psi)                                      [rad/s]
 // Along w = w*, dpsi/dt = k_alpha (psi_d - psi) with |psi_d| < phi_max, so |psi| <= phi_max is
 // forward invariant and attracts at the rate k_alpha: the heading never leaves goal +- phi_max
-// once inside (the kinematic loop). With psi = psi_d, d|y_g|/dt = -|v| phi_max-ish <= 0: the
-// lateral error falls whenever the robot moves, and the stroke (amplitude proportional to |y|)
-// keeps it moving until y_g = 0: a reverse-and-forward shuffle instead of a rotation. No
-// Lyapunov proof; practical convergence, polynomial below |y_g| ~ rho0 (section 17).
+// once inside (the kinematic loop). With psi = psi_d, d|y_g|/dt <= 0: the lateral error falls
+// whenever the robot moves, and the stroke keeps it moving until |y| is inside the band; there
+// g = 0, so v* = -k_rho x_g and w* = -k_alpha psi: x_g and the heading decay exponentially.
+// A reverse-and-forward shuffle instead of a rotation. No Lyapunov proof; practical convergence
+// to the band (section 17).
 //
 // Hand-over (final_approach: polar): the primary law (paper or Kanayama) until t_s = t_rest +
 // delay, the polar law after t_s + T, and in between the C^2 blend
@@ -223,6 +226,12 @@ struct PolarControllerParams {
   // rho0 > 0); k_rho is then its stroke gain and k_alpha its heading gain. 0 = off.
   double max_heading_rad = 0.0;
   double shuffle_period_s = 8.0;  // stroke period 2 pi / omega [s], > 0
+  // the shuffle's lateral band y_tol [m] >= 0: lateral error below it is left, and the strokes
+  // fade in over the next rho0; < 0 (the default) = regularization_m
+  double lateral_tolerance_m = -1.0;
+  double band_m() const {
+    return lateral_tolerance_m >= 0.0 ? lateral_tolerance_m : regularization_m;
+  }
 
   double gain_rho_per_s() const {
     return bandwidth_rad_per_s > 0.0 ? bandwidth_rad_per_s : k_rho_per_s;
