@@ -164,6 +164,45 @@ TEST(Maneuver, HonoursTheLimits) {
   EXPECT_LE(amax, s.max_accel_m_per_s2 * (1 + 1e-9));
 }
 
+// Where the curvature jumps inside a stretch (arc to straight, left to right), w_r = kappa v_r
+// steps by at most max_turn_rate_step_rad_per_s; with the cap lifted the same plans step by
+// more (so the check sees a step), and the cap is reached, not just respected from far below.
+TEST(Maneuver, TurnRateStepsAtCurvatureJumpsAreBounded) {
+  const std::array<std::array<double, 3>, 4> goals{{{0.0, -2.0, 0.0}, {2.0, 1.0, kPi},
+                                                   {-1.0, 3.0, -kPi / 2}, {0.5, 0.5, 2.0}}};
+  for (const double cap : {0.3, 0.1}) {
+    double worst_capped = 0.0, worst_free = 0.0;
+    for (const auto& g : goals) {
+      for (const double c : {cap, 1e9}) {
+        ManeuverSpec s = spec(g);
+        s.turning_radius_m = 0.5;
+        s.max_turn_rate_step_rad_per_s = c;
+        const auto plan = ManeuverPlan::plan(s, {0.0, 0.0, 0.0}, "reference");
+        for (std::size_t st = 0; st < plan->stretches().size(); ++st) {
+          const auto& segs = plan->stretches()[st].segments;
+          for (std::size_t k = 0; k + 1 < segs.size(); ++k) {
+            if (segs[k].kind == segs[k + 1].kind) continue;
+            const double step = std::abs(plan->sample(st, k + 1, 0.0).w -
+                                         plan->sample(st, k, segs[k].t1_s - segs[k].t0_s).w);
+            (c == cap ? worst_capped : worst_free) = std::max(c == cap ? worst_capped : worst_free, step);
+          }
+        }
+      }
+    }
+    EXPECT_LE(worst_capped, cap * (1 + 1e-9));
+    EXPECT_GT(worst_capped, 0.5 * cap);
+    EXPECT_GT(worst_free, 2.0 * cap);
+  }
+  ManeuverSpec s = spec({1.0, 0.0, 0.0});
+  s.max_turn_rate_step_rad_per_s = 0.0;
+  try {
+    ManeuverPlan::plan(s, {0, 0, 0}, "reference");
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(), "reference.max_turn_rate_step_rad_per_s: 0: must be finite and > 0");
+  }
+}
+
 TEST(Maneuver, StartEqualToGoalHasNoMotion) {
   const auto plan = ManeuverPlan::plan(spec({1.0, 2.0, 0.3}), {1.0, 2.0, 0.3}, "reference");
   EXPECT_TRUE(plan->stretches().empty());

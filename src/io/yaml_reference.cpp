@@ -298,7 +298,7 @@ const std::vector<std::string> kManeuverKeys = {
     "planner",           "start",              "goal",
     "turning_radius_m",  "max_speed_m_per_s",  "max_accel_m_per_s2",
     "max_lateral_accel_m_per_s2", "max_jerk_m_per_s3",  "min_clearance_m",
-    "obstacle_planner",  "plan_time_budget_s"};
+    "obstacle_planner",  "plan_time_budget_s", "max_turn_rate_step_rad_per_s"};
 
 void read_maneuver_key(Reader& r, const std::string& k, const YAML::Node& v, const std::string& path,
                        ManeuverSpec& m) {
@@ -323,6 +323,7 @@ void read_maneuver_key(Reader& r, const std::string& k, const YAML::Node& v, con
     else if (k == "max_lateral_accel_m_per_s2") m.max_lateral_accel_m_per_s2 = x;
     else if (k == "min_clearance_m") m.min_clearance_m = x;
     else if (k == "plan_time_budget_s") m.plan_time_budget_s = x;
+    else if (k == "max_turn_rate_step_rad_per_s") m.max_turn_rate_step_rad_per_s = x;
     else m.max_jerk_m_per_s3 = x;
   }
 }
@@ -340,6 +341,7 @@ void emit_maneuver_keys(YAML::Emitter& em, const ManeuverSpec& m) {
   emit_num(em, "max_accel_m_per_s2", m.max_accel_m_per_s2);
   emit_num(em, "max_lateral_accel_m_per_s2", m.max_lateral_accel_m_per_s2);
   emit_num(em, "max_jerk_m_per_s3", m.max_jerk_m_per_s3);
+  emit_num(em, "max_turn_rate_step_rad_per_s", m.max_turn_rate_step_rad_per_s);
   // the obstacle-planning keys only when set (the output of a scenario without them is unchanged)
   const ManeuverSpec d;
   if (m.min_clearance_m != d.min_clearance_m) emit_num(em, "min_clearance_m", m.min_clearance_m);

@@ -50,6 +50,7 @@ void ManeuverSpec::validate(const std::string& field) const {
   positive("max_accel_m_per_s2", max_accel_m_per_s2);
   positive("max_lateral_accel_m_per_s2", max_lateral_accel_m_per_s2);
   positive("max_jerk_m_per_s3", max_jerk_m_per_s3);
+  positive("max_turn_rate_step_rad_per_s", max_turn_rate_step_rad_per_s);
   positive("plan_time_budget_s", plan_time_budget_s);
   if (!(std::isfinite(min_clearance_m) && min_clearance_m >= 0.0))
     throw InvalidInput(field + ".min_clearance_m", format_number(min_clearance_m),
@@ -229,13 +230,20 @@ std::shared_ptr<const ManeuverPlan> ManeuverPlan::plan(const ManeuverSpec& spec,
   }
   for (Stretch& st : plan->stretches_) {
     std::vector<double> s_grid, limit;
-    for (const Segment& seg : st.segments) {
+    for (std::size_t k = 0; k < st.segments.size(); ++k) {
+      const Segment& seg = st.segments[k];
       const double v = seg.kind == 0 ? spec.max_speed_m_per_s : v_arc;
       const int n = std::max(2, static_cast<int>(std::ceil(seg.length_m / 0.05)));
-      // nodes every 5 cm or less; a junction node takes the arc limit (the tighter one)
+      // nodes every 5 cm or less; a junction node takes the arc limit (the tighter one), and
+      // where the curvature jumps, the speed at which w_r steps by max_turn_rate_step
+      double v_end = v_arc;
+      if (k + 1 < st.segments.size() && st.segments[k + 1].kind != seg.kind) {
+        const double dkappa = std::abs(st.segments[k + 1].kind - seg.kind) / rho;
+        v_end = std::min(v_end, spec.max_turn_rate_step_rad_per_s / dkappa);
+      }
       for (int i = s_grid.empty() ? 0 : 1; i <= n; ++i) {
         s_grid.push_back(seg.s0_m + seg.length_m * i / n);
-        limit.push_back(i == n || i == 0 ? v_arc : v);
+        limit.push_back(i == n ? v_end : i == 0 ? v_arc : v);
       }
     }
     st.profile = SpeedProfile(s_grid, limit, spec.max_accel_m_per_s2, spec.max_jerk_m_per_s3);

@@ -15,10 +15,14 @@
 // Timing. Consecutive segments of the same sign form a stretch; the stretches are separated
 // by cusps. Each stretch is timed by one SpeedProfile (speed_profile.hpp) over its length,
 // bounded by max_speed, max_accel and max_jerk (and sqrt(max_lateral_accel rho) on arcs),
-// starting and ending at rest with a continuous acceleration. With s(t), s', s'' from it:
+// starting and ending at rest with a continuous acceleration. Where the curvature jumps by
+// dkappa inside a stretch (arc to straight: 1/rho, left to right: 2/rho) the speed is at most
+// max_turn_rate_step / |dkappa|, so that w_r steps by at most max_turn_rate_step [rad/s] there
+// (a step the torque layer follows within its limits; a left-right switch at full speed asks
+// for 2 v/rho at once, 1.2 rad/s for park_bay, and saturated the shipped motors). With s(t), s', s'' from it:
 //   v_r = sigma s',  w_r = kappa v_r,  v_r dot = sigma s'',  w_r dot = kappa v_r dot.
 // So v_r < 0 on reverse stretches and v_r = v_r dot = 0 at every cusp: no torque spike there.
-// w_r jumps where the curvature jumps (arc to straight): each segment is its own piece, so the
+// w_r jumps (by at most max_turn_rate_step) where the curvature jumps: each segment is its own piece, so the
 // simulator restarts its integrator exactly there. After the last stretch the reference holds
 // the reached pose (the goal, with the continuous heading).
 #pragma once
@@ -51,6 +55,9 @@ struct ManeuverSpec {
   double max_accel_m_per_s2 = 0.5;
   double max_lateral_accel_m_per_s2 = 0.5;
   double max_jerk_m_per_s3 = 1.0;
+  // The largest step of w_r = kappa v_r where the curvature jumps inside a stretch (arc to
+  // straight, left to right) [rad/s], > 0: the speed there is held below it / |dkappa|.
+  double max_turn_rate_step_rad_per_s = 0.3;
   // Used only with obstacles (obstacle_planner.hpp): the clearance the planned footprint keeps
   // from every obstacle [m], >= 0; the algorithm; the wall-clock cap on planning [s], > 0.
   double min_clearance_m = 0.05;
