@@ -1,8 +1,11 @@
 // nhtrack reference: the scenario's reference sampled on the output grid, without simulating,
 // and a figure of the path, the speed and the turn rate.
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "common.hpp"
 #include "figures.hpp"
@@ -33,13 +36,24 @@ int cmd_reference(const ReferenceArgs& a) {
       std::fclose(f);
     }
     const std::string png = files.temp_path("reference.png"), svg = files.temp_path("reference.svg");
-    std::string bp;
+    // the breakpoints in the title: all of them up to 8, else their count and range (a
+    // manoeuvre around obstacles has dozens, which ran off the figure)
+    std::vector<double> bps;
     for (double b : ref.breakpoints())
-      if (b < sc.duration_s) bp += (bp.empty() ? "" : ", ") + fmt(b, 4);
+      if (b < sc.duration_s) bps.push_back(b);
+    std::string bp;
+    if (bps.size() <= 8) {
+      for (double b : bps) bp += (bp.empty() ? "" : ", ") + fmt(b, 4);
+      if (!bp.empty()) bp = "; breakpoints at t = " + bp + " s";
+    } else {
+      bp = "; " + std::to_string(bps.size()) + " breakpoints from t = " + fmt(bps.front(), 4) +
+           " to " + fmt(bps.back(), 4) + " s";
+    }
     const std::string title = sc.name + ": reference " + to_string(sc.reference.kind) + ", " +
-                              fmt(sc.duration_s, 6) + " s" +
-                              (bp.empty() ? "" : "; breakpoints at t = " + bp + " s");
-    const std::string err = render_reference_figure(csv, title, png, svg);
+                              fmt(sc.duration_s, 6) + " s" + bp;
+    std::vector<std::vector<std::array<double, 2>>> obstacles;
+    for (const ObstacleSpec& o : sc.obstacles) obstacles.push_back(o.polygon());
+    const std::string err = render_reference_figure(csv, title, obstacles, png, svg);
     std::remove(csv.c_str());
     if (!err.empty()) {
       std::cerr << "nhtrack: warning: figure failed: " << err << "\n";

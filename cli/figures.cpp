@@ -194,18 +194,31 @@ std::string render_run_figure(const FigureRequest& r) {
 }
 
 std::string render_reference_figure(const std::string& csv, const std::string& title,
+                                    const std::vector<std::vector<std::array<double, 2>>>& obstacles,
                                     const std::string& png_out, const std::string& svg_out) {
   // columns of reference.csv: t x y theta v w v_dot w_dot curvature
   const std::string d = quote(csv);
   auto body = [&](const std::string& term) {
     std::ostringstream s;
     s << term << "\nset datafile separator ','\nset datafile columnheaders\nset grid\n";
+    if (!obstacles.empty()) {  // one closed polygon per block, blank lines between
+      s << "$NHOBST << EOD\nx,y\n";
+      for (const auto& o : obstacles) {
+        for (const auto& q : o) s << format_number(q[0]) << "," << format_number(q[1]) << "\n";
+        s << format_number(o.front()[0]) << "," << format_number(o.front()[1]) << "\n\n";
+      }
+      s << "EOD\n";
+    }
     s << "set multiplot layout 2,2 title " << quote(title) << " noenhanced\n";
     s << "set title '(a) path; x [m] across'\nunset xlabel\nset ylabel 'y [m]'\nset size ratio -1\n"
       << "set key outside below center horizontal box opaque\n"
       << path_tics({{d, {2, 3}}}) << "stats " << d << " using 1 nooutput name 'NHR'\n"
       << "nh_every = (NHR_records > 20) ? int(NHR_records / 20) : 1\n"
-      << "plot " << d << " using 2:3 with lines lw 2 lc rgb '#1f77b4' title 'reference', " << d
+      << "plot "
+      << (obstacles.empty() ? ""
+                            : "$NHOBST using 1:2 with filledcurves closed fc rgb '#8d6e63' fs solid 1 "
+                              "border lc rgb '#4e342e' title 'obstacles', ")
+      << d << " using 2:3 with lines lw 2 lc rgb '#1f77b4' title 'reference', " << d
       << " every nh_every using 2:3:(0.05*nh_xs*cos($4)):(0.05*nh_xs*sin($4)) with vectors head "
          "filled size screen 0.008,20 lc rgb '#1f77b4' title 'heading', "
       << d << " every ::0::0 using 2:3 with points pt 7 ps 1.5 lc rgb 'black' title 'start'\n";

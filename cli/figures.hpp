@@ -36,9 +36,10 @@ struct FigureRequest {
 // Returns "" on success, or gnuplot's error text.
 std::string render_run_figure(const FigureRequest& req);
 
-// reference.csv (reference_output.hpp): (a) the path with headings, (b) v_r, (c) w_r,
-// (d) v_r dot and w_r dot.
+// reference.csv (reference_output.hpp): (a) the path with headings and the obstacles
+// (world-frame polygons [m], filled), (b) v_r, (c) w_r, (d) v_r dot and w_r dot.
 std::string render_reference_figure(const std::string& csv, const std::string& title,
+                                    const std::vector<std::vector<std::array<double, 2>>>& obstacles,
                                     const std::string& png_out, const std::string& svg_out);
 
 struct CompareRun {

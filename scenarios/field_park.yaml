@@ -1,6 +1,6 @@
-# park_parallel on a robot as it is built (issue 17): the same manoeuvre, gains and goal as
-# park_parallel, with the sensing and actuation profile of field_circle (pose fused from
-# 4096-count encoders and 1 mm / 0.2 deg fixes at 50 Hz, 5 ms latency, 10 ms motor lag,
+# park_parallel on a robot as it is built (issue 17): the same manoeuvre, kinematic gains, final
+# approach, torque bandwidth and goal as park_parallel, with the sensing and actuation profile
+# of field_circle (pose fused from 4096-count encoders and 1 mm / 0.2 deg fixes at 50 Hz, 5 ms latency, 10 ms motor lag,
 # Coulomb 0.1 N m and viscous 0.02 N m s per wheel, 1 kHz) and the recommended settings:
 # exact_hold, wheel friction in the regressor, sigma leakage toward the nominal (given 20 %
 # high), the decorrelated regressor velocity, projection, and estimates starting at the
@@ -20,18 +20,20 @@ reference:
 initial_state: {x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0, w_rad_per_s: 0}
 velocity_controller:
   type: paper
-  k0_per_s: 0.4
-  k1_per_s: 1.5
+  k0_per_s: 2  # park_parallel's issue-18 gains and final approach (0.4, 1.5 and the polar law before)
+  k1_per_s: 4
   epsilon: 1/3
   gamma: 0.5
   t0_s: 0
   final_approach: polar
   handover: {delay_s: 0, blend_s: 2}
-  polar: {k_rho_per_s: 0.4, k_alpha_per_s: 0.6, h: 2, regularization_m: 0.01, direction: reverse}
+  # the heading-bounded shuffle (docs/derivation.md section 17), as in park_parallel: the polar
+  # law swung 2.3 rad after the stop on the tug (docs/parking.md)
+  polar: {k_rho_per_s: 2, k_alpha_per_s: 4, regularization_m: 0.003, direction: reverse, max_heading_rad: 0.18, shuffle_period_s: 5, lateral_tolerance_m: 0.003}
 torque_controller:
   adaptive: true
   wheel_friction: {enabled: true, sign_smoothing_rad_per_s: 0.1}
-  bandwidth_rad_per_s: 2
+  bandwidth_rad_per_s: 4  # as park_parallel (2 before issue 18)
   nominal_mass_kg: 12
   nominal_yaw_inertia_kg_m2: 6
   gamma: [0.1, 0.1, 0.4, 40]

@@ -51,7 +51,8 @@ PAIR_KEYS = ["reference.goal[0]", "reference.goal[1]", "reference.goal[2]",
 
 def pair_keys(name):
     return PAIR_KEYS[3:] if name in NEW else PAIR_KEYS
-OPTIONS = ["faithful", "issue 10", "built-in"]
+OPTIONS = ["faithful", "issue 10", "no step cap", "built-in"]
+NO_CAP = 1e9  # reference.max_turn_rate_step_rad_per_s: the manoeuvre timing before the cap
 CORRIDOR_M, SWING_RAD = 0.05, 0.2
 
 
@@ -92,8 +93,10 @@ def with_nominal(sc, m, i):
 def option_yaml(shipped, old, option):
     if option == "built-in":
         return copy.deepcopy(shipped)
-    if option == "issue 10":
-        return copy.deepcopy(old)
+    if option in ("issue 10", "no step cap"):
+        sc = copy.deepcopy(old if option == "issue 10" else shipped)
+        sc["reference"]["max_turn_rate_step_rad_per_s"] = NO_CAP  # the timing as it was
+        return sc
     sc = copy.deepcopy(old if old is not None else shipped)  # faithful: the paper's law and gains, zero estimates
     vc, tc = sc["velocity_controller"], sc["torque_controller"]
     sc["velocity_controller"] = {k: vc[k] for k in ("type", "k0_per_s", "k1_per_s", "epsilon",
@@ -143,7 +146,8 @@ def measure(out, pname):
          "swing": s["swing"]["max_heading_excursion_rad"], "clear": s.get("min_clearance_m"),
          "collided": s.get("collided_at_s") is not None,
          "peak": max(s["peak_abs_wheel_torque"].values()), "sat": s["saturated_fraction"],
-         "after_stop": s["t_end"] - s["convergence"]["rest_time_s"]}
+         "after_stop": s["t_end"] - s["convergence"]["rest_time_s"],
+         "rest": s["convergence"]["rest_time_s"]}
     t = targets(pname)
     r["ok"] = (r["status"] == "ok" and r["pos"] <= t[0] and r["head"] <= t[1] and
                r["corr"] <= CORRIDOR_M and r["swing"] <= SWING_RAD and not r["collided"] and
@@ -153,7 +157,7 @@ def measure(out, pname):
 
 def worst_row(rs):
     """The worst of several runs, per column (clearance: the smallest)."""
-    w = {k: max(r[k] for r in rs) for k in ("pos", "head", "corr", "swing", "peak", "sat")}
+    w = {k: max(r[k] for r in rs) for k in ("pos", "head", "corr", "swing", "peak", "sat", "rest")}
     cl = [r["clear"] for r in rs if r["clear"] is not None]
     w["clear"] = min(cl) if cl else None
     w["ok"] = all(r["ok"] for r in rs)
@@ -163,7 +167,7 @@ def worst_row(rs):
 def cells(w):
     return (f"{L.fmt(w['pos'], ' m')} | {L.fmt(w['head'], ' rad')} | {L.fmt(w['corr'], ' m')} | "
             f"{L.fmt(w['swing'], ' rad')} | {L.fmt(w['clear'], ' m')} | {L.fmt(w['peak'], ' N m')} | "
-            f"{L.fmt(100 * w['sat'], ' %', 2)}")
+            f"{L.fmt(100 * w['sat'], ' %', 2)} | {L.fmt(w['rest'], ' s')}")
 
 
 def pairs_of(a, name):
@@ -231,8 +235,8 @@ def main():
     doc = [HEADER.format(jobs=a.jobs, n=len(every), commit=ISSUE10_COMMIT,
                          args=" ".join(sys.argv[1:]) or "(none)"), ""]
     hdr = ("| scenario | plant | option | final position error | final heading error | corridor | "
-           "swing | clearance | peak wheel torque | saturated | meets target |")
-    doc += [hdr, "|---|---|---|---|---|---|---|---|---|---|---|"]
+           "swing | clearance | peak wheel torque | saturated | manoeuvre time | meets target |")
+    doc += [hdr, "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     results = {}
     for key, out, *_ in runs:
         results.setdefault(key, []).append(measure(out, key[1]))
@@ -244,7 +248,7 @@ def main():
                     continue
                 rs = results[(name, pname, opt)]
                 if any(r is None for r in rs):
-                    doc.append(f"| {name} | {pname} | {opt} | failed | | | | | | | no |")
+                    doc.append(f"| {name} | {pname} | {opt} | failed | | | | | | | | no |")
                     continue
                 w = worst_row(rs)
                 note = f" (worst of {len(rs)} nominals)" if len(rs) > 1 else ""
@@ -287,11 +291,11 @@ def main():
                        f"{wk('corr')} | {wk('swing')} | {L.fmt(w['clear'], ' m')} | "
                        f"{L.fmt(w['peak'], ' N m')} | {L.fmt(100 * w['sat'], ' %', 2)} |")
     doc += ["", DOCK_TEXT, "", "| plant | final position error | final heading error | corridor | swing | "
-            "clearance | peak wheel torque | saturated | meets target |", "|---|---|---|---|---|---|---|---|---|"]
+            "clearance | peak wheel torque | saturated | manoeuvre time | meets target |", "|---|---|---|---|---|---|---|---|---|---|"]
     for (pname,), out, *_ in dock:
         r = measure(out, pname)
         if r is None:
-            doc.append(f"| {pname} | failed | | | | | | | no |")
+            doc.append(f"| {pname} | failed | | | | | | | | no |")
             continue
         doc.append(f"| {pname} | {cells(worst_row([r]))} | {'yes' if r['ok'] else 'no'} |")
         if not r["ok"]:
@@ -310,12 +314,14 @@ def main():
 def describe(sc):
     vc, tc = sc["velocity_controller"], sc["torque_controller"]
     p = vc.get("polar", {})
-    parts = [f"paper law k0 {vc['k0_per_s']:g}, k1 {vc['k1_per_s']:g} 1/s while the reference moves"]
+    parts = [f"w_r steps at most {sc['reference']['max_turn_rate_step_rad_per_s']:g} rad/s",
+             f"paper law k0 {vc['k0_per_s']:g}, k1 {vc['k1_per_s']:g} 1/s while the reference moves"]
     if vc.get("final_approach") == "polar":
         if p.get("max_heading_rad", 0) > 0:
             parts.append(f"then the shuffle law (max_heading_rad {p['max_heading_rad']:g}, period "
                          f"{p['shuffle_period_s']:g} s, k_rho {p['k_rho_per_s']:g}, k_alpha "
-                         f"{p['k_alpha_per_s']:g} 1/s, rho0 {p['regularization_m']:g} m, {p['direction']}, "
+                         f"{p['k_alpha_per_s']:g} 1/s, rho0 {p['regularization_m']:g} m, band "
+                         f"{p['lateral_tolerance_m']:g} m, {p['direction']}, "
                          f"blend {vc['handover']['blend_s']:g} s)")
         else:
             parts.append(f"then the polar law (k_rho {p['k_rho_per_s']:g}, k_alpha {p['k_alpha_per_s']:g}, "
@@ -409,8 +415,14 @@ Options:
 - `faithful`: the paper: its law (14) with the file's k0, k1, eps, gamma throughout, K_p =
   diag(20, 5), Gamma = I, P = I, zero initial estimates;
 - `issue 10`: the file as it was at commit {commit} (hand-over to the polar law, zero initial
-  estimates, bandwidth 2 rad/s), with the nominals above;
-- `built-in`: the shipped file (below), with the nominals above."""
+  estimates, bandwidth 2 rad/s), with the nominals above and the manoeuvre timed as it was then
+  (`reference.max_turn_rate_step_rad_per_s` = 1e9);
+- `no step cap`: the shipped file with the timing before the cap on w_r's steps
+  (`reference.max_turn_rate_step_rad_per_s` = 1e9, docs/scenarios.md): w_r steps by up to 2v/ρ
+  where the curvature jumps;
+- `built-in`: the shipped file (below), with the nominals above.
+
+The manoeuvre time is the time at which the reference comes to rest (the run ends 20 s later)."""
 
 OPTIONS_TEXT = """The shipped built-ins (`nhtrack show NAME` prints every value). They are ours, not the
 paper's: the paper's scenarios (circle, figure_eight, line, parallel, garage, regulation) keep

@@ -281,6 +281,14 @@ grep -q '"invalid_input": [1-9]' swbad/sweep.json || fail "sweep.json does not c
 head -1 ref/reference.csv | grep -q '^t_s,x_m,y_m,theta_rad,v_m_per_s,w_rad_per_s,v_dot_m_per_s2,w_dot_rad_per_s2,curvature_per_m$' || fail "reference.csv header"
 [ -s ref/reference.png ] || fail "reference figure missing"
 [ -e ref/trace.csv ] && fail "reference simulated"
+# the preview of a manoeuvre around obstacles draws them, and its title counts the breakpoints
+# (park_slot's plan has more than 8; listing them all ran off the figure)
+if command -v gnuplot > /dev/null; then
+  "$bin" reference park_slot --out refslot > /dev/null || fail "reference park_slot failed"
+  grep -q '>obstacles<' refslot/reference.svg || fail "the reference figure does not draw the obstacles"
+  grep -Eq 'park_slot: reference maneuver, [0-9.]+ s; [0-9]+ breakpoints from t = [0-9.]+ to [0-9.]+ s' refslot/reference.svg ||
+    fail "the reference figure's title: $(grep -o 'park_slot: reference[^<]*' refslot/reference.svg | head -1)"
+fi
 init='initial_state: {x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0, w_rad_per_s: 0}'
 printf 'name: m\nduration_s: 30\nreference: {type: maneuver, goal: [0, -1.5, 0], turning_radius_m: 1}\n%s\n' "$init" > man.yaml
 "$bin" reference man.yaml --out man > man.out || fail "maneuver reference failed"

@@ -9,6 +9,7 @@
 #include "nhtrack/model/footprint.hpp"
 #include "nhtrack/sim/collision.hpp"
 #include "nhtrack/sim/simulator.hpp"
+#include "test_util.hpp"
 
 namespace nhtrack {
 namespace {
@@ -204,12 +205,7 @@ const char* kBase =
     "initial_state: {x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0, w_rad_per_s: 0}\n";
 
 std::string error_of(const std::string& extra) {
-  try {
-    load_scenario_text(std::string(kBase) + extra, "s.yaml");
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "(accepted)";
+  return test::invalid_input_of([&] { load_scenario_text(std::string(kBase) + extra, "s.yaml"); });
 }
 
 TEST(Collision, ObstaclesAndFootprintFromYaml) {

@@ -27,14 +27,7 @@ std::array<double, 3> start_of(const Scenario& sc) {
   return {sc.initial_state.x_m, sc.initial_state.y_m, sc.initial_state.theta_rad};
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "(accepted)";
-}
+std::string error_of(const std::function<void()>& f) { return test::invalid_input_of(f); }
 
 TEST(ObstaclePlan, BuiltinsKeepTheClearanceAlongThePlannedPath) {
   for (const char* name : {"park_slot", "park_bay"}) {

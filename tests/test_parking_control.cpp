@@ -66,12 +66,7 @@ Pose random_pose(test::Rng& rng, double spread) {
 }
 
 std::string error_of(const std::string& text, std::vector<Override> ov = {}) {
-  try {
-    load_scenario_text(text, "s.yaml", ov);
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "(accepted)";
+  return test::invalid_input_of([&] { load_scenario_text(text, "s.yaml", ov); });
 }
 
 const std::string kBase =

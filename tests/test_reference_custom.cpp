@@ -84,14 +84,7 @@ void expect_continuous(const Reference& ref) {
   }
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "(accepted)";
-}
+std::string error_of(const std::function<void()>& f) { return test::invalid_input_of(f); }
 
 }  // namespace
 

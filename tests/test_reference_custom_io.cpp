@@ -36,12 +36,7 @@ Scenario load(const std::string& text, std::vector<Override> ov = {}) {
 }
 
 std::string error_of(const std::string& text, std::vector<Override> ov = {}) {
-  try {
-    load(text, ov);
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "(accepted)";
+  return test::invalid_input_of([&] { load(text, ov); });
 }
 
 std::string samples_error(const std::string& file) {

@@ -26,12 +26,8 @@ AdaptiveTorqueParams wheel_params() {
 }
 
 std::string error_of(const AdaptiveTorqueParams& p) {
-  try {
-    p.validate();
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "";
+  const std::string e = test::invalid_input_of([&] { p.validate(); });
+  return e == "(accepted)" ? "" : e;
 }
 
 // the soft clip as docs/derivation.md section 16 states it, written here independently
@@ -328,8 +324,9 @@ TEST(RobustAdaptation, NoiseDriftMatchesItsPredictionAndTheDecorrelatedRegressor
   EXPECT_LT(std::abs(decorrelated), 0.1 * predicted) << "decorrelated";
 }
 
-// field_park ends within 1 cm and 0.01 rad, with its friction and with Coulomb 0.3 + viscous
-// 0.05 N m s per wheel (park_parallel ends 54 cm and 2.6 rad off there, docs/sensing.md)
+// field_park ends within 1 cm and 0.01 rad, within its corridor and swing bound, with its
+// friction and with Coulomb 0.3 + viscous 0.05 N m s per wheel (the faithful park_parallel ends
+// tens of centimetres off there, docs/robustness.md)
 TEST(FieldScenarios, FieldParkEndsWithinACentimetreAlsoWithHighFriction) {
   for (const auto& [coulomb, viscous] : {std::pair{0.1, 0.02}, std::pair{0.3, 0.05}}) {
     Scenario sc = test::builtin("field_park");
@@ -341,6 +338,10 @@ TEST(FieldScenarios, FieldParkEndsWithinACentimetreAlsoWithHighFriction) {
     EXPECT_EQ(s.outcome, Outcome::kConverged) << coulomb;
     EXPECT_LE(s.convergence.max_position_error_m, 0.01) << coulomb;
     EXPECT_LE(s.convergence.max_heading_error_rad, 0.01) << coulomb;
+    // and gets there like park_parallel (issue 18): inside the corridor, no swing (the polar
+    // final approach it had before swung 2.3 rad)
+    EXPECT_LE(s.corridor_max_path_distance_m, sc.goal.corridor_m) << coulomb;
+    EXPECT_LE(s.swing_max_heading_excursion_rad, sc.goal.max_swing_rad) << coulomb;
   }
 }
 

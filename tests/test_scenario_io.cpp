@@ -16,12 +16,7 @@ const std::string kBase =
     "initial_state: {x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0, w_rad_per_s: 0}\n";
 
 std::string error_of(const std::string& text, std::vector<Override> ov = {}) {
-  try {
-    load_scenario_text(text, "s.yaml", ov);
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "(accepted)";
+  return test::invalid_input_of([&] { load_scenario_text(text, "s.yaml", ov); });
 }
 
 }  // namespace

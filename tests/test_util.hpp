@@ -1,10 +1,12 @@
 // Shared helpers for the tests: seeded random states and scenario loading.
 #pragma once
 
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "nhtrack/core/error.hpp"
 #include "nhtrack/io/scenario_io.hpp"
 #include "nhtrack/reference/reference.hpp"
 
@@ -15,6 +17,16 @@ inline std::string scenario_path(const std::string& name) {
 }
 
 inline Scenario builtin(const std::string& name) { return load_scenario_file(scenario_path(name)); }
+
+// The message of the InvalidInput that f throws, or "(accepted)" if it throws none.
+inline std::string invalid_input_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InvalidInput& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
 // the built-ins that run in continuous time (not field_circle, field_park: sampled at 1 kHz
 // with sensing, measured in test_robust_adaptation.cpp)
 inline std::vector<std::string> continuous_builtins() {
