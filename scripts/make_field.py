@@ -127,7 +127,7 @@ def seeds():
 
 
 def park():
-    cases = [("park_parallel, faithful, field profile", "park_parallel",
+    cases = [("park_parallel (the built-in, ideal sensing settings), field profile", "park_parallel",
               [SENSING, ACTUATOR, "control={rate_hz: 1000, latency_s: 0.005}"]),
              ("field_park", "field_park", [])]
     hi = ["actuator.coulomb_friction_n_m=0.3", "actuator.viscous_friction_n_m_s=0.05"]

@@ -236,7 +236,7 @@ TEST(ShuffleLaw, KeysAndTheirErrors) {
 // The five parking built-ins on the ideal plant meet every goal of their scenario (issue 18):
 // converged (within 1 cm and 0.01 rad over the last 2 s), the swing bound, the corridor, and no
 // collision. Before the band got its own fade (section 17), park_parallel, park_garage,
-// park_slot and park_bay ended 0.028-0.044 rad off: the strokes never stopped.
+// park_slot and park_bay ended 0.029-0.040 rad off: the strokes never stopped.
 TEST(ShuffleBuiltIns, ParkingBuiltInsMeetEveryGoalOnTheIdealPlant) {
   for (const char* name : {"park_parallel", "park_garage", "dock", "park_slot", "park_bay"}) {
     const Scenario sc = test::builtin(name);
