@@ -2,6 +2,7 @@
 // user's own simulator or robot loop.
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <variant>
 
 #include "bindings.hpp"
@@ -240,9 +241,13 @@ void bind_parking_controllers(py::module_& m) {
       "(docs/derivation.md): v* = k_rho x_e, w* = k_alpha alpha + k_rho sinc(2 alpha)(alpha + h "
       "theta_a). Gains k_rho [1/s], k_alpha [1/s], h, or one bandwidth_rad_per_s (> 0: k_rho = "
       "w, k_alpha = 4 w, h = 4); regularization_m rho0 [m] (0 = the plain law); direction "
-      "forward, reverse or auto. Defaults: the scenario file's.")
+      "forward, reverse or auto. max_heading_rad > 0: the heading-bounded shuffle law instead "
+      "(docs/derivation.md section 17), with its stroke period shuffle_period_s [s] and its "
+      "lateral band lateral_tolerance_m [m] (None: regularization_m). Defaults: the scenario "
+      "file's.")
       .def(py::init([](double bandwidth, double k_rho, double k_alpha, double h, double rho0,
-                       const std::string& direction) {
+                       const std::string& direction, double max_heading, double period,
+                       std::optional<double> band) {
              PolarControllerParams p;
              p.bandwidth_rad_per_s = bandwidth;
              p.k_rho_per_s = k_rho;
@@ -250,6 +255,14 @@ void bind_parking_controllers(py::module_& m) {
              p.h = h;
              p.regularization_m = rho0;
              p.direction = direction_of(direction);
+             p.max_heading_rad = max_heading;
+             p.shuffle_period_s = period;
+             if (band) {  // the C++ marker -1 (= regularization_m) is not a user value
+               if (!(std::isfinite(*band) && *band >= 0.0))
+                 throw InvalidInput("lateral_tolerance_m", format_number(*band),
+                                    "must be finite and >= 0");
+               p.lateral_tolerance_m = *band;
+             }
              return PolarVelocityController(p);
            }),
            "bandwidth_rad_per_s"_a = PolarControllerParams{}.bandwidth_rad_per_s,
@@ -257,7 +270,10 @@ void bind_parking_controllers(py::module_& m) {
            "k_alpha_per_s"_a = PolarControllerParams{}.k_alpha_per_s,
            "h"_a = PolarControllerParams{}.h,
            "regularization_m"_a = PolarControllerParams{}.regularization_m,
-           "direction"_a = std::string(to_string(PolarControllerParams{}.direction)))
+           "direction"_a = std::string(to_string(PolarControllerParams{}.direction)),
+           "max_heading_rad"_a = PolarControllerParams{}.max_heading_rad,
+           "shuffle_period_s"_a = PolarControllerParams{}.shuffle_period_s,
+           "lateral_tolerance_m"_a = py::none())
       .def("command",
            py::overload_cast<double, const Pose&, const ReferenceSample&>(
                &PolarVelocityController::command, py::const_),
@@ -276,7 +292,9 @@ void bind_parking_controllers(py::module_& m) {
         return py::dict(
             "bandwidth_rad_per_s"_a = p.bandwidth_rad_per_s, "k_rho_per_s"_a = p.gain_rho_per_s(),
             "k_alpha_per_s"_a = p.gain_alpha_per_s(), "h"_a = p.gain_h(),
-            "regularization_m"_a = p.regularization_m, "direction"_a = to_string(p.direction));
+            "regularization_m"_a = p.regularization_m, "direction"_a = to_string(p.direction),
+            "max_heading_rad"_a = p.max_heading_rad, "shuffle_period_s"_a = p.shuffle_period_s,
+            "lateral_tolerance_m"_a = p.band_m());
       });
 
   py::class_<HandoverVelocityController>(

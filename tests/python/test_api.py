@@ -169,6 +169,37 @@ def test_polar_and_handover_controllers():
         nhtrack.HandoverVelocityController(polar, polar, 1.0)
 
 
+def test_shuffle_law_from_python():
+    """The heading-bounded shuffle (max_heading_rad > 0) is the same controller as the scenario's:
+    park_parallel's own, and one built from its parameters, give the same commands; inside the
+    band it only regulates x_g and the heading (v* = -k_rho x_g, w* = -k_alpha psi)."""
+    sc = nhtrack.load("park_parallel", set={"velocity_controller.type": "polar"})
+    own = sc.velocity_controller()
+    p = own.params
+    assert (p["max_heading_rad"], p["shuffle_period_s"], p["lateral_tolerance_m"]) == (0.18, 5.0, 0.003)
+    built = nhtrack.PolarVelocityController(
+        k_rho_per_s=p["k_rho_per_s"], k_alpha_per_s=p["k_alpha_per_s"], h=p["h"],
+        regularization_m=p["regularization_m"], direction=p["direction"],
+        max_heading_rad=p["max_heading_rad"], shuffle_period_s=p["shuffle_period_s"],
+        lateral_tolerance_m=p["lateral_tolerance_m"])
+    goal = nhtrack.ReferenceSample(x=1.0, y=-2.0, theta=0.0)
+    for q in [(1.05, -1.98, 0.03), (1.01, -2.001, -0.02), (0.9, -2.1, 0.1)]:
+        assert built.compute(2.3, q, (0.01, 0.0), goal) == own.compute(2.3, q, (0.01, 0.0), goal)
+    # 1 mm abeam, inside the 3 mm band: x_g = 0.02, psi = 0.01 (goal heading 0)
+    v, w = built.command(2.3, (1.02, -2.001, 0.01), goal)
+    assert v == pytest.approx(-p["k_rho_per_s"] * 0.02, abs=1e-12)
+    assert w == pytest.approx(-p["k_alpha_per_s"] * 0.01, abs=1e-12)
+    # the band defaults to regularization_m
+    assert nhtrack.PolarVelocityController(max_heading_rad=0.1, regularization_m=0.004).params[
+        "lateral_tolerance_m"] == 0.004
+    with pytest.raises(nhtrack.InvalidInput) as e:
+        nhtrack.PolarVelocityController(max_heading_rad=0.1, lateral_tolerance_m=-1.0)
+    assert str(e.value) == "lateral_tolerance_m: -1: must be finite and >= 0"
+    with pytest.raises(nhtrack.InvalidInput) as e:
+        nhtrack.PolarVelocityController(max_heading_rad=2.0)
+    assert "max_heading_rad: 2: must be in [0, pi/2) (0 = off)" in str(e.value)
+
+
 def test_torque_bandwidth_gains_and_projection():
     c = nhtrack.AdaptiveTorqueController(bandwidth_rad_per_s=2.0, nominal_mass_kg=12.0,
                                          nominal_yaw_inertia_kg_m2=6.0)
