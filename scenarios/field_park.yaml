@@ -21,7 +21,7 @@ initial_state: {x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0, w_rad_per_s: 0}
 velocity_controller:
   type: paper
   k0_per_s: 2  # park_parallel's issue-18 gains and final approach (0.4, 1.5 and the polar law before)
-  k1_per_s: 4
+  k1_per_s: 5
   epsilon: 1/3
   gamma: 0.5
   t0_s: 0

@@ -31,7 +31,7 @@ initial_state: {x_m: 0.9, y_m: 0.1, theta_rad: 0, v_m_per_s: 0, w_rad_per_s: 0}
 velocity_controller:
   type: paper
   k0_per_s: 2  # issue 18: 0.4 before (the corridor)
-  k1_per_s: 4  # issue 18: 1.5 before
+  k1_per_s: 5  # issue 18: 1.5, then 4 (park_garage on the tug, nominals 30 % low: 5.7 cm off the path)
   epsilon: 1/3
   gamma: 0.5
   t0_s: 0
