@@ -195,12 +195,8 @@ TEST(Maneuver, TurnRateStepsAtCurvatureJumpsAreBounded) {
   }
   ManeuverSpec s = spec({1.0, 0.0, 0.0});
   s.max_turn_rate_step_rad_per_s = 0.0;
-  try {
-    ManeuverPlan::plan(s, {0, 0, 0}, "reference");
-    FAIL();
-  } catch (const InvalidInput& e) {
-    EXPECT_STREQ(e.what(), "reference.max_turn_rate_step_rad_per_s: 0: must be finite and > 0");
-  }
+  EXPECT_EQ(test::invalid_input_of([&] { ManeuverPlan::plan(s, {0, 0, 0}, "reference"); }),
+            "reference.max_turn_rate_step_rad_per_s: 0: must be finite and > 0");
 }
 
 TEST(Maneuver, StartEqualToGoalHasNoMotion) {
