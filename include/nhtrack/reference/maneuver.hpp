@@ -19,12 +19,13 @@
 // dkappa inside a stretch (arc to straight: 1/rho, left to right: 2/rho) the speed is at most
 // max_turn_rate_step / |dkappa|, so that w_r steps by at most max_turn_rate_step [rad/s] there
 // (a step the torque layer follows within its limits; a left-right switch at full speed asks
-// for 2 v/rho at once, 1.2 rad/s for park_bay, and saturated the shipped motors). With s(t), s', s'' from it:
+// for 2 v/rho at once, 1.2 rad/s for park_bay, and saturated the shipped motors).
+// With s(t), s', s'' from it:
 //   v_r = sigma s',  w_r = kappa v_r,  v_r dot = sigma s'',  w_r dot = kappa v_r dot.
 // So v_r < 0 on reverse stretches and v_r = v_r dot = 0 at every cusp: no torque spike there.
-// w_r jumps (by at most max_turn_rate_step) where the curvature jumps: each segment is its own piece, so the
-// simulator restarts its integrator exactly there. After the last stretch the reference holds
-// the reached pose (the goal, with the continuous heading).
+// w_r jumps (by at most max_turn_rate_step) where the curvature jumps: each segment is its own
+// piece, so the simulator restarts its integrator exactly there. After the last stretch the
+// reference holds the reached pose (the goal, with the continuous heading).
 #pragma once
 
 #include <array>
