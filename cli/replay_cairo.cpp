@@ -14,7 +14,9 @@
 #include "replay_html.hpp"
 
 namespace nhtrack::cli {
-namespace {
+// named, not anonymous: ReplayFrames::Impl below holds these types (an anonymous namespace would
+// give its members internal linkage inside a class with external linkage)
+namespace replay_cairo_detail {
 
 constexpr double kW = 1280, kH = 720;  // design size
 struct Rect {
@@ -96,7 +98,8 @@ struct Body {
   std::string label;
 };
 
-}  // namespace
+}  // namespace replay_cairo_detail
+using namespace replay_cairo_detail;
 
 struct ReplayFrames::Impl {
   ReplayRun run;

@@ -208,7 +208,7 @@ class SeededSampler : public ob::StateSampler {
 
 // RRT* (or Informed RRT*) whose own generator is reseeded before it plans.
 template <class P>
-class Seeded : public P {
+class ReseededPlanner : public P {
  public:
   using P::P;
   void reseed() { this->rng_.setLocalSeed(kObstaclePlanSeed); }
@@ -388,11 +388,11 @@ Planned plan_uncached(const ManeuverSpec& spec, const Pose3& start, const Planni
 
   std::shared_ptr<og::RRTstar> planner;
   if (spec.obstacle_planner == ObstaclePlanner::kRrtStar) {
-    auto p = std::make_shared<Seeded<og::RRTstar>>(si);
+    auto p = std::make_shared<ReseededPlanner<og::RRTstar>>(si);
     p->reseed();
     planner = p;
   } else {
-    auto p = std::make_shared<Seeded<og::InformedRRTstar>>(si);
+    auto p = std::make_shared<ReseededPlanner<og::InformedRRTstar>>(si);
     p->reseed();
     planner = p;
   }

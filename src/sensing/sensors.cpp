@@ -1,5 +1,6 @@
 #include <cmath>
 
+#include "../core/splitmix64.hpp"
 #include "nhtrack/core/error.hpp"
 #include "nhtrack/sensing/sensing.hpp"
 
@@ -74,14 +75,7 @@ void SensingSpec::validate(double control_rate_hz) const {
   nonneg("sensing.fused.wheel_increment_relative_sd", fused.wheel_increment_relative_sd);
 }
 
-namespace {
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
-}  // namespace
+using detail::splitmix64;
 
 NormalStream::NormalStream(std::uint64_t seed, std::uint64_t stream)
     : g_(splitmix64(splitmix64(seed) ^ splitmix64(stream + 0x632BE59BD9B4E019ULL))) {}

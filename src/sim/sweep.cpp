@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "../core/splitmix64.hpp"
 #include "nhtrack/core/error.hpp"
 #include "sweep_internal.hpp"
 
@@ -43,12 +44,7 @@ double number_arg(const std::string& spec, const std::string& arg, bool allow_pe
   return v * scale;
 }
 
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
+using detail::splitmix64;
 
 // small deterministic generator (splitmix64 stream), uniform in [0, 1)
 struct Draw {

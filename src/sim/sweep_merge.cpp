@@ -43,7 +43,7 @@ bool parse_u64(const std::string& s, std::uint64_t& v) {
 }
 
 // a number as runs.csv writes it (format_number: shortest round trip, nan, inf, -inf)
-bool parse_number(const std::string& s, double& v) {
+bool parse_csv_number(const std::string& s, double& v) {
   if (s.empty()) return false;
   const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
@@ -302,7 +302,7 @@ void merge_sweeps(const std::vector<std::string>& dirs, std::string& runs_csv,
                            rec.at[1]);
       double v = 0;
       for (std::size_t c = 2; c < status_col; ++c)
-        if (!parse_number(rec.fields[c], v))
+        if (!parse_csv_number(rec.fields[c], v))
           throw InvalidInput(first.vary[c - 2].substr(0, first.vary[c - 2].find('=')), rec.fields[c],
                              "must be a number", rec.at[c]);
       const std::string& st = rec.fields[status_col];
@@ -315,7 +315,7 @@ void merge_sweeps(const std::vector<std::string>& dirs, std::string& runs_csv,
                            invalid ? "must be empty for invalid_input" : "must be converged, not_converged, collided or diverged",
                            rec.at[status_col + 1]);
       for (std::size_t c = metric0; c + 1 < n_cols; ++c)
-        if (invalid ? !rec.fields[c].empty() : !parse_number(rec.fields[c], v))
+        if (invalid ? !rec.fields[c].empty() : !parse_csv_number(rec.fields[c], v))
           throw InvalidInput(metric_names[c - metric0], rec.fields[c].empty() ? "(empty)" : rec.fields[c],
                              invalid ? "must be empty for invalid_input" : "must be a number", rec.at[c]);
       all.push_back({run, i, rec.at[0].line, std::move(rec.text)});
@@ -369,7 +369,7 @@ void merge_sweeps(const std::vector<std::string>& dirs, std::string& runs_csv,
     }
     for (std::size_t k = 0; k < metric_names.size(); ++k) {
       double v = 0;
-      parse_number(f[metric0 + k], v);
+      parse_csv_number(f[metric0 + k], v);
       columns[k].push_back(v);
     }
   }
