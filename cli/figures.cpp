@@ -107,9 +107,9 @@ std::string panels(const FigureRequest& r, const std::string& term) {
       << "\nEOD\n";
   if (!r.obstacles.empty()) {  // one closed polygon per block, blank lines between
     s << "$NHOBST << EOD\nx,y\n";
-    for (const auto& o : r.obstacles) {
-      for (const auto& q : o) s << format_number(q[0]) << "," << format_number(q[1]) << "\n";
-      s << format_number(o.front()[0]) << "," << format_number(o.front()[1]) << "\n\n";
+    for (const auto& poly : r.obstacles) {
+      for (const auto& q : poly) s << format_number(q[0]) << "," << format_number(q[1]) << "\n";
+      s << format_number(poly.front()[0]) << "," << format_number(poly.front()[1]) << "\n\n";
     }
     s << "EOD\n";
   }

@@ -110,7 +110,9 @@ TEST(AdaptiveTorque, LyapunovIdentityIsExactAtRandomStates) {
         ctl.compute(c.x2, c.cmd, c.theta_hat, c.tau_m_hat, out);
         EXPECT_NEAR(lyapunov_residual(c, out), 0.0, 1e-9)
             << "q " << q << " friction " << friction << " i " << i;
-        if (q == 3) EXPECT_EQ(out.tau_m_hat_dot(3), 0.0);  // the padded slot stays put
+        if (q == 3) {
+          EXPECT_EQ(out.tau_m_hat_dot(3), 0.0);  // the padded slot stays put
+        }
       }
     }
   }

@@ -59,8 +59,9 @@ TEST(Maneuver, ReachesTheGoalOnSeededRandomPairs) {
       EXPECT_NEAR(r.x, g[0], 1e-9);
       EXPECT_NEAR(r.y, g[1], 1e-9);
       EXPECT_NEAR(r.v, 0.0, 1e-12);
-      if (p == ManeuverPlanner::kDubins)
+      if (p == ManeuverPlanner::kDubins) {
         for (const auto& s : plan->stretches()) EXPECT_EQ(s.sigma, 1.0);
+      }
     }
   }
 }
