@@ -19,6 +19,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 include(GNUInstallDirs)
+include(cmake/NhtrackBuildSpeed.cmake)
 if(NHTRACK_BUILD_TESTS)
   enable_testing()
 endif()
@@ -44,11 +45,28 @@ if(NHTRACK_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-add_library(nhtrack
+# the library, in two groups for the unity build (cmake/NhtrackBuildSpeed.cmake): the model,
+# the controllers, sensing and the simulators; the references, the files and the sweeps
+set(NHTRACK_SOURCES_SIM
   src/core/error.cpp
   src/core/data_dir.cpp
   src/core/large_blocks.cpp
   src/model/robot.cpp
+  src/control/velocity_controller.cpp
+  src/control/adaptive_torque.cpp
+  src/disturbance/disturbance.cpp
+  src/sensing/sensors.cpp
+  src/sensing/pose_filter.cpp
+  src/sensing/actuator.cpp
+  src/sim/closed_loop.cpp
+  src/sim/simulator.cpp
+  src/sim/outcome.cpp
+  src/sim/collision.cpp
+  src/model/polygon.cpp
+  src/sim/sampled.cpp
+  src/sim/plant.cpp
+)
+set(NHTRACK_SOURCES_IO
   src/reference/reference.cpp
   src/reference/expression.cpp
   src/reference/expression_compile.cpp
@@ -59,15 +77,6 @@ add_library(nhtrack
   src/reference/obstacle_planner.cpp
   src/reference/waypoints.cpp
   src/reference/maneuver.cpp
-  src/control/velocity_controller.cpp
-  src/control/adaptive_torque.cpp
-  src/disturbance/disturbance.cpp
-  src/sensing/sensors.cpp
-  src/sensing/pose_filter.cpp
-  src/sensing/actuator.cpp
-  src/sim/closed_loop.cpp
-  src/sim/simulator.cpp
-  src/sim/outcome.cpp
   src/sim/scenario.cpp
   src/io/yaml_reader.cpp
   src/io/yaml_reference.cpp
@@ -79,13 +88,12 @@ add_library(nhtrack
   src/io/builtin_scenarios.cpp
   src/io/scenario_load.cpp
   src/sim/sweep.cpp
-  src/sim/collision.cpp
-  src/model/polygon.cpp
   src/sim/sweep_merge.cpp
-  src/sim/sampled.cpp
-  src/sim/plant.cpp
   src/io/output.cpp
 )
+add_library(nhtrack ${NHTRACK_SOURCES_SIM} ${NHTRACK_SOURCES_IO})
+nhtrack_unity_group(nhtrack sim ${NHTRACK_SOURCES_SIM})
+nhtrack_unity_group(nhtrack io ${NHTRACK_SOURCES_IO})
 add_library(nhtrack::nhtrack ALIAS nhtrack)
 if(NHTRACK_SANITIZE)
   # compiled into each executable that links nhtrack: a third-party static leak (see the file)
@@ -95,6 +103,7 @@ endif()
 if(NHTRACK_WITH_MUJOCO)
   find_package(mujoco REQUIRED)
   target_sources(nhtrack PRIVATE src/sim/mujoco_plant.cpp)
+  nhtrack_unity_group(nhtrack sim src/sim/mujoco_plant.cpp)
   target_link_libraries(nhtrack PRIVATE mujoco::mujoco)
   target_compile_definitions(nhtrack PRIVATE NHTRACK_HAVE_MUJOCO=1)
 endif()
@@ -103,7 +112,8 @@ target_include_directories(nhtrack PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(nhtrack PUBLIC Eigen3::Eigen Boost::headers Threads::Threads PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_link_libraries(nhtrack PRIVATE PkgConfig::GINAC PkgConfig::MUPARSER ${NHTRACK_OMPL_LIBRARY})
-target_include_directories(nhtrack PRIVATE ${NHTRACK_OMPL_INCLUDE_DIR})
+# SYSTEM: OMPL's headers are not held to our warnings (ProblemDefinition.h trips -Wconversion)
+target_include_directories(nhtrack SYSTEM PRIVATE ${NHTRACK_OMPL_INCLUDE_DIR})
 target_compile_options(nhtrack PRIVATE ${NHTRACK_WARNINGS})
 set_target_properties(nhtrack PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME nhtrack)
 target_compile_definitions(nhtrack PRIVATE NHTRACK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
@@ -117,6 +127,8 @@ if(NHTRACK_BUILD_CLI)
     cli/replay_data.cpp cli/replay_html.cpp cli/replay_template.cpp
     cli/cmd_animate.cpp cli/replay_cairo.cpp cli/sweep_report.cpp)
   set_target_properties(nhtrack_cli PROPERTIES OUTPUT_NAME nhtrack)
+  get_target_property(_cli_sources nhtrack_cli SOURCES)
+  nhtrack_unity_group(nhtrack_cli cli ${_cli_sources})
   # nhtrack animate draws its frames with Cairo
   pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
   pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)

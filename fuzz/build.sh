@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (not part of the default build): clang-14 with
-# -fsanitize=fuzzer,address,undefined. The library's sources (the list in CMakeLists.txt's
-# add_library(nhtrack ...), without MuJoCo) are compiled once into OUT_DIR/libnhtrack_fuzz.a,
+# -fsanitize=fuzzer,address,undefined. The library's sources (CMakeLists.txt's lists
+# NHTRACK_SOURCES_SIM and NHTRACK_SOURCES_IO, without MuJoCo) are compiled once, file by file,
+# into OUT_DIR/libnhtrack_fuzz.a,
 # each object rebuilt only when its source or a header is newer; each target links against it.
 # usage: fuzz/build.sh [OUT_DIR]   (default build-fuzz); needs clang-14, libclang-rt-14-dev
 #        FUZZ_JOBS=N (default 2) parallel compilations; ccache is used when it is installed
@@ -14,7 +15,12 @@ launcher=()
 command -v ccache > /dev/null && launcher=(env CCACHE_BASEDIR="$src" ccache)
 # the library is instrumented for ASan and UBSan only; the fuzzer's coverage counters go into
 # every object too (-fsanitize=fuzzer-no-link), so mutations that reach new library code count
-flags=(-std=c++20 -fsized-deallocation -O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+# FUZZ_SANITIZERS=undefined FUZZ_OPT=-O2 (into another OUT_DIR) builds the targets without ASan,
+# several times faster, for the long runs; the default is the full instrumentation
+sanitizers=${FUZZ_SANITIZERS:-address,undefined}
+opt=${FUZZ_OPT:--O1}
+flags=(-std=c++20 -fsized-deallocation "$opt" -g -fsanitize=fuzzer-no-link,"$sanitizers" -fno-sanitize-recover=undefined
+       -DFUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
        -I"$src/include" -I"$src/src" -I/usr/include/ompl-1.5
        -DNHTRACK_SOURCE_DIR="\"$src\"" -DNHTRACK_INSTALL_DATADIR="\"\""
        $(pkg-config --cflags eigen3 ginac muparser yaml-cpp))
@@ -36,7 +42,7 @@ export FLAGS_Q LAUNCHER_Q
 FLAGS_Q=$(printf '%q ' "${flags[@]}")
 LAUNCHER_Q=$(printf '%q ' "${launcher[@]}")
 
-lib_sources=($(sed -n '/^add_library(nhtrack$/,/^)/p' "$src/CMakeLists.txt" | grep -o 'src/[^ )]*\.cpp'))
+lib_sources=($(sed -n '/^set(NHTRACK_SOURCES_/,/^)/p' "$src/CMakeLists.txt" | grep -o 'src/[^ )]*\.cpp'))
 targets=(expression samples_csv scenario merge)
 all=("${lib_sources[@]}")
 for t in "${targets[@]}"; do all+=("fuzz/fuzz_$t.cpp"); done
@@ -52,7 +58,7 @@ for o in "${lib_objs[@]}"; do [ "$o" -nt "$lib" ] && stale=1; done
 [ $stale = 1 ] && { rm -f "$lib"; ar rcs "$lib" "${lib_objs[@]}"; }
 
 for t in "${targets[@]}"; do
-  "$cxx" -std=c++20 -g -fsanitize=fuzzer,address,undefined -o "$out/fuzz_$t.tmp" \
+  "$cxx" -std=c++20 -g -fsanitize=fuzzer,"$sanitizers" -o "$out/fuzz_$t.tmp" \
     "$(obj_of "fuzz/fuzz_$t.cpp")" "$lib" "${libs[@]}"
   mv "$out/fuzz_$t.tmp" "$out/fuzz_$t"  # a running fuzzer keeps its binary
   echo "built $out/fuzz_$t"
