@@ -12,7 +12,7 @@ if [ "${1:-}" = "--cli" ]; then
 fi
 
 packages=(
-  cmake g++ make
+  cmake g++ make ninja-build
   libeigen3-dev libboost-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libginac-dev libmuparser-dev pkgconf libompl-dev
   googletest libgtest-dev libbenchmark-dev
@@ -49,5 +49,12 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 build=${NHTRACK_BUILD_DIR:-build}
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release "$@"
+# a new build directory uses Ninja (unless CMAKE_GENERATOR says otherwise): the command's own
+# files compile while the library's still do (Makefiles make them wait for the library), and it
+# spends less per file (docs/performance.md, "Build time"); an existing one keeps its generator
+generator=()
+if [ ! -f "$build/CMakeCache.txt" ] && [ -z "${CMAKE_GENERATOR:-}" ] && command -v ninja > /dev/null; then
+  generator=(-G Ninja)
+fi
+cmake -S . -B "$build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release "$@"
 cmake --build "$build" -j"$(nproc)" "${target[@]}"
