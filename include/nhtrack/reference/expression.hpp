@@ -63,8 +63,16 @@ class ExpressionCurve {
   static constexpr double kMaxPastTable_s = 60.0;
   // at most kMaxTableEntries entries, and at most kMaxTableWork program operations spent on
   // them (every evaluation counts, refused steps too): the table costs at most a few seconds
+  // (3.4 s in Release for a chirp that needs more). The libFuzzer build (fuzz/build.sh defines
+  // FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION, libFuzzer's convention) allows 100 times less
+  // work: its instrumentation runs such an input 20 to 30 times slower, past the fuzzer's
+  // timeout, and the same check still rejects it, only sooner.
   static constexpr std::size_t kMaxTableEntries = 10'000'000;
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+  static constexpr double kMaxTableWork = 2e6;
+#else
   static constexpr double kMaxTableWork = 2e8;
+#endif
   static constexpr int kMaxRegisters = 4096;
 
   // Compiles and checks the curve on [0, horizon_s] (horizon_s = +inf: kDefaultHorizon).
