@@ -1,4 +1,4 @@
-# Build speed (docs/performance.md, "Build time", has the profile from scripts/build_profile.sh).
+# Build speed (docs/build.md has the profile from scripts/build_profile.sh).
 #
 # Unity build: most of the compile time of a translation unit goes to instantiating the same
 # Eigen, odeint, yaml-cpp and nlohmann templates and parsing their headers, again in every
@@ -24,8 +24,9 @@ endfunction()
 # Release optimisation level. CMake's Release default is -O3; nhtrack's is -O2, which compiles
 # about a fifth faster (most of it in the instantiations above) with the same results: GCC
 # keeps IEEE semantics at every level (no -ffast-math, and no FMA contraction on the x86-64
-# baseline), and the traces are byte-identical. The benchmarks (bench/compare_optimization)
-# run within a few percent either way. -DNHTRACK_RELEASE_OPTIMIZATION=-O3 gives CMake's.
+# baseline), and the traces are byte-identical. In the benchmarks (bench/compare_optimization,
+# docs/build.md) the controller and the right-hand side are 1-4 % faster, and two whole
+# built-ins 9 % slower. -DNHTRACK_RELEASE_OPTIMIZATION=-O3 gives CMake's.
 set(NHTRACK_RELEASE_OPTIMIZATION "-O2" CACHE STRING
   "Optimisation flag of Release builds (-O2; CMake's default is -O3)")
 if(NOT NHTRACK_RELEASE_OPTIMIZATION MATCHES "^-O[0-3s]$")

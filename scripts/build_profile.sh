@@ -3,7 +3,7 @@
 # from a clean copy of each given git revision (git archive, so nothing cached and no build dir),
 # without ccache: every compile and link runs through this script as the CMake launcher, which
 # records its CPU time (user + sys, robust to the load of a shared machine) and its wall time.
-# Prints the Markdown of docs/performance.md's "Build time" section: per stage (configure and
+# Prints the Markdown of docs/build.md's profile: per stage (configure and
 # build-tool overhead, compile CPU total, link, the estimated quiet 2-core wall time, the first
 # run), the translation units by compile CPU time, and the headers by estimated cost.
 #   usage: bash scripts/build_profile.sh REV [REV...]     e.g. bash scripts/build_profile.sh 1bca427 HEAD

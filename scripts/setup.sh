@@ -51,7 +51,7 @@ fi
 build=${NHTRACK_BUILD_DIR:-build}
 # a new build directory uses Ninja (unless CMAKE_GENERATOR says otherwise): the command's own
 # files compile while the library's still do (Makefiles make them wait for the library), and it
-# spends less per file (docs/performance.md, "Build time"); an existing one keeps its generator
+# spends less per file (docs/build.md); an existing one keeps its generator
 generator=()
 if [ ! -f "$build/CMakeCache.txt" ] && [ -z "${CMAKE_GENERATOR:-}" ] && command -v ninja > /dev/null; then
   generator=(-G Ninja)
