@@ -21,8 +21,8 @@ function(nhtrack_unity_group target group)
   set_source_files_properties(${ARGN} TARGET_DIRECTORY ${target} PROPERTIES UNITY_GROUP ${group})
 endfunction()
 
-# Release optimisation level. CMake's Release default is -O3; nhtrack's is -O2, which compiles
-# about a fifth faster (most of it in the instantiations above) with the same results: GCC
+# Release optimisation level. CMake's Release default is -O3; nhtrack's is -O2, which spends
+# less time optimising (docs/build.md has the profile) with the same results: GCC
 # keeps IEEE semantics at every level (no -ffast-math, and no FMA contraction on the x86-64
 # baseline), and the traces are byte-identical. In the benchmarks (bench/compare_optimization,
 # docs/build.md) the controller and the right-hand side are 1-4 % faster, and two whole
