@@ -33,6 +33,7 @@ add_executable(nhtrack_tests
   test_collision.cpp
   test_obstacle_plan.cpp
   test_shuffle.cpp
+  test_hold_map.cpp
 )
 target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json
   ${NHTRACK_OMPL_LIBRARY})

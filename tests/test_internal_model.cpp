@@ -3,7 +3,9 @@
 // sampled-data loop, against the closed-form steady state; and the YAML rules for q.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <cmath>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -173,4 +175,58 @@ TEST(InternalModel, ValidateChecksTheFourStateBlock) {
   AdaptiveTorqueParams padded;  // q = 3 with a nonzero 4th column of F
   padded.f(0, 3) = 1.0;
   EXPECT_THROW(padded.validate(), InvalidInput);
+}
+
+namespace {
+
+// P^{-1} F^T with a fixed-size q x q LDLT (what adaptive_torque.cpp computed before it padded
+// to 4 x 4), zero rows beyond q
+template <int Q>
+Eigen::Matrix<double, 4, 2> gain_q(const Eigen::MatrixXd& p, const Eigen::MatrixXd& f) {
+  const Eigen::Matrix<double, Q, Q> pq = p;
+  const Eigen::Matrix<double, 2, Q> fq = f;
+  Eigen::Matrix<double, 4, 2> g = Eigen::Matrix<double, 4, 2>::Zero();
+  g.topRows<Q>() = pq.ldlt().solve(fq.transpose());
+  return g;
+}
+
+Eigen::Matrix<double, 4, 2> q_by_q_gain(const Eigen::MatrixXd& p, const Eigen::MatrixXd& f) {
+  switch (p.rows()) {
+    case 1: return gain_q<1>(p, f);
+    case 2: return gain_q<2>(p, f);
+    case 3: return gain_q<3>(p, f);
+    default: return gain_q<4>(p, f);
+  }
+}
+
+}  // namespace
+
+// The gain P^{-1} F^T is computed as one 4 x 4 LDLT of the padded P (adaptive_torque.cpp).
+// It must equal the q x q solve bit for bit, for every q, with P not diagonal: the rate (20)
+// at tau_m_hat = 0 is P^{-1} F^T e.
+TEST(InternalModel, PaddedGainEqualsTheQByQSolveBitForBit) {
+  std::mt19937_64 rng(20261218);
+  std::normal_distribution<double> n(0.0, 2.0);
+  long compared = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int q = 1 + trial % 4;
+    Eigen::MatrixXd b(q, q), f(2, q);
+    for (int i = 0; i < q; ++i)
+      for (int j = 0; j < q; ++j) b(i, j) = n(rng);
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < q; ++j) f(i, j) = n(rng);
+    const Eigen::MatrixXd p = b * b.transpose() + 0.1 * Eigen::MatrixXd::Identity(q, q);
+    AdaptiveTorqueParams params = test::builtin("circle").torque_controller;
+    params.set_internal_model(Eigen::MatrixXd::Zero(q, q), f, p, Eigen::VectorXd::Zero(q));
+    const AdaptiveTorqueController c(params);
+    const Vec2 e(n(rng), n(rng));
+    Vec4 theta_dot, tau_dot;
+    c.rates(Mat24::Zero(), e, Vec4::Zero(), Vec4::Zero(), theta_dot, tau_dot);
+    const Vec4 want = q_by_q_gain(p, f) * e;
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_EQ(tau_dot(i), want(i)) << "q = " << q << ", trial " << trial << ", entry " << i;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 1600);
 }

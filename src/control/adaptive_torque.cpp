@@ -273,24 +273,13 @@ void AdaptiveTorqueParams::validate(const char* prefix) const {
 
 namespace {
 
-// P^{-1} F^T of the q x q block, with fixed sizes (zero rows beyond q)
-template <int Q>
-Eigen::Matrix<double, 4, 2> gain_of(const AdaptiveTorqueParams& p) {
-  using MQ = Eigen::Matrix<double, Q, Q>;
-  const MQ pq = p.p.topLeftCorner<Q, Q>();
-  const Eigen::Matrix<double, 2, Q> fq = p.f.leftCols<Q>();
-  Eigen::Matrix<double, 4, 2> g = Eigen::Matrix<double, 4, 2>::Zero();
-  g.topRows<Q>() = pq.ldlt().solve(fq.transpose());
-  return g;
-}
-
+// P^{-1} F^T of the q x q block (zero rows beyond q), as one 4 x 4 LDLT of P: validate()
+// requires P's padding beyond q to be the identity and F's to be 0, which leave the q rows
+// unchanged (LDLT's diagonal pivoting eliminates the padding without touching the q x q
+// block). test_adaptive_torque checks it bit for bit against the q x q solve, for each q. One
+// instantiation of Eigen's LDLT, not one per q, saves compile time (docs/build.md).
 Eigen::Matrix<double, 4, 2> internal_model_gain(const AdaptiveTorqueParams& p) {
-  switch (p.q()) {
-    case 1: return gain_of<1>(p);
-    case 2: return gain_of<2>(p);
-    case 3: return gain_of<3>(p);
-    default: return gain_of<4>(p);
-  }
+  return p.p.ldlt().solve(p.f.transpose());
 }
 
 }  // namespace

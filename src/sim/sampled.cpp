@@ -9,12 +9,11 @@
 #include <type_traits>
 #include <vector>
 
-#include <unsupported/Eigen/MatrixFunctions>
-
 #include "../core/data_dir.hpp"
 #include "nhtrack/core/error.hpp"
 #include "nhtrack/sim/integrator.hpp"
 #include "nhtrack/sim/simulator.hpp"
+#include "hold_map.hpp"
 #include "sampled_plants.hpp"
 #include "summary_accumulator.hpp"
 
@@ -46,37 +45,6 @@ std::string resolve_model_path(const PlantSpec& p) {
 
 namespace detail {
 namespace {
-
-// The internal model (20) over a hold interval h with its forcing b = P^{-1} F^T e held:
-// tau_m_hat(t + h) = Phi tau_m_hat + Psi b, Phi = e^{E h}, Psi = int_0^h e^{E s} ds (from the
-// exponential of the augmented matrix [[E, I], [0, 0]] h). docs/derivation.md section 14.
-struct HoldMap {
-  Mat4 phi = Mat4::Identity();
-  Mat4 psi = Mat4::Zero();
-  double h = -1.0;
-  // of the q x q block of e; beyond q, Phi is the identity and Psi 0 (those entries stay 0)
-  template <int Q>
-  void set_block(const Mat4& e, double step) {
-    using MQ = Eigen::Matrix<double, Q, Q>;
-    Eigen::Matrix<double, 2 * Q, 2 * Q> a = Eigen::Matrix<double, 2 * Q, 2 * Q>::Zero();
-    a.template topLeftCorner<Q, Q>() = MQ(e.topLeftCorner<Q, Q>()) * step;
-    a.template topRightCorner<Q, Q>() = MQ::Identity() * step;
-    const Eigen::Matrix<double, 2 * Q, 2 * Q> x = a.exp();
-    phi.setIdentity();
-    psi.setZero();
-    phi.topLeftCorner<Q, Q>() = x.template topLeftCorner<Q, Q>();
-    psi.topLeftCorner<Q, Q>() = x.template topRightCorner<Q, Q>();
-  }
-  void set(const Mat4& e, int q, double step) {
-    h = step;
-    switch (q) {
-      case 1: set_block<1>(e, step); break;
-      case 2: set_block<2>(e, step); break;
-      case 3: set_block<3>(e, step); break;
-      default: set_block<4>(e, step); break;
-    }
-  }
-};
 
 template <class Plant>
 SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double plant_limit) {

@@ -32,7 +32,13 @@
 #pragma once
 
 #include <algorithm>
-#include <boost/numeric/odeint.hpp>
+// only the steppers used below: <boost/numeric/odeint.hpp> also parses every other stepper,
+// uBLAS and parts of Boost.Math (docs/build.md has what that costs)
+#include <boost/numeric/odeint/stepper/generation/generation_dense_output_runge_kutta.hpp>
+#include <boost/numeric/odeint/stepper/generation/generation_runge_kutta_dopri5.hpp>
+#include <boost/numeric/odeint/stepper/generation/make_dense_output.hpp>
+#include <boost/numeric/odeint/stepper/runge_kutta4.hpp>
+#include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
 #include <cmath>
 #include <cstdio>
 #include <exception>
