@@ -45,11 +45,14 @@ if(NHTRACK_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# the library, in two groups for the unity build (cmake/NhtrackBuildSpeed.cmake): the model,
-# the controllers, sensing and the simulators; the references, the files and the sweeps
+# the library, in two groups for the unity build (cmake/NhtrackBuildSpeed.cmake):
+# - sim: what runs at every step (the model, the controllers, sensing, the simulators, the
+#   references' evaluation), and the sweeps and the trace's output, which run with it;
+# - setup: what runs once per run, compiled as COLD (NHTRACK_COLD_OPTIMIZATION): the checks of
+#   the parameters, the references' compilation and planning, reading and writing scenarios.
+# The split also balances the two units on two cores with the command's unit after setup
+# (docs/build.md).
 set(NHTRACK_SOURCES_SIM
-  src/core/error.cpp
-  src/core/data_dir.cpp
   src/core/large_blocks.cpp
   src/model/robot.cpp
   src/control/velocity_controller.cpp
@@ -60,20 +63,26 @@ set(NHTRACK_SOURCES_SIM
   src/sensing/actuator.cpp
   src/sim/closed_loop.cpp
   src/sim/simulator.cpp
-  src/sim/outcome.cpp
   src/sim/collision.cpp
   src/model/polygon.cpp
   src/sim/sampled.cpp
   src/sim/plant.cpp
-)
-set(NHTRACK_SOURCES_IO
   src/reference/reference.cpp
   src/reference/expression.cpp
-  src/reference/expression_compile.cpp
   src/reference/quintic_spline.cpp
   src/reference/samples.cpp
-  src/reference/samples_csv.cpp
   src/reference/speed_profile.cpp
+  src/sim/sweep.cpp
+  src/sim/sweep_merge.cpp
+  src/io/output.cpp
+)
+set(NHTRACK_SOURCES_SETUP
+  src/core/error.cpp
+  src/core/data_dir.cpp
+  src/sim/outcome.cpp
+  src/control/adaptive_torque_params.cpp
+  src/reference/expression_compile.cpp
+  src/reference/samples_csv.cpp
   src/reference/obstacle_planner.cpp
   src/reference/waypoints.cpp
   src/reference/maneuver.cpp
@@ -87,13 +96,13 @@ set(NHTRACK_SOURCES_IO
   src/io/scenario_emit.cpp
   src/io/builtin_scenarios.cpp
   src/io/scenario_load.cpp
-  src/sim/sweep.cpp
-  src/sim/sweep_merge.cpp
-  src/io/output.cpp
 )
-add_library(nhtrack ${NHTRACK_SOURCES_SIM} ${NHTRACK_SOURCES_IO})
+if(NHTRACK_WITH_MUJOCO)
+  list(APPEND NHTRACK_SOURCES_SIM src/sim/mujoco_plant.cpp)
+endif()
+add_library(nhtrack ${NHTRACK_SOURCES_SIM} ${NHTRACK_SOURCES_SETUP})
 nhtrack_unity_group(nhtrack sim ${NHTRACK_SOURCES_SIM})
-nhtrack_unity_group(nhtrack io ${NHTRACK_SOURCES_IO})
+nhtrack_unity_group(nhtrack setup COLD ${NHTRACK_SOURCES_SETUP})
 add_library(nhtrack::nhtrack ALIAS nhtrack)
 if(NHTRACK_SANITIZE)
   # compiled into each executable that links nhtrack: a third-party static leak (see the file)
@@ -102,8 +111,6 @@ if(NHTRACK_SANITIZE)
 endif()
 if(NHTRACK_WITH_MUJOCO)
   find_package(mujoco REQUIRED)
-  target_sources(nhtrack PRIVATE src/sim/mujoco_plant.cpp)
-  nhtrack_unity_group(nhtrack sim src/sim/mujoco_plant.cpp)
   target_link_libraries(nhtrack PRIVATE mujoco::mujoco)
   target_compile_definitions(nhtrack PRIVATE NHTRACK_HAVE_MUJOCO=1)
 endif()
@@ -128,7 +135,7 @@ if(NHTRACK_BUILD_CLI)
     cli/cmd_animate.cpp cli/replay_cairo.cpp cli/sweep_report.cpp)
   set_target_properties(nhtrack_cli PROPERTIES OUTPUT_NAME nhtrack)
   get_target_property(_cli_sources nhtrack_cli SOURCES)
-  nhtrack_unity_group(nhtrack_cli cli ${_cli_sources})
+  nhtrack_unity_group(nhtrack_cli cli COLD ${_cli_sources})
   # nhtrack animate draws its frames with Cairo
   pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
   pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)

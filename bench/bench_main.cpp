@@ -252,6 +252,16 @@ BENCHMARK(BM_ClosedLoopRhs)->Apply([](auto* b) { stats(b); });
 BENCHMARK_CAPTURE(BM_Observe, summary_only, false)->Apply([](auto* b) { stats(b); });
 BENCHMARK_CAPTURE(BM_Observe, with_disturbance, true)->Apply([](auto* b) { stats(b); });
 
+// Set-up: a built-in read from its YAML file and validated, and its reference built (parsing,
+// expression compilation, fitting, planning: the COLD group's code, CMakeLists.txt)
+void BM_LoadAndBuild(benchmark::State& st, const std::string& name) {
+  for (auto _ : st) {
+    const Scenario sc = builtin(name);
+    const Reference ref = sc.reference.build();
+    benchmark::DoNotOptimize(&ref);
+  }
+}
+
 int main(int argc, char** argv) {
   const std::string def = to_string(IntegratorOptions{}.kind);
   for (const char* name : {"line", "garage", "parallel", "circle", "regulation"}) {
@@ -267,6 +277,10 @@ int main(int argc, char** argv) {
           ->Unit(benchmark::kMillisecond);
     }
   }
+  for (const char* name : {"circle", "figure_eight", "waypoints_loop", "park_parallel", "park_slot"})
+    stats(benchmark::RegisterBenchmark((std::string("BM_LoadAndBuild/") + name).c_str(),
+                                       BM_LoadAndBuild, std::string(name)))
+        ->Unit(benchmark::kMillisecond);
   // user references against the built-in circle, the default integrator and tolerance
   {
     static const Scenario circle = builtin("circle");

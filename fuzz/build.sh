@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (not part of the default build): clang-14 with
 # -fsanitize=fuzzer,address,undefined. The library's sources (CMakeLists.txt's lists
-# NHTRACK_SOURCES_SIM and NHTRACK_SOURCES_IO, without MuJoCo) are compiled once, file by file,
+# NHTRACK_SOURCES_SIM and NHTRACK_SOURCES_SETUP, without MuJoCo) are compiled once, file by file,
 # into OUT_DIR/libnhtrack_fuzz.a,
 # each object rebuilt only when its source or a header is newer; each target links against it.
 # usage: fuzz/build.sh [OUT_DIR]   (default build-fuzz); needs clang-14, libclang-rt-14-dev
