@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# Whether two builds of the command give the same results, byte for byte (docs/build.md): every
+# built-in, the circle with internal models of each size q = 1 to 4 (tests/data/internal_model,
+# non-diagonal P) in the continuous and the sampled-data loop (exact hold, 100 Hz), the circle
+# on MuJoCo, a sweep and a sweep run as two shards and merged. Compares trace.csv, runs.csv and
+# summary.json without the lines that may differ between builds (wall_time_s, the model's path).
+#   usage: bash scripts/compare_builds.sh OLD_NHTRACK NEW_NHTRACK
+#   e.g.   bash scripts/compare_builds.sh /tmp/old/build/nhtrack build/nhtrack
+# Prints one line per case and exits 1 if any output differs (2 on bad usage).
+set -euo pipefail
+if [ $# -ne 2 ] || [ ! -x "$1" ] || [ ! -x "$2" ]; then
+  echo "usage: bash scripts/compare_builds.sh OLD_NHTRACK NEW_NHTRACK (two executables)" >&2
+  exit 2
+fi
+old=$(realpath "$1")
+new=$(realpath "$2")
+cd "$(dirname "$0")/.."
+data=$PWD/tests/data/internal_model
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+differ=0
+
+# compare TAG FILE...: the files of out/old/TAG and out/new/TAG
+compare() {
+  local tag=$1 f bad=""
+  shift
+  for f in "$@"; do
+    if [ "$f" = summary.json ]; then
+      cmp -s <(grep -v '"wall_time_s"\|"model"' "$out/old/$tag/$f") \
+        <(grep -v '"wall_time_s"\|"model"' "$out/new/$tag/$f") || bad+=" $f"
+    else
+      cmp -s "$out/old/$tag/$f" "$out/new/$tag/$f" || bad+=" $f"
+    fi
+  done
+  if [ -n "$bad" ]; then
+    differ=1
+    printf '%-24s DIFFERS in%s\n' "$tag" "$bad"
+  else
+    printf '%-24s same\n' "$tag"
+  fi
+}
+
+# run TAG ARGS...: `nhtrack run ARGS` with both builds
+run() {
+  local tag=$1 b bin
+  shift
+  for b in old new; do
+    bin=$old
+    [ $b = new ] && bin=$new
+    "$bin" run "$@" --out "$out/$b/$tag" --no-figure --no-replay > /dev/null 2> "$out/$b.$tag.err" ||
+      { echo "$tag: the $b build failed:" >&2; cat "$out/$b.$tag.err" >&2; exit 1; }
+  done
+  compare "$tag" trace.csv summary.json
+}
+
+builtins=$("$new" list | sed -n '/^built-in scenarios/,/^[a-z]/p' | awk '/^  [a-z_]+ /{print $1}')
+for n in $builtins; do run "$n" "$n"; done
+for q in 1 2 3 4; do
+  run "circle_q$q" "$data/circle_q$q.yaml"
+  run "circle_q${q}_sampled" "$data/circle_q$q.yaml" --set control.rate_hz=100 \
+    --set control.estimator_update=exact_hold
+done
+run circle_mujoco circle --plant mujoco --set duration_s=20
+
+# sweep ARGS...: the same sweep with both builds, whole and as two merged shards
+for b in old new; do
+  bin=$old
+  [ $b = new ] && bin=$new
+  args=(park_parallel --runs 8 --seed 7 --vary 'robot.mass_kg=rel(20%)'
+    --vary 'initial_state.theta_rad=uniform(-0.1,0.1)')
+  "$bin" sweep "${args[@]}" --out "$out/$b/sweep" > /dev/null 2>&1
+  "$bin" sweep "${args[@]}" --shard 1/2 --out "$out/$b/shard1" > /dev/null 2>&1
+  "$bin" sweep "${args[@]}" --shard 2/2 --out "$out/$b/shard2" > /dev/null 2>&1
+  "$bin" merge "$out/$b/shard1" "$out/$b/shard2" --out "$out/$b/merged" > /dev/null 2>&1
+done
+compare sweep runs.csv
+compare merged runs.csv
+exit $differ
