@@ -9,10 +9,10 @@
 #   (NHTRACK_BASE_BENCH, NHTRACK_BASE_LABEL: see the callgrind step)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# at -O3, as the page says: its numbers were measured there before the default became -O2
-# (bench/compare_optimization has the two side by side)
+# at -O3 throughout, as the page says: its numbers were measured there before the defaults
+# became -O2 and, for the set-up code, -O1 (bench/compare_optimization has them side by side)
 NHTRACK_BUILD_DIR=build-bench bash scripts/setup.sh -DNHTRACK_BUILD_BENCHMARKS=ON \
-  -DNHTRACK_RELEASE_OPTIMIZATION=-O3 > /dev/null
+  -DNHTRACK_RELEASE_OPTIMIZATION=-O3 -DNHTRACK_COLD_OPTIMIZATION=-O3 > /dev/null
 b=build-bench
 out=out/performance
 rm -rf "$out"

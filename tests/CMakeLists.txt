@@ -48,6 +48,11 @@ target_link_libraries(nhtrack_no_alloc_test PRIVATE nhtrack::nhtrack GTest::gtes
 target_compile_definitions(nhtrack_no_alloc_test PRIVATE ${NHTRACK_TEST_DEFS})
 gtest_discover_tests(nhtrack_no_alloc_test DISCOVERY_TIMEOUT 60)
 
+# the optimisation options: configure errors, and each unit's level (unity and file by file)
+add_test(NAME build_options_set_each_units_optimisation
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/build_options_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(build_options_set_each_units_optimisation PROPERTIES TIMEOUT 300)
+
 if(TARGET nhtrack_cli)
   add_test(NAME cli_bad_input
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
