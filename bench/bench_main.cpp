@@ -257,7 +257,7 @@ BENCHMARK_CAPTURE(BM_Observe, with_disturbance, true)->Apply([](auto* b) { stats
 void BM_LoadAndBuild(benchmark::State& st, const std::string& name) {
   for (auto _ : st) {
     const Scenario sc = builtin(name);
-    const Reference ref = sc.reference.build();
+    const Reference ref = sc.build_reference();
     benchmark::DoNotOptimize(&ref);
   }
 }
