@@ -9,9 +9,10 @@
 # therefore keep its file-local names distinct from every other's). For editing, configure
 # with -DNHTRACK_UNITY_BUILD=OFF: a change then recompiles one file, not a group.
 #
-# Set-up code: a group marked COLD (the library's files, references and sweeps, and the
-# command) runs once per run, not once per step, and is compiled with
-# NHTRACK_COLD_OPTIMIZATION in Release builds, the rest with NHTRACK_RELEASE_OPTIMIZATION.
+# Set-up code: a group marked COLD (the library's setup group: parameter checks, the
+# references' compilation and planning, scenario files; and the command) runs once per run,
+# not once per step, and is compiled with NHTRACK_COLD_OPTIMIZATION in Release builds, the
+# rest with NHTRACK_RELEASE_OPTIMIZATION.
 #
 #   nhtrack_unity_group(TARGET GROUP [COLD] source...)
 #       compiles the sources, which TARGET already lists, as one translation unit
@@ -69,9 +70,9 @@ string(REGEX REPLACE "(^| )-O[0-3s]( |$)" "\\1${NHTRACK_RELEASE_OPTIMIZATION}\\2
 # Set-up code's optimisation level (COLD groups above): -O1, which compiles in about 80 % of
 # -O2's time (docs/build.md). GCC keeps IEEE semantics at every level, so the results are the
 # same; the simulation's per-step code (model, controllers, sensing, simulators, reference
-# evaluation) keeps NHTRACK_RELEASE_OPTIMIZATION. Give the same level as that for one level.
+# evaluation; CMakeLists.txt's sim group) keeps NHTRACK_RELEASE_OPTIMIZATION. Give the same level as that for one level.
 set(NHTRACK_COLD_OPTIMIZATION "-O1" CACHE STRING
-  "Optimisation flag of Release builds for the set-up code: parsing, planning, files, sweeps, the command (-O1)")
+  "Optimisation flag of Release builds for the set-up code: parsing, planning, files, the command (-O1)")
 if(NOT NHTRACK_COLD_OPTIMIZATION MATCHES "^-O[0-3s]$")
   message(FATAL_ERROR "NHTRACK_COLD_OPTIMIZATION: ${NHTRACK_COLD_OPTIMIZATION}: must be one of -O0, -O1, -O2, -O3, -Os")
 endif()
