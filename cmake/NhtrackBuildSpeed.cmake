@@ -67,8 +67,8 @@ endif()
 string(REGEX REPLACE "(^| )-O[0-3s]( |$)" "\\1${NHTRACK_RELEASE_OPTIMIZATION}\\2"
   CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
 
-# Set-up code's optimisation level (COLD groups above): -O1, which compiles in about 80 % of
-# -O2's time (docs/build.md). GCC keeps IEEE semantics at every level, so the results are the
+# Set-up code's optimisation level (COLD groups above): -O1, which spends less time
+# optimising than -O2 (docs/build.md has the profile). GCC keeps IEEE semantics at every level, so the results are the
 # same; the simulation's per-step code (model, controllers, sensing, simulators, reference
 # evaluation; CMakeLists.txt's sim group) keeps NHTRACK_RELEASE_OPTIMIZATION. Give the same level as that for one level.
 set(NHTRACK_COLD_OPTIMIZATION "-O1" CACHE STRING
