@@ -68,9 +68,10 @@ string(REGEX REPLACE "(^| )-O[0-3s]( |$)" "\\1${NHTRACK_RELEASE_OPTIMIZATION}\\2
   CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
 
 # Set-up code's optimisation level (COLD groups above): -O1, which spends less time
-# optimising than -O2 (docs/build.md has the profile). GCC keeps IEEE semantics at every level, so the results are the
-# same; the simulation's per-step code (model, controllers, sensing, simulators, reference
-# evaluation; CMakeLists.txt's sim group) keeps NHTRACK_RELEASE_OPTIMIZATION. Give the same level as that for one level.
+# optimising than -O2 (docs/build.md has the profile). GCC keeps IEEE semantics at every
+# level, so the results are the same; the simulation's per-step code (model, controllers,
+# sensing, simulators, reference evaluation; CMakeLists.txt's sim group) keeps
+# NHTRACK_RELEASE_OPTIMIZATION. Give the same level as that for one level throughout.
 set(NHTRACK_COLD_OPTIMIZATION "-O1" CACHE STRING
   "Optimisation flag of Release builds for the set-up code: parsing, planning, files, the command (-O1)")
 if(NOT NHTRACK_COLD_OPTIMIZATION MATCHES "^-O[0-3s]$")

@@ -207,6 +207,7 @@ Eigen::Matrix<double, 4, 2> q_by_q_gain(const Eigen::MatrixXd& p, const Eigen::M
 TEST(InternalModel, PaddedGainEqualsTheQByQSolveBitForBit) {
   std::mt19937_64 rng(20261218);
   std::normal_distribution<double> n(0.0, 2.0);
+  const AdaptiveTorqueParams circle = test::builtin("circle").torque_controller;
   long compared = 0;
   for (int trial = 0; trial < 400; ++trial) {
     const int q = 1 + trial % 4;
@@ -216,7 +217,7 @@ TEST(InternalModel, PaddedGainEqualsTheQByQSolveBitForBit) {
     for (int i = 0; i < 2; ++i)
       for (int j = 0; j < q; ++j) f(i, j) = n(rng);
     const Eigen::MatrixXd p = b * b.transpose() + 0.1 * Eigen::MatrixXd::Identity(q, q);
-    AdaptiveTorqueParams params = test::builtin("circle").torque_controller;
+    AdaptiveTorqueParams params = circle;
     params.set_internal_model(Eigen::MatrixXd::Zero(q, q), f, p, Eigen::VectorXd::Zero(q));
     const AdaptiveTorqueController c(params);
     const Vec2 e(n(rng), n(rng));

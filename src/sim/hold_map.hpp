@@ -9,8 +9,8 @@
 // and columns at the end, which leave its exponential's top blocks unchanged. q = 3 keeps its
 // own 6 x 6 exponential, because the 8 x 8 one differs from it in the last bit of some
 // entries (both are Eigen's scaling and squaring with a Pade approximant). Two instantiations
-// of Eigen's MatrixFunctions instead of four: each costs seconds of compile time
-// (docs/build.md). test_hold_map checks that every q equals Eigen's exponential of its own
+// of Eigen's MatrixFunctions instead of four: they were among the largest in the compile-time
+// trace (docs/build.md, item 4). test_hold_map checks that every q equals Eigen's exponential of its own
 // 2q x 2q matrix, bit for bit.
 #pragma once
 

@@ -33,7 +33,7 @@
 
 #include <algorithm>
 // only the steppers used below: <boost/numeric/odeint.hpp> also parses every other stepper,
-// uBLAS and parts of Boost.Math (docs/build.md has what that costs)
+// uBLAS and parts of Boost.Math (docs/build.md, item 4)
 #include <boost/numeric/odeint/stepper/generation/generation_dense_output_runge_kutta.hpp>
 #include <boost/numeric/odeint/stepper/generation/generation_runge_kutta_dopri5.hpp>
 #include <boost/numeric/odeint/stepper/generation/make_dense_output.hpp>
