@@ -33,14 +33,17 @@ compile() {  # SOURCE (relative to the source tree)
   local o
   o=$(obj_of "$1")
   if [ ! -e "$o" ] || [ "$src/$1" -nt "$o" ] || [ "$newest_header" -nt "$o" ]; then
-    "${launcher[@]}" "$cxx" "${flags[@]}" -c -o "$o.tmp" "$src/$1" && mv "$o.tmp" "$o"
+    # no launcher (no ccache): the compiler itself, never an empty command
+    ${launcher[@]+"${launcher[@]}"} "$cxx" "${flags[@]}" -c -o "$o.tmp" "$src/$1" && mv "$o.tmp" "$o"
   fi
 }
 export -f compile obj_of
 export src out cxx newest_header
 export FLAGS_Q LAUNCHER_Q
 FLAGS_Q=$(printf '%q ' "${flags[@]}")
-LAUNCHER_Q=$(printf '%q ' "${launcher[@]}")
+# an empty launcher must stay an empty list: printf '%q ' of no arguments prints '' (a command)
+LAUNCHER_Q=
+[ ${#launcher[@]} -eq 0 ] || LAUNCHER_Q=$(printf '%q ' "${launcher[@]}")
 
 lib_sources=($(sed -n '/^set(NHTRACK_SOURCES_/,/^)/p' "$src/CMakeLists.txt" | grep -o 'src/[^ )]*\.cpp'))
 targets=(expression samples_csv scenario merge)

@@ -3,11 +3,17 @@
 # it in Release under build/. Run as root on Debian 12. Extra CMake arguments are passed on.
 #   --cli   build only the nhtrack command (about a third of the full build); without it,
 #           everything (library, command, tests, examples) is built.
+#   --list-packages   print the packages a full set-up installs, one per line, and stop
+#           (scripts/check_tools.sh checks the commands the tests ran against this list)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 target=()
+list_only=0
 if [ "${1:-}" = "--cli" ]; then
   target=(--target nhtrack_cli)
+  shift
+elif [ "${1:-}" = "--list-packages" ]; then
+  list_only=1
   shift
 fi
 
@@ -19,7 +25,7 @@ packages=(
   libmujoco-dev libqhull-dev libgl-dev
   gnuplot-nox
   python3 python3-numpy python3-scipy
-  python3-dev pybind11-dev python3-pytest python3-matplotlib python3-pandas
+  python3-dev pybind11-dev python3-pytest python3-matplotlib python3-pandas python3-yaml
   libcairo2-dev libfontconfig-dev fonts-dejavu-core ffmpeg
   parallel
 )
@@ -31,6 +37,9 @@ if [ ${#target[@]} -eq 0 ]; then packages+=(slurm-wlm munge); fi
 if [ ${#target[@]} -eq 0 ]; then packages+=(clang-14 libclang-rt-14-dev); fi
 # scripts/make_performance.sh counts instructions with callgrind
 case " $* " in *NHTRACK_BUILD_BENCHMARKS=ON*) packages+=(valgrind) ;; esac
+# .ci/run records the commands the tests run (strace) and checks them (scripts/check_tools.sh)
+if [ ${#target[@]} -eq 0 ]; then packages+=(strace); fi
+if [ $list_only = 1 ]; then printf '%s\n' "${packages[@]}"; exit 0; fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

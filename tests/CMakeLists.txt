@@ -34,6 +34,7 @@ add_executable(nhtrack_tests
   test_obstacle_plan.cpp
   test_shuffle.cpp
   test_hold_map.cpp
+  test_messages.cpp
 )
 target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json
   ${NHTRACK_OMPL_LIBRARY})
@@ -70,6 +71,10 @@ if(TARGET nhtrack_cli)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reference_determinism_test.sh $<TARGET_FILE:nhtrack_cli> 3)
   set_tests_properties(expression_reference_is_the_same_in_two_processes PROPERTIES TIMEOUT 120
     SKIP_RETURN_CODE 77)
+  # every built-in's show output through PyYAML (YAML 1.1) and back validates and shows the same
+  add_test(NAME show_round_trips_through_a_yaml_1_1_reader
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/yaml_roundtrip_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(show_round_trips_through_a_yaml_1_1_reader PROPERTIES TIMEOUT 300)
   add_test(NAME reference_limits_cli
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reference_limits_cli_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(reference_limits_cli PROPERTIES TIMEOUT 120

@@ -6,18 +6,73 @@
 namespace nhtrack {
 namespace {
 
+// Appends s with every byte that would cut or garble a terminal line escaped as \xNN: control
+// bytes (NUL, newline, escape, ...), DEL, and bytes that are not part of valid UTF-8. Valid
+// UTF-8 (θ, ², ...) is kept as it is.
+void append_escaped(std::string& out, const std::string& s) {
+  static const char* hex = "0123456789abcdef";
+  auto esc = [&](unsigned char c) {
+    out.append("\\x").push_back(hex[c >> 4]);
+    out.push_back(hex[c & 15]);
+  };
+  const std::size_t n = s.size();
+  for (std::size_t i = 0; i < n;) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x20 || c == 0x7f) {
+      esc(c);
+      ++i;
+      continue;
+    }
+    if (c < 0x80) {
+      out.push_back(static_cast<char>(c));
+      ++i;
+      continue;
+    }
+    // a UTF-8 lead byte and its continuation bytes (no overlong forms, no surrogates)
+    std::size_t len = 0;
+    unsigned lo = 0x80, hi = 0xbf;
+    if (c >= 0xc2 && c <= 0xdf) len = 2;
+    else if (c >= 0xe0 && c <= 0xef) {
+      len = 3;
+      if (c == 0xe0) lo = 0xa0;
+      if (c == 0xed) hi = 0x9f;
+    } else if (c >= 0xf0 && c <= 0xf4) {
+      len = 4;
+      if (c == 0xf0) lo = 0x90;
+      if (c == 0xf4) hi = 0x8f;
+    }
+    bool valid = len > 0 && i + len <= n;
+    for (std::size_t k = 1; valid && k < len; ++k) {
+      const auto d = static_cast<unsigned char>(s[i + k]);
+      const unsigned l = k == 1 ? lo : 0x80, h = k == 1 ? hi : 0xbf;
+      valid = d >= l && d <= h;
+    }
+    if (!valid) {
+      esc(c);
+      ++i;
+      continue;
+    }
+    out.append(s, i, len);
+    i += len;
+  }
+}
+
 std::string render(const std::string& field, const std::string& value, const std::string& rule,
                    const SourceLocation& where) {
   std::string out;
   if (!where.file.empty()) {
-    out.append(where.file);
+    append_escaped(out, where.file);
     if (where.line > 0) {
       out.append(":").append(std::to_string(where.line));
       if (where.column > 0) out.append(":").append(std::to_string(where.column));
     }
     out.append(": ");
   }
-  out.append(field).append(": ").append(value).append(": ").append(rule);
+  append_escaped(out, field);
+  out.append(": ");
+  append_escaped(out, value);
+  out.append(": ");
+  append_escaped(out, rule);
   return out;
 }
 

@@ -129,9 +129,13 @@ std::string scenario_to_yaml(const Scenario& sc) {
   em << YAML::Key << "plausible_wheel_torque_n_m" << YAML::Value
      << (g.plausible_wheel_torque_n_m > 0 ? format_number(g.plausible_wheel_torque_n_m)
                                           : std::string("auto"));
-  for (const auto& [key, val] : {std::pair{"corridor_m", g.corridor_m}, std::pair{"max_swing_rad", g.max_swing_rad}})
-    em << YAML::Key << key << YAML::Value
-       << (std::isfinite(val) ? format_number(val) : std::string("off"));
+  // off is written as YAML's null (~), which YAML 1.1 readers (PyYAML) and 1.2 readers read
+  // alike; `off` would be read back as false by the first
+  for (const auto& [key, val] : {std::pair{"corridor_m", g.corridor_m}, std::pair{"max_swing_rad", g.max_swing_rad}}) {
+    em << YAML::Key << key << YAML::Value;
+    if (std::isfinite(val)) em << format_number(val);
+    else em << YAML::Null;
+  }
   em << YAML::EndMap;
   emit_sensing(em, sc.sensing);
   emit_actuator(em, sc.actuator);

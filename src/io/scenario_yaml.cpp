@@ -91,6 +91,7 @@ void read_obstacles(Reader& r, const YAML::Node& n, const std::string& f, std::v
         ob.points = read_polygon(r, v, path, false);
       });
     } else {
+      r.unknown_keys(o, pf, {"center", "size", "yaw_rad"});
       for (const char* req : {"center", "size"})
         if (!o[req]) r.fail(o, pf + "." + req, "(missing)", "is required for a rectangle (or give points)");
       r.map(o, pf, {"center", "size", "yaw_rad"}, [&](const std::string& k, const YAML::Node& v, const std::string& path) {
@@ -158,6 +159,7 @@ void read_kinematic_disturbance(Reader& r, const YAML::Node& n, const std::strin
 void read_initial_state(Reader& r, const YAML::Node& n, const std::string& f, InitialState& s,
                         bool require_all) {
   const std::vector<std::string> keys = {"x_m", "y_m", "theta_rad", "v_m_per_s", "w_rad_per_s"};
+  r.unknown_keys(n, f, keys);
   if (require_all && n.IsMap())
     for (const auto& k : keys)
       if (!n[k]) r.fail(n, f + "." + k, "(missing)", "is required");
@@ -239,13 +241,24 @@ void read_plant(Reader& r, const YAML::Node& n, const std::string& f, PlantSpec&
         });
 }
 
+// `off`, `false` or null (`null`, `~`, or nothing): the check is off
+bool means_off(const YAML::Node& v) {
+  if (v.IsNull()) return true;
+  if (!v.IsScalar()) return false;
+  const std::string& s = v.Scalar();
+  return s == "off" || s == "Off" || s == "OFF" || s == "false" || s == "False" || s == "FALSE" ||
+         s == "null" || s == "Null" || s == "NULL" || s == "~";
+}
+
 void read_goal(Reader& r, const YAML::Node& n, const std::string& f, GoalSpec& g) {
   r.map(n, f,
         {"position_tolerance_m", "heading_tolerance_rad", "window_s", "max_saturated_fraction",
          "max_tilt_rad", "plausible_wheel_torque_n_m", "drift_window_s", "max_estimate_drift_per_h",
          "corridor_m", "max_swing_rad"},
         [&](const std::string& k, const YAML::Node& v, const std::string& path) {
-          if ((k == "corridor_m" || k == "max_swing_rad") && v.IsScalar() && v.Scalar() == "off") {
+          // off: `off`, or YAML's false or null (what a YAML 1.1 reader such as PyYAML makes
+          // of `off` when it writes the file back)
+          if ((k == "corridor_m" || k == "max_swing_rad") && means_off(v)) {
             r.note(path, v);
             (k == "corridor_m" ? g.corridor_m : g.max_swing_rad) =
                 std::numeric_limits<double>::quiet_NaN();
@@ -281,13 +294,16 @@ void read_scenario(Reader& r, const YAML::Node& n, Scenario& sc, bool is_file) {
     for (const char* req : {"reference", "initial_state", "duration_s"})
       if (!n[req]) {
         // a misspelt key (duraton_s) is named with the nearest one, before "is required"
-        r.map(n, "", kTopKeys, [](const std::string&, const YAML::Node&, const std::string&) {});
+        r.unknown_keys(n, "", kTopKeys);
         r.fail(n, req, "(missing)", "is required");
       }
     const YAML::Node ref = n["reference"];
     if (!ref.IsMap())
       r.fail(ref, "reference", node_text(ref), "must be a mapping with a type key");
-    if (!ref["type"]) r.fail(ref, "reference.type", "(missing)", "is required");
+    if (!ref["type"]) {
+      r.unknown_keys(ref, "reference", all_reference_keys());
+      r.fail(ref, "reference.type", "(missing)", "is required");
+    }
   }
   r.map(n, "", kTopKeys, [&](const std::string& k, const YAML::Node& v, const std::string& path) {
     if (k == "name") sc.name = r.text(v, path);

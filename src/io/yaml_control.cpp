@@ -207,6 +207,12 @@ void read_velocity_controller(Reader& r, const YAML::Node& n, const std::string&
 }
 
 void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveTorqueParams& p) {
+  static const std::vector<std::string> kTorqueKeys = {
+      "adaptive", "model_friction", "kp",         "bandwidth_rad_per_s", "nominal_mass_kg",
+      "nominal_yaw_inertia_kg_m2", "gamma", "p", "e", "f", "theta_hat0", "tau_m_hat0",
+      "projection", "wheel_friction", "robust"};
+  // a misspelt key is named before any check that reads the keys it may have meant
+  r.unknown_keys(n, f, kTorqueKeys);
   if (n.IsMap() && n["kp"] && n["bandwidth_rad_per_s"])
     r.fail(n["bandwidth_rad_per_s"], f + ".bandwidth_rad_per_s",
            node_text(n["bandwidth_rad_per_s"]),
@@ -241,10 +247,7 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
       p.tau_m_hat0.setZero();
     }
   }
-  r.map(n, f,
-        {"adaptive", "model_friction", "kp", "bandwidth_rad_per_s", "nominal_mass_kg",
-         "nominal_yaw_inertia_kg_m2", "gamma", "p", "e", "f", "theta_hat0", "tau_m_hat0",
-         "projection", "wheel_friction", "robust"},
+  r.map(n, f, kTorqueKeys,
         [&](const std::string& k, const YAML::Node& v, const std::string& path) {
           const int np = p.num_params();
           const int q = p.q();

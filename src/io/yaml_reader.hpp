@@ -136,10 +136,32 @@ class Reader {
     return out;
   }
 
+  // The first key of the mapping n that is not in `allowed`, as InvalidInput "unknown key"
+  // with the nearest allowed key (or the list of them). Called before any "(missing)" check,
+  // so that a misspelt key (x_mx) is named, not the key it was meant to be (x_m).
+  void unknown_keys(const YAML::Node& n, const std::string& field,
+                    const std::vector<std::string>& allowed) const {
+    if (!n.IsMap()) return;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const YAML::Node key = it->first;
+      const std::string k = key.IsScalar() ? key.Scalar() : node_text(key);
+      if (std::find(allowed.begin(), allowed.end(), k) != allowed.end()) continue;
+      std::string rule = "unknown key";
+      const std::string near = nearest(k, allowed);
+      if (!near.empty()) rule += " (did you mean '" + near + "'?)";
+      else {
+        rule += "; valid keys:";
+        for (std::size_t i = 0; i < allowed.size(); ++i) rule += (i ? ", " : " ") + allowed[i];
+      }
+      fail(key, field.empty() ? k : field + "." + k, k, rule);
+    }
+  }
+
   // visits each key of a mapping; unknown and duplicate keys are errors
   void map(const YAML::Node& n, const std::string& field, const std::vector<std::string>& allowed,
            const std::function<void(const std::string&, const YAML::Node&, const std::string&)>& f) {
     if (!n.IsMap()) fail(n, field.empty() ? "(top level)" : field, node_text(n), "must be a mapping");
+    unknown_keys(n, field, allowed);
     std::set<std::string> seen;
     // keys in the order given by `allowed`, so that switches (type, model_friction) come first
     std::vector<std::pair<std::string, YAML::Node>> items;
@@ -147,16 +169,6 @@ class Reader {
       const YAML::Node key = it->first;
       const std::string k = key.IsScalar() ? key.Scalar() : node_text(key);
       const std::string path = field.empty() ? k : field + "." + k;
-      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
-        std::string rule = "unknown key";
-        const std::string near = nearest(k, allowed);
-        if (!near.empty()) rule += " (did you mean '" + near + "'?)";
-        else {
-          rule += "; valid keys:";
-          for (std::size_t i = 0; i < allowed.size(); ++i) rule += (i ? ", " : " ") + allowed[i];
-        }
-        fail(key, path, k, rule);
-      }
       if (!seen.insert(k).second) fail(key, path, k, "duplicate key");
       items.emplace_back(k, it->second);
     }
@@ -182,6 +194,8 @@ class Reader {
 };
 
 // --- sections (one reader per top-level key) ---------------------------------------------
+// every key that some reference type accepts (for a reference without its type)
+std::vector<std::string> all_reference_keys();
 void read_reference(Reader& r, const YAML::Node& n, const std::string& f, ReferenceSpec& s);
 void emit_reference(YAML::Emitter& em, const ReferenceSpec& rs);
 

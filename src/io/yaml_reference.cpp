@@ -252,6 +252,13 @@ void read_pieces(Reader& r, const YAML::Node& n, const std::string& f, std::vect
     const std::string pf = f + "[" + std::to_string(i) + "]";
     r.note(pf, pn);
     if (!pn.IsMap()) r.fail(pn, pf, node_text(pn), "must be a mapping");
+    if (!pn["type"]) {
+      std::vector<std::string> any = {"type", "duration_s"};
+      for (const std::string& name : kPrimitiveNames)
+        for (const std::string& key : primitive_keys(primitive_of(name)))
+          if (std::find(any.begin(), any.end(), key) == any.end()) any.push_back(key);
+      r.unknown_keys(pn, pf, any);
+    }
     if (!pn["type"])
       r.fail(pn, pf + ".type", "(missing)",
              "is required (one of line, arc, turn, hold, parallel, expression, samples, "
@@ -260,6 +267,7 @@ void read_pieces(Reader& r, const YAML::Node& n, const std::string& f, std::vect
     Piece piece{primitive_of(r.choice(pn["type"], pf + ".type", kPrimitiveNames)),
                 std::numeric_limits<double>::infinity()};
     const bool parallel = std::holds_alternative<ParallelPrimitive>(piece.shape);
+    r.unknown_keys(pn, pf, with(primitive_keys(piece.shape), {"type", "duration_s"}));
     if (piece.shape.index() >= 5) {
       const bool bounded = piece.shape.index() >= 6;
       if (!last && !bounded && !pn["duration_s"])
@@ -588,6 +596,14 @@ void emit_reference(YAML::Emitter& em, const ReferenceSpec& rs) {
       break;
   }
   em << YAML::EndMap;
+}
+
+std::vector<std::string> all_reference_keys() {
+  std::vector<std::string> all;
+  for (int k = 0; k <= static_cast<int>(ReferenceKind::kManeuver); ++k)
+    for (const std::string& key : reference_keys(static_cast<ReferenceKind>(k)))
+      if (std::find(all.begin(), all.end(), key) == all.end()) all.push_back(key);
+  return all;
 }
 
 }  // namespace nhtrack::detail

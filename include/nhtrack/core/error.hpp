@@ -3,7 +3,10 @@
 // InvalidInput carries the location of the offending value (file, line, column when it came
 // from a scenario file; empty otherwise), the dotted field name, the value as text and the
 // rule that was broken. what() renders "FILE:LINE:COL: FIELD: VALUE: RULE", dropping the
-// location prefix when there is none.
+// location prefix when there is none. what() escapes every byte that would cut or garble the
+// line (control bytes such as NUL and newline, DEL, bytes that are not valid UTF-8) as \xNN,
+// so a message from a binary file is printed whole; field(), value() and rule() keep the raw
+// bytes.
 #pragma once
 
 #include <stdexcept>
