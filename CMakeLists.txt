@@ -57,6 +57,8 @@ set(NHTRACK_SOURCES_SIM
   src/model/robot.cpp
   src/control/velocity_controller.cpp
   src/control/adaptive_torque.cpp
+  src/control/controller.cpp
+  src/sim/controller_scenario.cpp
   src/disturbance/disturbance.cpp
   src/sensing/sensors.cpp
   src/sensing/pose_filter.cpp

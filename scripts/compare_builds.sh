@@ -61,6 +61,20 @@ for q in 1 2 3 4; do
     --set control.estimator_update=exact_hold
 done
 run circle_mujoco circle --plant mujoco --set duration_s=20
+# the sampled-data loop's options, each held by nhtrack::Controller (issue 30): the Euler
+# update, sensing with latency, quantisation, saturation with frozen adaptation, the
+# regressor's low-pass, projection, a duration that is not a whole number of periods
+sampled=(--set control.rate_hz=100 --set duration_s=20)
+run circle_euler circle "${sampled[@]}" --set control.estimator_update=euler
+run circle_sensed circle "${sampled[@]}" --set sensing.pose=fused --set sensing.velocity=encoders \
+  --set sensing.encoders.counts_per_rev=4096 --set sensing.localization.rate_hz=50 \
+  --set sensing.localization.position_sd_m=0.001 --set sensing.seed=3 --set control.latency_s=0.005
+run circle_saturated circle "${sampled[@]}" --set actuator_limits.wheel_torque_n_m=1.5 \
+  --set actuator.torque_resolution_n_m=0.01
+run circle_filtered circle "${sampled[@]}" \
+  --set torque_controller.robust.regressor_velocity_time_constant_s=0.05
+run circle_odd_duration circle --set control.rate_hz=100 --set duration_s=10.005
+run park_mujoco park_parallel --plant mujoco --set control.rate_hz=200
 
 # sweep ARGS...: the same sweep with both builds, whole and as two merged shards
 for b in old new; do

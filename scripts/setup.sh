@@ -28,6 +28,7 @@ packages=(
   python3-dev pybind11-dev python3-pytest python3-matplotlib python3-pandas python3-yaml
   libcairo2-dev libfontconfig-dev fonts-dejavu-core ffmpeg
   parallel
+  time  # /usr/bin/time: the CPU and memory bounds in tests/merge_test.sh, reference_limits_cli_test.sh
 )
 # the tests of the replay pages and videos (not needed for the command alone)
 if [ ${#target[@]} -eq 0 ]; then packages+=(chromium python3-pil); fi

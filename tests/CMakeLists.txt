@@ -35,6 +35,7 @@ add_executable(nhtrack_tests
   test_shuffle.cpp
   test_hold_map.cpp
   test_messages.cpp
+  test_controller.cpp
 )
 target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json
   ${NHTRACK_OMPL_LIBRARY})

@@ -146,8 +146,8 @@ TEST(Corridor, GoalKeysReadShowAndRoundTrip) {
   const Scenario off = load_scenario_text(kMinimal, "s.yaml");
   EXPECT_TRUE(std::isnan(off.goal.corridor_m));
   const std::string y = scenario_to_yaml(off);
-  EXPECT_NE(y.find("corridor_m: off"), std::string::npos);
-  EXPECT_NE(y.find("max_swing_rad: off"), std::string::npos);
+  EXPECT_NE(y.find("corridor_m: ~"), std::string::npos);
+  EXPECT_NE(y.find("max_swing_rad: ~"), std::string::npos);
   EXPECT_TRUE(std::isnan(load_scenario_text(y, "shown.yaml").goal.max_swing_rad));
   const std::vector<Override> ov = {parse_override("goal.corridor_m=0.05"),
                                     parse_override("goal.max_swing_rad=0.2")};

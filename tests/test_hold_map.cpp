@@ -1,4 +1,4 @@
-// The internal model's hold map (src/sim/hold_map.hpp): Phi = e^{E h} and
+// The internal model's hold map (include/nhtrack/control/hold_map.hpp): Phi = e^{E h} and
 // Psi = int_0^h e^{E s} ds from one padded exponential, against closed forms and, bit for bit,
 // against Eigen's exponential of the 2q x 2q augmented matrix of each q.
 #include <gtest/gtest.h>
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "../src/sim/hold_map.hpp"
+#include "../include/nhtrack/control/hold_map.hpp"
 
 using namespace nhtrack;
 

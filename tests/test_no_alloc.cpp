@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "nhtrack/controller.hpp"
 #include "nhtrack/sensing/sensing.hpp"
 #include "nhtrack/sim/closed_loop.hpp"
 #include "nhtrack/sim/plant.hpp"
@@ -100,6 +101,35 @@ TEST(NoAlloc, ControllerUpdateAndRhsAllocateNothing) {
         EXPECT_EQ(g_news - before, 0) << name << " kanayama=" << kanayama;
         EXPECT_TRUE(std::isfinite(ds[3]));
       }
+    }
+  }
+}
+
+// nhtrack::Controller::update, both forms, with every option of the loop: exact hold and Euler,
+// the regressor low-pass, saturation (frozen), quantisation, projection, wheel friction, q = 4,
+// and a jittered period (the hold map recomputed)
+TEST(NoAlloc, ControllerObjectUpdateAllocatesNothing) {
+  for (const char* name : {"field_circle", "field_park"}) {
+    for (EstimatorUpdate u : {EstimatorUpdate::kExactHold, EstimatorUpdate::kEuler}) {
+      Scenario sc = test::builtin(name);
+      sc.control.estimator_update = u;
+      sc.actuator_limits.wheel_torque_n_m = 0.8;
+      sc.actuator.torque_resolution_n_m = 0.001;
+      Controller ctl(sc);
+      ControllerOutput out;
+      const ReferenceSample r{1.0, 0.5, 0.2, 1.0, 0.1, 0.0, 0.0};
+      ControllerMeasurement m{0.0, {0.9, 0.4, 0.1}, {0.8, 0.05}};
+      ASSERT_EQ(ctl.update(m, out), Status::kOk);  // the first update (k = 0)
+      const long before = g_news;
+      for (int k = 1; k < 50; ++k) {
+        m.t_s += 0.01 * (1.0 + 0.2 * std::sin(k));  // jitter: a new hold map at each period
+        m.pose.x += 0.008;
+        EXPECT_EQ(ctl.update(m, out), Status::kOk);
+        EXPECT_EQ(ctl.update({m.t_s + 0.001, m.pose, m.velocity}, r, out), Status::kOk);
+        m.t_s += 0.001;
+      }
+      EXPECT_EQ(g_news - before, 0) << name << " " << to_string(u);
+      EXPECT_TRUE(std::isfinite(out.wheels.right_n_m));
     }
   }
 }

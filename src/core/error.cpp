@@ -102,6 +102,8 @@ const char* to_string(Status s) {
       return "diverged";
     case Status::kStepLimit:
       return "step_limit";
+    case Status::kInvalidMeasurement:
+      return "invalid_measurement";
   }
   return "unknown";
 }

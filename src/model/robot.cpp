@@ -58,6 +58,19 @@ bool saturate_wheels(const RobotParams& p, double limit, Vec2& tau_bar, WheelTor
   return true;
 }
 
+double quantise_torque(double tau_n_m, double resolution_n_m) {
+  if (!(resolution_n_m > 0.0)) return tau_n_m;
+  return resolution_n_m * std::round(tau_n_m / resolution_n_m);
+}
+
+void quantise_command(const RobotParams& p, double resolution, double limit, WheelTorques& wheels,
+                      Vec2& tau_bar) {
+  wheels = {quantise_torque(wheels.right_n_m, resolution), quantise_torque(wheels.left_n_m, resolution)};
+  if (std::abs(wheels.right_n_m) > limit) wheels.right_n_m = std::copysign(limit, wheels.right_n_m);
+  if (std::abs(wheels.left_n_m) > limit) wheels.left_n_m = std::copysign(limit, wheels.left_n_m);
+  tau_bar = generalized_from_wheel_torques(p, wheels);
+}
+
 Vec2 velocity_rate(const RobotParams& p, const Velocity& x2, const Vec2& tau_bar,
                    const Vec2& tau_bar_d) {
   return {(tau_bar(0) + tau_bar_d(0) - p.friction_v_n_s_per_m * x2.v) / p.mass_kg,

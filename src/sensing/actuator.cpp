@@ -24,11 +24,6 @@ void ActuatorSpec::validate() const {
                        "must be > 0 and at most 0.01 s");
 }
 
-double quantise_torque(double tau_n_m, double resolution_n_m) {
-  if (!(resolution_n_m > 0.0)) return tau_n_m;
-  return resolution_n_m * std::round(tau_n_m / resolution_n_m);
-}
-
 LagStep lag_step(double applied, double command, double time_constant_s, double h) {
   if (!(time_constant_s > 0.0)) return {command, command};
   const double x = h / time_constant_s;

@@ -87,7 +87,7 @@ Status SampledPlant::step(const WheelTorques& u, std::string& err) {
   cmd_ = {std::clamp(u.right_n_m, -limit_, limit_), std::clamp(u.left_n_m, -limit_, limit_)};
   Vec2 tau_bar = generalized_from_wheel_torques(sc.robot, cmd_);
   const double resolution = sc.actuator.torque_resolution_n_m;
-  if (resolution > 0.0) detail::quantise_command(sc.robot, resolution, limit_, cmd_, tau_bar);
+  if (resolution > 0.0) quantise_command(sc.robot, resolution, limit_, cmd_, tau_bar);
   // one period, as the loop's k -> k + 1
   const double t1 = std::min(static_cast<double>(k_ + 1) / sc.control.rate_hz, sc.duration_s);
   const Status st =

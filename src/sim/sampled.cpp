@@ -13,7 +13,7 @@
 #include "nhtrack/core/error.hpp"
 #include "nhtrack/sim/integrator.hpp"
 #include "nhtrack/sim/simulator.hpp"
-#include "hold_map.hpp"
+#include "nhtrack/controller.hpp"
 #include "sampled_plants.hpp"
 #include "summary_accumulator.hpp"
 
@@ -58,8 +58,6 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
   double tipped_at = std::numeric_limits<double>::quiet_NaN();
   SimResult res;
   Summary& s = res.summary;
-  Vec4 theta_hat = sc.torque_controller.theta_hat0;
-  Vec4 tau_m_hat = sc.torque_controller.tau_m_hat0;
   const double rate = sc.control.rate_hz;
   const long n = static_cast<long>(std::ceil(sc.duration_s * rate - 1e-9));
   const double dt_out = sc.output_dt_s;
@@ -72,18 +70,16 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
   const bool truth = sc.sensing.is_truth();
   Sensors sensors(sc.sensing, sc.robot, 1.0 / rate);
   Measurement meas;
-  SharedTrig trig_m;  // of the measured pose (sensing other than truth)
-  // what the motors do: quantisation here, lag and friction in the plant, latency below
-  const double resolution = sc.actuator.torque_resolution_n_m;
+  // the controller a robot runs (include/nhtrack/controller.hpp), with the loop's reference
+  // (aliased: the loop owns it); it owns the estimates, the filters, limits and quantisation
+  Controller ctl(controller_params(sc, loop.velocity_controller(), plant_limit),
+                 initial_controller_state(sc),
+                 std::shared_ptr<const Reference>(std::shared_ptr<const Reference>(), &ref));
+  ControllerMeasurement cm;
+  ControllerOutput out;
+  // what the motors do: quantisation in the controller, lag and friction in the plant,
+  // latency below
   CommandDelay delay(sc.control.latency_s, rate);
-  const bool exact_hold = sc.control.estimator_update == EstimatorUpdate::kExactHold;
-  HoldMap hold;
-  // torque_controller.robust.regressor_velocity_time_constant_s: dx2*/dt along a low-pass of
-  // the measured velocity (exact first-order filter over one period)
-  const double reg_tau = sc.torque_controller.robust.regressor_velocity_time_constant_s;
-  const bool reg_filter = reg_tau > 0.0;
-  const double reg_alpha = reg_filter ? -std::expm1(-1.0 / (rate * reg_tau)) : 1.0;
-  Velocity x2_reg{};
   if (opt.record_trace)
     res.trace.reserve(static_cast<std::size_t>(sc.duration_s / std::max(dt_out, 1.0 / rate)) + 2);
   for (long k = 0; k <= n; ++k) {
@@ -91,36 +87,26 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
     // sample
     const Pose q = plant.pose();
     const Velocity x2 = plant.velocity();
-    o.ref = ref.sample(t);
-    o.trig = shared_trig(t, q, o.ref);
-    o.error = tracking_error(q, o.ref, o.trig);
-    o.x2 = x2;
     if (truth) {
-      if (k == 0) x2_reg = x2;
-      compute(loop.velocity_controller(), t, q, reg_filter ? x2_reg : x2, o.ref, o.trig, o.cmd);
-      torque.compute(x2, o.cmd, theta_hat, tau_m_hat, o.torque);
+      cm = {t, q, x2};
     } else {
       if (k == 0) sensors.start(q, x2, plant.wheel_angles(), meas);
       else sensors.sample(t, q, x2, plant.wheel_angles(), meas);
-      if (k == 0) x2_reg = meas.x2;
-      trig_m = shared_trig(t, meas.pose, o.ref);
-      compute(loop.velocity_controller(), t, meas.pose, reg_filter ? x2_reg : meas.x2, o.ref,
-              trig_m, o.cmd);
-      torque.compute(meas.x2, o.cmd, theta_hat, tau_m_hat, o.torque);
+      cm = {t, meas.pose, meas.x2};
     }
-    // the regressor's velocity: the low-pass state before this sample, then this sample enters
-    if (reg_filter) {
-      const Velocity& in = truth ? x2 : meas.x2;
-      x2_reg.v += reg_alpha * (in.v - x2_reg.v);
-      x2_reg.w += reg_alpha * (in.w - x2_reg.w);
-    }
-    o.saturated = saturate_wheels(sc.robot, limit, o.torque.tau_bar, o.wheels);
-    if (resolution > 0.0) quantise_command(sc.robot, resolution, limit, o.wheels, o.torque.tau_bar);
-    if (o.saturated && sc.actuator_limits.freeze_adaptation_when_saturated) {
-      o.torque.theta_hat_dot.setZero();
-      o.torque.tau_m_hat_dot.setZero();
-    }
+    const Status cs = ctl.update(cm, out);
+    o.ref = out.ref;
+    o.trig = truth ? out.trig : shared_trig(t, q, o.ref);
+    o.error = tracking_error(q, o.ref, o.trig);
+    o.x2 = x2;
+    o.cmd = out.cmd;
+    o.torque = out.torque;
+    o.torque.tau_bar = out.tau_bar;  // after the limit and quantisation
+    o.wheels = out.wheels;
+    o.saturated = out.saturated;
     o.tau_d = dist.tau_bar_d(t, o.trig.sin_t, o.trig.cos_t);
+    const Vec4& theta_hat = out.theta_hat;
+    const Vec4& tau_m_hat = out.tau_m_hat;
     const State st = {q.x,          q.y,          q.theta,      x2.v,
                       x2.w,         theta_hat(0), theta_hat(1), theta_hat(2),
                       theta_hat(3), tau_m_hat(0), tau_m_hat(1), tau_m_hat(2),
@@ -130,11 +116,16 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
       s.message = std::string("non-finite ") + bad + " at t = " + format_number(t) + " s";
       break;
     }
+    if (cs != Status::kOk) {
+      s.status = Status::kDiverged;
+      s.message = "non-finite measured pose or velocity at t = " + format_number(t) + " s";
+      break;
+    }
     acc.add_peak(o);
     acc.add_sample(t, o);
     if (t >= next_grid - 1e-9 * dt_out || k == n) {
       acc.add_grid(t, o, st);
-      if (!truth) acc.add_believed(t, tracking_error(meas.pose, o.ref, trig_m));
+      if (!truth) acc.add_believed(t, out.believed_error);
       if (opt.record_trace) {
         res.trace.push_back(make_row(t, st, o));
         res.trace.back().believed = truth ? q : meas.pose;
@@ -145,19 +136,9 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
     last_state = st;
     t_last = t;
     if (k == n) break;
-    // hold tau_bar for one period; advance the estimates over it
+    // hold the command for one period (the controller advances its estimates over it at the
+    // next update, from the measured period)
     const double t1 = std::min(static_cast<double>(k + 1) / rate, sc.duration_s);
-    const double h = t1 - t;
-    theta_hat += h * o.torque.theta_hat_dot;  // exact for the rate held over the period
-    torque.clamp_to_box(theta_hat);  // the projection box holds after the step too
-    if (exact_hold) {
-      if (hold.h != h) hold.set(sc.torque_controller.e, sc.torque_controller.q(), h);
-      // forcing b = rate - E tau_m_hat (zero when adaptation is frozen: then tau_m_hat stays)
-      const Vec4 b = o.torque.tau_m_hat_dot - sc.torque_controller.e * tau_m_hat;
-      tau_m_hat = hold.phi * tau_m_hat + hold.psi * b;
-    } else {
-      tau_m_hat += h * o.torque.tau_m_hat_dot;  // forward Euler (the loop before exact_hold)
-    }
     std::string err;
     const Status st1 = delay.advance(plant, t, t1, o.torque.tau_bar, o.wheels, err);
     if (st1 != Status::kOk) {

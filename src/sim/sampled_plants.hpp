@@ -290,21 +290,11 @@ class MujocoAdapter {
 #endif
 
 // The command path ahead of either plant, shared by the sampled-data loop (sampled.cpp) and
-// SampledPlant (plant.cpp, the Python nhtrack.Plant):
-//   quantise_command  actuator.torque_resolution_n_m: each wheel torque rounded to a multiple
-//                     of the resolution, clamped again to [-limit, limit] [N m], and tau_bar
-//                     [N, N m] made that of the quantised torques through (22);
+// SampledPlant (plant.cpp, the Python nhtrack.Plant); quantisation is quantise_command
+// (nhtrack/model/robot.hpp), which the Controller applies:
 //   CommandDelay      control.latency_s: each command waits in a ring (sized once: the latency
 //                     in periods plus 2) and is applied from t_k + latency on, the period being
 //                     cut there; zero torque until the first command arrives.
-inline void quantise_command(const RobotParams& robot, double resolution, double limit,
-                             WheelTorques& wheels, Vec2& tau_bar) {
-  wheels = {quantise_torque(wheels.right_n_m, resolution), quantise_torque(wheels.left_n_m, resolution)};
-  if (std::abs(wheels.right_n_m) > limit) wheels.right_n_m = std::copysign(limit, wheels.right_n_m);
-  if (std::abs(wheels.left_n_m) > limit) wheels.left_n_m = std::copysign(limit, wheels.left_n_m);
-  tau_bar = generalized_from_wheel_torques(robot, wheels);
-}
-
 class CommandDelay {
  public:
   CommandDelay(double latency_s, double rate_hz)

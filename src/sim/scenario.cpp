@@ -186,9 +186,6 @@ VelocityController VelocityControllerSpec::build(const Reference& ref) const {
                                     handover);
 }
 
-const char* to_string(EstimatorUpdate u) {
-  return u == EstimatorUpdate::kEuler ? "euler" : "exact_hold";
-}
 
 double GoalSpec::plausible_torque_bound_n_m(double mass_kg, double wheel_radius_m) const {
   if (plausible_wheel_torque_n_m > 0.0) return plausible_wheel_torque_n_m;

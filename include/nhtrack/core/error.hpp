@@ -44,6 +44,7 @@ enum class Status {
   kOk,         // reached t_end
   kDiverged,   // a state or output became non-finite
   kStepLimit,  // the adaptive integrator exceeded its step budget or its step underflowed
+  kInvalidMeasurement,  // Controller::update: a measurement not finite, or its time not increasing
 };
 
 const char* to_string(Status s);

@@ -49,6 +49,14 @@ Vec2 generalized_from_wheel_torques(const RobotParams& p, const WheelTorques& ta
 // (possibly clamped) wheel torques.
 bool saturate_wheels(const RobotParams& p, double limit_n_m, Vec2& tau_bar, WheelTorques& wheels);
 
+// actuator.torque_resolution_n_m: tau rounded to the nearest multiple of the resolution [N m]
+// (unchanged when the resolution is 0).
+double quantise_torque(double tau_n_m, double resolution_n_m);
+// Each wheel torque quantised, clamped again to [-limit, limit] [N m], and tau_bar [N, N m]
+// made that of the quantised torques through (22).
+void quantise_command(const RobotParams& p, double resolution_n_m, double limit_n_m,
+                      WheelTorques& wheels, Vec2& tau_bar);
+
 // (7a): pose rate for velocities x2.
 inline Pose pose_rate(const Pose& q, const Velocity& x2) {
   return {x2.v * std::cos(q.theta), x2.v * std::sin(q.theta), x2.w};

@@ -44,7 +44,7 @@ struct ActuatorSpec {
   void validate() const;
 };
 
-double quantise_torque(double tau_n_m, double resolution_n_m);
+// quantise_torque, quantise_command: nhtrack/model/robot.hpp (the controller's command path)
 
 struct LagStep {
   double end = 0.0;   // tau_a at the end of the interval

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "nhtrack/control/adaptive_torque.hpp"
+#include "nhtrack/controller.hpp"
 #include "nhtrack/control/velocity_controller.hpp"
 #include "nhtrack/disturbance/disturbance.hpp"
 #include "nhtrack/model/footprint.hpp"
@@ -153,8 +154,6 @@ struct PlantSpec {
 //               diverge in long runs (docs/robustness.md);
 //   exact_hold  (19) as Euler (exact: its rate is held), (20) exactly for its held forcing:
 //               tau_m_hat+ = e^{E h} tau_m_hat + int_0^h e^{E s} ds P^{-1} F^T e.
-enum class EstimatorUpdate { kEuler, kExactHold };
-const char* to_string(EstimatorUpdate u);  // euler, exact_hold
 
 struct ControlOptions {
   double rate_hz = 0.0;

@@ -1,0 +1,278 @@
+// nhtrack::Controller: one period of the sampled-data control loop (include/nhtrack/controller.hpp).
+#include "nhtrack/controller.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <utility>
+
+namespace nhtrack {
+
+const char* to_string(EstimatorUpdate u) {
+  return u == EstimatorUpdate::kEuler ? "euler" : "exact_hold";
+}
+
+namespace {
+
+bool finite(const Vec4& v) { return v.allFinite(); }
+
+// the entries of a state that must be zero (beyond p, beyond q) and finite
+void check_state(const ControllerState& s, int np, int q) {
+  for (int i = 0; i < 4; ++i) {
+    if (!std::isfinite(s.theta_hat(i)))
+      throw InvalidInput("state.theta_hat[" + std::to_string(i) + "]", format_number(s.theta_hat(i)),
+                         "must be finite");
+    if (i >= np && s.theta_hat(i) != 0.0)
+      throw InvalidInput("state.theta_hat[" + std::to_string(i) + "]", format_number(s.theta_hat(i)),
+                         "must be 0: the controller has " + std::to_string(np) + " parameters");
+    if (!std::isfinite(s.tau_m_hat(i)))
+      throw InvalidInput("state.tau_m_hat[" + std::to_string(i) + "]", format_number(s.tau_m_hat(i)),
+                         "must be finite");
+    if (i >= q && s.tau_m_hat(i) != 0.0)
+      throw InvalidInput("state.tau_m_hat[" + std::to_string(i) + "]", format_number(s.tau_m_hat(i)),
+                         "must be 0: the internal model has q = " + std::to_string(q) + " states");
+  }
+  if (!finite(s.theta_hat_dot) || !finite(s.tau_m_hat_dot) || !std::isfinite(s.t_last_s) ||
+      !std::isfinite(s.x2_filtered.v) || !std::isfinite(s.x2_filtered.w) ||
+      !std::isfinite(s.x2_last.v) || !std::isfinite(s.x2_last.w))
+    throw InvalidInput("state", "(not finite)", "every rate, time and filter state must be finite");
+}
+
+}  // namespace
+
+Controller::Controller(ControllerParams params, const ControllerState& initial)
+    : p_(std::move(params)) {
+  if (!(p_.rate_hz > 0.0) || !std::isfinite(p_.rate_hz))
+    throw InvalidInput("control.rate_hz", format_number(p_.rate_hz), "must be finite and > 0");
+  if (!(p_.wheel_torque_limit_n_m > 0.0))
+    throw InvalidInput("actuator_limits.wheel_torque_n_m", format_number(p_.wheel_torque_limit_n_m),
+                       "must be > 0");
+  if (!(p_.torque_resolution_n_m >= 0.0) || !std::isfinite(p_.torque_resolution_n_m))
+    throw InvalidInput("actuator.torque_resolution_n_m", format_number(p_.torque_resolution_n_m),
+                       "must be finite and >= 0");
+  const double tau = p_.regressor_velocity_time_constant_s;
+  if (!(tau >= 0.0) || !std::isfinite(tau))
+    throw InvalidInput("torque_controller.robust.regressor_velocity_time_constant_s",
+                       format_number(tau), "must be finite and >= 0");
+  nominal_period_s_ = 1.0 / p_.rate_hz;
+  nominal_alpha_ = tau > 0.0 ? -std::expm1(-1.0 / (p_.rate_hz * tau)) : 1.0;
+  check_state(initial, p_.torque.num_params(), p_.torque.params().q());
+  s_ = initial;
+}
+
+Controller::Controller(ControllerParams params, const ControllerState& initial,
+                       std::shared_ptr<const Reference> reference)
+    : Controller(std::move(params), initial) {
+  reference_ = std::move(reference);
+}
+
+void Controller::set_state(const ControllerState& s) {
+  check_state(s, p_.torque.num_params(), p_.torque.params().q());
+  s_ = s;
+}
+
+void Controller::set_estimates(const Vec4& theta_hat, const Vec4& tau_m_hat) {
+  ControllerState s = s_;
+  s.theta_hat = theta_hat;
+  s.tau_m_hat = tau_m_hat;
+  set_state(s);
+}
+
+Status Controller::update(const ControllerMeasurement& m, const ReferenceSample& r,
+                          ControllerOutput& out) {
+  const double t = m.t_s;
+  const bool bad = !std::isfinite(t) || !std::isfinite(m.pose.x) || !std::isfinite(m.pose.y) ||
+                   !std::isfinite(m.pose.theta) || !std::isfinite(m.velocity.v) ||
+                   !std::isfinite(m.velocity.w) || (s_.started && !(t > s_.t_last_s));
+  if (bad) {
+    out.wheels = WheelTorques{};
+    out.tau_bar.setZero();
+    out.saturated = false;
+    return Status::kInvalidMeasurement;
+  }
+  const AdaptiveTorqueParams& tp = p_.torque.params();
+  const bool filter = p_.regressor_velocity_time_constant_s > 0.0;
+  // 1. the last sample's rates held over the measured period
+  if (s_.started) {
+    const double h = t - s_.t_last_s;
+    s_.theta_hat += h * s_.theta_hat_dot;  // exact for the rate held over the period
+    p_.torque.clamp_to_box(s_.theta_hat);  // the projection box holds after the step too
+    if (p_.estimator_update == EstimatorUpdate::kExactHold) {
+      if (hold_.h != h) hold_.set(tp.e, tp.q(), h);
+      // forcing b = rate - E tau_m_hat (zero when adaptation is frozen: then tau_m_hat stays)
+      const Vec4 b = s_.tau_m_hat_dot - tp.e * s_.tau_m_hat;
+      s_.tau_m_hat = hold_.phi * s_.tau_m_hat + hold_.psi * b;
+    } else {
+      s_.tau_m_hat += h * s_.tau_m_hat_dot;  // forward Euler
+    }
+    if (filter) {
+      const double a = std::abs(h - nominal_period_s_) <= 1e-9 * nominal_period_s_
+                           ? nominal_alpha_
+                           : -std::expm1(-h / p_.regressor_velocity_time_constant_s);
+      s_.x2_filtered.v += a * (s_.x2_last.v - s_.x2_filtered.v);
+      s_.x2_filtered.w += a * (s_.x2_last.w - s_.x2_filtered.w);
+    }
+  } else {
+    s_.x2_filtered = m.velocity;
+  }
+  // 2. the velocity law and the torque law
+  out.ref = r;
+  out.trig = shared_trig(t, m.pose, r);
+  out.believed_error = tracking_error(m.pose, r, out.trig);
+  compute(p_.velocity, t, m.pose, filter ? s_.x2_filtered : m.velocity, r, out.trig, out.cmd);
+  p_.torque.compute(m.velocity, out.cmd, s_.theta_hat, s_.tau_m_hat, out.torque);
+  out.theta_hat = s_.theta_hat;
+  out.tau_m_hat = s_.tau_m_hat;
+  // 3. the wheels: limit, quantisation, frozen adaptation
+  out.tau_bar = out.torque.tau_bar;
+  const double limit = p_.wheel_torque_limit_n_m;
+  out.saturated = saturate_wheels(p_.geometry, limit, out.tau_bar, out.wheels);
+  const double res = p_.torque_resolution_n_m;
+  if (res > 0.0) quantise_command(p_.geometry, res, limit, out.wheels, out.tau_bar);
+  if (out.saturated && p_.freeze_adaptation_when_saturated) {
+    out.torque.theta_hat_dot.setZero();
+    out.torque.tau_m_hat_dot.setZero();
+  }
+  s_.theta_hat_dot = out.torque.theta_hat_dot;
+  s_.tau_m_hat_dot = out.torque.tau_m_hat_dot;
+  s_.x2_last = m.velocity;
+  s_.t_last_s = t;
+  s_.started = true;
+  s_.last_command = out.wheels;
+  return Status::kOk;
+}
+
+// --- the state's file form -----------------------------------------------------------------
+
+namespace {
+
+void put(std::string& out, const char* key, double v) {
+  out.append(key).append(": ").append(format_number(v)).append("\n");
+}
+void put4(std::string& out, const char* key, const Vec4& v) {
+  out.append(key).append(": [");
+  for (int i = 0; i < 4; ++i) out.append(i ? ", " : "").append(format_number(v(i)));
+  out.append("]\n");
+}
+
+}  // namespace
+
+std::string format_controller_state(const ControllerState& s) {
+  std::string out = "# nhtrack controller state (Controller::state(); nhtrack::parse_controller_state)\n";
+  put4(out, "theta_hat", s.theta_hat);
+  put4(out, "tau_m_hat", s.tau_m_hat);
+  put(out, "x2_filtered_v_m_per_s", s.x2_filtered.v);
+  put(out, "x2_filtered_w_rad_per_s", s.x2_filtered.w);
+  out.append("started: ").append(s.started ? "true" : "false").append("\n");
+  put(out, "t_last_s", s.t_last_s);
+  put(out, "x2_last_v_m_per_s", s.x2_last.v);
+  put(out, "x2_last_w_rad_per_s", s.x2_last.w);
+  put4(out, "theta_hat_dot", s.theta_hat_dot);
+  put4(out, "tau_m_hat_dot", s.tau_m_hat_dot);
+  put(out, "last_command_right_n_m", s.last_command.right_n_m);
+  put(out, "last_command_left_n_m", s.last_command.left_n_m);
+  return out;
+}
+
+namespace {
+
+// a number as format_number writes it (and inf, nan), the whole of [b, e)
+bool parse_double(const std::string& s, double& out) {
+  if (s.empty()) return false;
+  if (s == "nan" || s == "inf" || s == "-inf") {
+    out = s == "nan" ? std::nan("") : (s[0] == '-' ? -INFINITY : INFINITY);
+    return true;
+  }
+  char* end = nullptr;
+  out = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size();
+}
+
+std::string trim_blanks(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+}  // namespace
+
+ControllerState parse_controller_state(const std::string& text, const std::string& file) {
+  ControllerState s;
+  static const char* keys[] = {"theta_hat",          "tau_m_hat",
+                               "x2_filtered_v_m_per_s", "x2_filtered_w_rad_per_s",
+                               "started",            "t_last_s",
+                               "x2_last_v_m_per_s",  "x2_last_w_rad_per_s",
+                               "theta_hat_dot",      "tau_m_hat_dot",
+                               "last_command_right_n_m", "last_command_left_n_m"};
+  constexpr int kKeys = 12;
+  bool seen[kKeys] = {};
+  int line_no = 0;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    const std::string line = text.substr(pos, nl == std::string::npos ? std::string::npos : nl - pos);
+    pos = nl == std::string::npos ? text.size() + 1 : nl + 1;
+    ++line_no;
+    const std::string body = trim_blanks(line.substr(0, line.find('#')));
+    if (body.empty()) continue;
+    const std::size_t colon = body.find(':');
+    const int col0 = static_cast<int>(line.find_first_not_of(" \t")) + 1;
+    if (colon == std::string::npos)
+      throw InvalidInput("state", body, "must be `key: value`", {file, line_no, col0});
+    const std::string key = trim_blanks(body.substr(0, colon));
+    const std::string val = trim_blanks(body.substr(colon + 1));
+    const int vcol = static_cast<int>(line.find(val, line.find(':'))) + 1;
+    const SourceLocation at{file, line_no, vcol};
+    int k = -1;
+    for (int i = 0; i < kKeys; ++i)
+      if (key == keys[i]) k = i;
+    if (k < 0) throw InvalidInput("state." + key, key, "unknown key", {file, line_no, col0});
+    if (seen[k]) throw InvalidInput("state." + key, key, "duplicate key", {file, line_no, col0});
+    seen[k] = true;
+    const std::string field = "state." + key;
+    if (k == 4) {
+      if (val != "true" && val != "false") throw InvalidInput(field, val, "must be true or false", at);
+      s.started = val == "true";
+      continue;
+    }
+    if (k == 0 || k == 1 || k == 8 || k == 9) {
+      if (val.size() < 2 || val.front() != '[' || val.back() != ']')
+        throw InvalidInput(field, val, "must be a list of 4 numbers", at);
+      Vec4 v = Vec4::Zero();
+      std::string inner = val.substr(1, val.size() - 2);
+      int n = 0;
+      std::size_t p0 = 0;
+      while (p0 <= inner.size()) {
+        const std::size_t c = inner.find(',', p0);
+        const std::string item = trim_blanks(inner.substr(p0, c == std::string::npos ? std::string::npos : c - p0));
+        double x = 0.0;
+        if (n >= 4 || !parse_double(item, x) || !std::isfinite(x))
+          throw InvalidInput(field, val, "must be a list of 4 finite numbers", at);
+        v(n++) = x;
+        if (c == std::string::npos) break;
+        p0 = c + 1;
+      }
+      if (n != 4) throw InvalidInput(field, val, "must be a list of 4 finite numbers", at);
+      (k == 0 ? s.theta_hat : k == 1 ? s.tau_m_hat : k == 8 ? s.theta_hat_dot : s.tau_m_hat_dot) = v;
+      continue;
+    }
+    double x = 0.0;
+    if (!parse_double(val, x) || !std::isfinite(x)) throw InvalidInput(field, val, "must be a finite number", at);
+    switch (k) {
+      case 2: s.x2_filtered.v = x; break;
+      case 3: s.x2_filtered.w = x; break;
+      case 5: s.t_last_s = x; break;
+      case 6: s.x2_last.v = x; break;
+      case 7: s.x2_last.w = x; break;
+      case 10: s.last_command.right_n_m = x; break;
+      default: s.last_command.left_n_m = x; break;
+    }
+  }
+  for (int i = 0; i < kKeys; ++i)
+    if (!seen[i]) throw InvalidInput(std::string("state.") + keys[i], "(missing)", "is required", {file, 0, 0});
+  return s;
+}
+
+}  // namespace nhtrack
