@@ -49,6 +49,20 @@ std::string grid_label(double v, double step) {
   std::snprintf(b, sizeof b, "%.*f", std::clamp(static_cast<int>(-std::floor(std::log10(step) + 1e-9)), 0, 10), v);
   return b;
 }
+// The multiples k step of a grid or axis from the first at or above lo up to hi, at most 64 of
+// them, each computed as k step (never accumulated): a trace that spans 1e-20 s (a step of
+// 2e-21 against a tolerance of 1e-9) or a view whose offset dwarfs the step (x + step == x)
+// made the old loops run for ever.
+template <class F>
+void for_each_tick(double lo, double hi, double step, F&& f) {
+  if (!(step > 0.0) || !std::isfinite(lo) || !std::isfinite(hi) || !std::isfinite(step)) return;
+  const double k0 = std::ceil(lo / step);
+  for (int i = 0; i < 64; ++i) {
+    const double v = (k0 + i) * step;
+    if (v > hi + 1e-9 * step) break;
+    f(v);
+  }
+}
 double nice(double x) {
   const double e = std::pow(10.0, std::floor(std::log10(x))), f = x / e;
   return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * e;
@@ -223,22 +237,22 @@ struct ReplayFrames::Impl {
     const double step = nice(r.w / m.s / 8);
     cairo_save(c);
     cairo_set_line_width(c, 1);
-    for (double x = std::ceil((r.x - m.ox) / m.s / step) * step; m.X(x) <= r.x + r.w; x += step) {
+    for_each_tick((r.x - m.ox) / m.s, (r.x + r.w - m.ox) / m.s, step, [&](double x) {
       cairo_set_source_rgb(c, 0.93, 0.93, 0.93);
       cairo_move_to(c, m.X(x), r.y);
       cairo_line_to(c, m.X(x), r.y + r.h);
       cairo_stroke(c);
       cairo_set_source_rgb(c, 0.47, 0.47, 0.47);
       text(c, m.X(x) + 2, r.y + r.h - 4, grid_label(x, step), 10);
-    }
-    for (double y = std::ceil((m.oy - r.y - r.h) / m.s / step) * step; m.Y(y) >= r.y; y += step) {
+    });
+    for_each_tick((m.oy - r.y - r.h) / m.s, (m.oy - r.y) / m.s, step, [&](double y) {
       cairo_set_source_rgb(c, 0.93, 0.93, 0.93);
       cairo_move_to(c, r.x, m.Y(y));
       cairo_line_to(c, r.x + r.w, m.Y(y));
       cairo_stroke(c);
       cairo_set_source_rgb(c, 0.47, 0.47, 0.47);
       text(c, r.x + 3, m.Y(y) - 2, grid_label(y, step), 10);
-    }
+    });
     text(c, r.x + r.w - 140, r.y + 14, "x, y [m]; grid " + num(step) + " m", 10);
     cairo_restore(c);
   }
@@ -365,8 +379,9 @@ struct ReplayFrames::Impl {
         ticks.emplace_back(std::pow(10.0, e), "1e" + std::to_string(e));
     } else {
       const double st = nice((p.hi - p.lo) / 4);
-      for (double q = std::ceil(p.lo / st) * st; q <= p.hi; q += st)
+      for_each_tick(p.lo, p.hi, st, [&](double q) {
         ticks.emplace_back(q, num(std::abs(q) < st * 1e-6 ? 0 : q));
+      });
     }
     for (const auto& [v, lab] : ticks) {
       cairo_set_source_rgb(c, 0.93, 0.93, 0.93);
@@ -377,7 +392,7 @@ struct ReplayFrames::Impl {
       text(c, r.x + 2, p.Y(v) + 4, lab, 10);
     }
     const double ts = nice((t1 - t0) / 5);
-    for (double t = std::ceil(t0 / ts) * ts; t <= t1 + 1e-9; t += ts) text(c, p.X(t, t0, t1) - 6, r.y + r.h - 8, num(t), 10);
+    for_each_tick(t0, t1, ts, [&](double t) { text(c, p.X(t, t0, t1) - 6, r.y + r.h - 8, num(t), 10); });
     text(c, r.x + 4, r.y + r.h - 8, "t [s]", 10);
     cairo_save(c);
     cairo_rectangle(c, plot.x, plot.y, plot.w, plot.h);

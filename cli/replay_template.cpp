@@ -94,6 +94,15 @@ function at(tr, key, t, angle) {
   return v[i] + f * d;
 }
 function pose(b, t) { return [at(b.tr, 'x', t), at(b.tr, 'y', t), at(b.tr, 'th', t, true)]; }
+// the multiples k*step from lo to hi, at most 64, each as k*step (a loop that adds the step
+// never ends when lo + step == lo, or on a trace spanning 1e-20 s against a 1e-9 tolerance)
+function ticks(lo, hi, step) {
+  const out = [];
+  if (!(step > 0) || !isFinite(lo) || !isFinite(hi) || !isFinite(step)) return out;
+  const k0 = Math.ceil(lo / step);
+  for (let i = 0; i < 64; ++i) { const v = (k0 + i) * step; if (v > hi + 1e-9 * step) break; out.push(v); }
+  return out;
+}
 function nice(x) {
   const e = Math.pow(10, Math.floor(Math.log10(x))), f = x / e;
   return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * e;
@@ -143,16 +152,14 @@ function Y(T, y) { return T.oy - T.s * y; }
 function grid(ctx, T, w, h) {
   const step = nice(w / T.s / 8);
   ctx.save(); ctx.strokeStyle = '#eee'; ctx.fillStyle = '#777'; ctx.lineWidth = 1; ctx.font = '11px DejaVu Sans, sans-serif';
-  const xa = Math.ceil(-T.ox / T.s / step) * step, xb = (w - T.ox) / T.s;
-  for (let x = xa; x <= xb; x += step) {
+  ticks(-T.ox / T.s, (w - T.ox) / T.s, step).forEach(function (x) {
     ctx.beginPath(); ctx.moveTo(X(T, x), 0); ctx.lineTo(X(T, x), h); ctx.stroke();
     ctx.fillText(gridLabel(x, step), X(T, x) + 2, h - 4);
-  }
-  const ya = Math.ceil((T.oy - h) / T.s / step) * step, yb = T.oy / T.s;
-  for (let y = ya; y <= yb; y += step) {
+  });
+  ticks((T.oy - h) / T.s, T.oy / T.s, step).forEach(function (y) {
     ctx.beginPath(); ctx.moveTo(0, Y(T, y)); ctx.lineTo(w, Y(T, y)); ctx.stroke();
     ctx.fillText(gridLabel(y, step), 3, Y(T, y) - 2);
-  }
+  });
   ctx.fillText('x, y [m]; grid ' + fmtv(step) + ' m', w - 150, 14);
   ctx.restore();
 }
@@ -277,15 +284,15 @@ function panel(id, title, series, opt) {
   g.font = '11px DejaVu Sans, sans-serif'; g.fillStyle = '#222'; g.fillText(title, 4, 13);
   g.strokeStyle = '#999'; g.strokeRect(L, Tp, v.w - L - R, v.h - Tp - B);
   g.fillStyle = '#666';
-  const ticks = [];
-  if (opt.log) for (let e = Math.ceil(a); e <= Math.floor(c); ++e) ticks.push([Math.pow(10, e), '1e' + e]);
-  else { const st = nice((c - a) / 4); for (let q = Math.ceil(a / st) * st; q <= c; q += st) ticks.push([q, fmtv(Math.abs(q) < st * 1e-6 ? 0 : q)]); }
-  ticks.forEach(function (tk) {
+  const tks = [];
+  if (opt.log) for (let e = Math.ceil(a); e <= Math.floor(c); ++e) tks.push([Math.pow(10, e), '1e' + e]);
+  else { const st = nice((c - a) / 4); ticks(a, c, st).forEach(function (q) { tks.push([q, fmtv(Math.abs(q) < st * 1e-6 ? 0 : q)]); }); }
+  tks.forEach(function (tk) {
     const y = P.y(tk[0]); g.strokeStyle = '#eee'; g.beginPath(); g.moveTo(L + 1, y); g.lineTo(v.w - R - 1, y); g.stroke();
     g.fillText(tk[1], 2, y + 4);
   });
   const ts = nice((t1 - t0) / 5);
-  for (let t = Math.ceil(t0 / ts) * ts; t <= t1 + 1e-9; t += ts) g.fillText(fmtv(t), P.x(t) - 6, v.h - 8);
+  ticks(t0, t1, ts).forEach(function (t) { g.fillText(fmtv(t), P.x(t) - 6, v.h - 8); });
   g.fillText('t [s]', 4, v.h - 8);
   g.save(); g.beginPath(); g.rect(L, Tp, v.w - L - R, v.h - Tp - B); g.clip();
   (opt.lines || []).forEach(function (l) {

@@ -308,11 +308,11 @@ expect 2 "man2.yaml:3:35: reference.goal: [1, 2]: must have 3 entries (has 2)" -
 printf 'name: m\nduration_s: 5\nreference: {type: maneuver, start: [0, 0], goal: [1, 2, 0]}\n%s\n' "$init" > man5.yaml
 expect 2 "man5.yaml:3:36: reference.start: [0, 0]: must have 3 entries (has 2)" -- "$bin" run man5.yaml --out m5
 printf 'name: m\nduration_s: 5\nreference: {type: maneuver, goal: [1, 2, 0], max_speed_m_per_s: -1}\n%s\n' "$init" > man6.yaml
-expect 2 "man6.yaml:3:65: reference.max_speed_m_per_s: -1: must be finite and > 0" -- "$bin" run man6.yaml --out m6
+expect 2 "man6.yaml:3:65: reference.max_speed_m_per_s: -1: must be finite, from 1e-06 to 1e+06" -- "$bin" run man6.yaml --out m6
 expect 2 "--set reference.turning_radius_m=-1: reference.turning_radius_m: -1: must be finite and > 0" -- "$bin" run park_parallel --set reference.turning_radius_m=-1 --out m7
-expect 2 "--set reference.max_accel_m_per_s2=0: reference.max_accel_m_per_s2: 0: must be finite and > 0" -- "$bin" run dock --set reference.max_accel_m_per_s2=0 --out m7
-expect 2 "--set reference.max_jerk_m_per_s3=-2: reference.max_jerk_m_per_s3: -2: must be finite and > 0" -- "$bin" run park_garage --set reference.max_jerk_m_per_s3=-2 --out m7
-expect 2 "--set reference.max_lateral_accel_m_per_s2=0: reference.max_lateral_accel_m_per_s2: 0: must be finite and > 0" -- "$bin" run park_garage --set reference.max_lateral_accel_m_per_s2=0 --out m7
+expect 2 "--set reference.max_accel_m_per_s2=0: reference.max_accel_m_per_s2: 0: must be finite, from 1e-06 to 1e+06" -- "$bin" run dock --set reference.max_accel_m_per_s2=0 --out m7
+expect 2 "--set reference.max_jerk_m_per_s3=-2: reference.max_jerk_m_per_s3: -2: must be finite, from 1e-06 to 1e+06" -- "$bin" run park_garage --set reference.max_jerk_m_per_s3=-2 --out m7
+expect 2 "--set reference.max_lateral_accel_m_per_s2=0: reference.max_lateral_accel_m_per_s2: 0: must be finite, from 1e-06 to 1e+06" -- "$bin" run park_garage --set reference.max_lateral_accel_m_per_s2=0 --out m7
 expect 2 "--set reference.goal=[1, 2, 3, 4]: reference.goal: [1, 2, 3, 4]: must have 3 entries (has 4)" -- "$bin" run park_parallel --set 'reference.goal=[1, 2, 3, 4]' --out m7
 expect 2 "--set reference.goal=5: reference.goal: 5: must be a list of numbers" -- "$bin" run park_parallel --set reference.goal=5 --out m7
 expect 2 "--set reference.goal=[1, x, 0]: reference.goal[1]: x: must be a number" -- "$bin" run park_parallel --set 'reference.goal=[1, x, 0]' --out m7
@@ -320,6 +320,16 @@ expect 2 "--set reference.start=abc: reference.start: abc: must be a list of num
 expect 2 "--set reference.start=[0, nan, 0]: reference.start[1]: nan: must be finite" -- "$bin" run park_parallel --set 'reference.start=[0, nan, 0]' --out m7
 expect 2 "--set reference.goal[3]=1: reference.goal[3]: [0, -1.5, 0]: index 3 is out of range (reference.goal has 3 entries, [0] to [2])" -- "$bin" run park_parallel --set 'reference.goal[3]=1' --out m7
 expect 2 "--vary: reference.goal[5]=uniform(0,1): key reference.goal[5]: index 5 is out of range (reference.goal has 3 entries, [0] to [2])" -- "$bin" sweep park_parallel --runs 2 --seed 1 --vary 'reference.goal[5]=uniform(0,1)' --out m7
+# issue 29: denormal and absurd limits name their key (waypoints, manoeuvre, a 0.1 m radius);
+# a huge radius names the radius; a far goal set by --set is located at that --set
+expect 2 "--set reference.max_lateral_accel_m_per_s2=5e-324: reference.max_lateral_accel_m_per_s2: 5e-324: must be finite, from 1e-06 to 1e+06" -- "$bin" run waypoints_loop --set reference.max_lateral_accel_m_per_s2=5e-324 --out m7
+expect 2 "--set reference.max_speed_m_per_s=5e-324: reference.max_speed_m_per_s: 5e-324: must be finite, from 1e-06 to 1e+06" -- "$bin" run dock --set reference.max_speed_m_per_s=5e-324 --out m7
+expect 2 "--set reference.max_lateral_accel_m_per_s2=5e-324: reference.max_lateral_accel_m_per_s2: 5e-324: must be finite, from 1e-06 to 1e+06" -- "$bin" run dock --set reference.turning_radius_m=0.1 --set reference.max_lateral_accel_m_per_s2=5e-324 --out m7
+expect 2 "--set reference.max_speed_m_per_s=1e300: reference.max_speed_m_per_s: 1e+300: must be finite, from 1e-06 to 1e+06" -- "$bin" run waypoints_loop --set reference.max_speed_m_per_s=1e300 --out m7
+expect 2 "--set reference.turning_radius_m=1e6: reference.turning_radius_m: 1e+06: must be <= 1000 m (the planner works in units of the radius; a larger one makes every goal within 10000 m a fraction of a radius away)" -- "$bin" run park_parallel --set reference.turning_radius_m=1e6 --out m7
+expect 2 "--set reference.goal=[1e6, 0, 0]: reference.goal: [1e+06, 0, 0]: is 1e+06 m from the start; at most 10000 m are supported" -- "$bin" run park_parallel --set 'reference.goal=[1e6, 0, 0]' --out m7
+# the largest radius accepted plans a path that joins up (the reference alone, not a run)
+"$bin" reference park_parallel --set reference.turning_radius_m=1000 --out bigr > /dev/null 2> bigr.err || fail "a 1000 m radius did not plan: $(cat bigr.err)"
 [ -e m5 ] || [ -e m6 ] || [ -e m7 ] && fail "a bad parking input wrote output"
 # start equal to goal: the reference holds from t = 0 and the robot stays there
 "$bin" run park_garage --set 'reference.start=[1.5, -2.5, pi/2]' --set 'reference.goal=[1.5, -2.5, pi/2]' --set 'initial_state.x_m=1.5' --set 'initial_state.y_m=-2.5' --set 'initial_state.theta_rad=pi/2' --out hold --no-figure > /dev/null || fail "start equal to goal did not run"

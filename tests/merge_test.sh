@@ -186,6 +186,24 @@ done
 grep -q '"seed": 18446744073709551615' top/sweep.json || fail "--seed 2^64-1 not kept"
 # a failed row whose message is not UTF-8 (bytes of a user's file echoed in it): the merged
 # sweep.json carries U+FFFD for the byte (JSON holds only UTF-8), runs.csv the bytes as written;
+# an ok run with a nan metric (issue 29: it merged, then the summary threw a JSON type error
+# after runs.csv and sweep.json were written); every metric of both shards nan, then one
+copy s1 nan1
+copy s2 nan2
+/usr/bin/python3 - nan1/runs.csv nan2/runs.csv <<'PY'
+import csv, sys
+for path in sys.argv[1:]:
+    rows = list(csv.reader(open(path)))
+    m0 = rows[0].index("final_abs_x_e_m")
+    for r in rows[1:]:
+        for i in range(m0, len(r) - 1):
+            r[i] = "nan"
+    csv.writer(open(path, "w"), lineterminator="\n").writerows(rows)
+PY
+bad "ok run with nan metrics" '^nan1/runs.csv:2:[0-9]+: final_abs_x_e_m: nan: must be finite for a run whose status is ok$' nan1 nan2
+copy s1 nan3
+awk -F, 'BEGIN { OFS = "," } NR == 3 { $(NF - 1) = "inf" } { print }' s1/runs.csv > nan3/runs.csv
+bad "ok run with an infinite metric" '^nan3/runs.csv:3:[0-9]+: saturated_fraction: inf: must be finite for a run whose status is ok$' nan3 s2
 # it threw nlohmann's type_error out of merge (exit 1), found by fuzz_merge after 457 722 runs
 "$bin" sweep circle --runs 2 --seed 1 --vary 'robot.mass_kg=uniform(-2, -1)' --set duration_s=1 \
   --out fails > /dev/null 2>&1 || true

@@ -285,6 +285,24 @@ if [ "$part" = video ]; then
   read -r frames dur <<< "$(probe s2.mp4)"
   [ "$frames" = 39 ] || fail "s2.mp4 has $frames frames (want 39)"
   close "$dur" 1.56 0.02 || fail "s2.mp4 lasts $dur s (want 1.56)"
+  # issue 29: a trace that spans 1e-20 s (or 1e-15 s, or a tiny span far from 0) ends in bounded
+  # time: the axis ticks were a loop that added a 2e-21 s step up to a 1e-9 s tolerance
+  for span in 1e-20 1e-15 1e6+1e-9; do
+    rm -rf tiny && cp -r short tiny
+    $py - tiny/trace.csv "$span" <<'PY'
+import csv, sys
+path, span = sys.argv[1], sys.argv[2]
+base, width = (1e6, 1e-9) if "+" in span else (0.0, float(span))
+rows = list(csv.reader(open(path)))
+T = float(rows[-1][0])
+for r in rows[1:]:
+    r[0] = repr(base + float(r[0]) * width / T)
+csv.writer(open(path, "w"), lineterminator="\n").writerows(rows)
+PY
+    timeout 60 "$bin" animate tiny --out tiny.gif --fps 10 --size 320x180 > /dev/null 2> tiny.err
+    rc=$?
+    [ $rc = 0 ] || [ $rc = 2 ] || fail "animate of a trace spanning $span s: exit $rc (124: did not end in 60 s): $(tail -2 tiny.err)"
+  done
   # ffmpeg missing: a clear error, nothing written
   expect 1 "nhtrack: animate: ffmpeg not found on PATH (install it with \`apt-get install ffmpeg\`); nothing written" -- env PATH=/nonexistent "$bin" animate short --out none.mp4
   [ -e none.mp4 ] && fail "a video without ffmpeg"

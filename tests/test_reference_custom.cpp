@@ -323,10 +323,10 @@ TEST(WaypointsReference, RejectsBadInput) {
             "must be more than 1e-9 m apart");
   w.points = {{0, 0, {}}, {1, 0, {}}};
   w.max_lateral_accel_m_per_s2 = 0.0;
-  EXPECT_EQ(build(w), "reference.max_lateral_accel_m_per_s2: 0: must be finite and > 0");
+  EXPECT_EQ(build(w), "reference.max_lateral_accel_m_per_s2: 0: must be finite, from 1e-06 to 1e+06");
   w.max_lateral_accel_m_per_s2 = 0.5;
   w.max_jerk_m_per_s3 = -1.0;
-  EXPECT_EQ(build(w), "reference.max_jerk_m_per_s3: -1: must be finite and > 0");
+  EXPECT_EQ(build(w), "reference.max_jerk_m_per_s3: -1: must be finite, from 1e-06 to 1e+06");
 }
 
 TEST(SamplesReference, FigureEightAt20HzMatchesTheExpression) {

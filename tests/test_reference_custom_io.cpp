@@ -115,7 +115,7 @@ TEST(CustomReferenceIo, WaypointsErrors) {
                 "consecutive waypoints must be more than 1e-9 m apart");
   EXPECT_EQ(
       error_of("reference: {type: waypoints, points: [[0, 0], [1, 1]], max_accel_m_per_s2: 0}\n"),
-      data("s.yaml") + ":4:76: reference.max_accel_m_per_s2: 0: must be finite and > 0");
+      data("s.yaml") + ":4:76: reference.max_accel_m_per_s2: 0: must be finite, from 1e-06 to 1e+06");
   EXPECT_EQ(error_of("reference: {type: waypoints, points: [[0, 0], [1, 1]], direction: back}\n"),
             data("s.yaml") + ":4:67: reference.direction: back: must be one of forward, reverse");
 }

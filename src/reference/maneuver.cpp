@@ -46,10 +46,17 @@ void ManeuverSpec::validate(const std::string& field) const {
       throw InvalidInput(field + "." + k, format_number(v), "must be finite and > 0");
   };
   positive("turning_radius_m", turning_radius_m);
-  positive("max_speed_m_per_s", max_speed_m_per_s);
-  positive("max_accel_m_per_s2", max_accel_m_per_s2);
-  positive("max_lateral_accel_m_per_s2", max_lateral_accel_m_per_s2);
-  positive("max_jerk_m_per_s3", max_jerk_m_per_s3);
+  // a denormal or absurd limit: durations infinite, poses NaN (speed_profile.hpp)
+  auto in_range = [&](const char* k, double v) {
+    if (!(std::isfinite(v) && v >= SpeedProfile::kMinLimit && v <= SpeedProfile::kMaxLimit))
+      throw InvalidInput(field + "." + k, format_number(v),
+                         "must be finite, from " + format_number(SpeedProfile::kMinLimit) + " to " +
+                             format_number(SpeedProfile::kMaxLimit));
+  };
+  in_range("max_speed_m_per_s", max_speed_m_per_s);
+  in_range("max_accel_m_per_s2", max_accel_m_per_s2);
+  in_range("max_lateral_accel_m_per_s2", max_lateral_accel_m_per_s2);
+  in_range("max_jerk_m_per_s3", max_jerk_m_per_s3);
   positive("max_turn_rate_step_rad_per_s", max_turn_rate_step_rad_per_s);
   positive("plan_time_budget_s", plan_time_budget_s);
   if (!(std::isfinite(min_clearance_m) && min_clearance_m >= 0.0))
@@ -58,6 +65,12 @@ void ManeuverSpec::validate(const std::string& field) const {
   if (turning_radius_m < kMinTurningRadius_m)
     throw InvalidInput(field + ".turning_radius_m", format_number(turning_radius_m),
                        "must be >= " + format_number(kMinTurningRadius_m) + " m");
+  if (turning_radius_m > kMaxTurningRadius_m)
+    throw InvalidInput(field + ".turning_radius_m", format_number(turning_radius_m),
+                       "must be <= " + format_number(kMaxTurningRadius_m) +
+                           " m (the planner works in units of the radius; a larger one makes "
+                           "every goal within " + format_number(kMaxDistance_m) +
+                           " m a fraction of a radius away)");
   const double jmax = 2.0 * max_accel_m_per_s2 / SpeedProfile::kMinWindow_s;
   if (max_jerk_m_per_s3 > jmax)
     throw InvalidInput(field + ".max_jerk_m_per_s3", format_number(max_jerk_m_per_s3),
@@ -75,17 +88,19 @@ void ManeuverSpec::validate_against(const std::array<double, 3>& from,
   check_heading(from[2], field + ".start[2]");
   // the planner works in units of the radius: keep the goal within kMaxDistanceInRadii of them
   const double d = std::hypot(goal[0] - from[0], goal[1] - from[1]);
-  if (d > kMaxDistanceInRadii * turning_radius_m)
-    throw InvalidInput(field + ".turning_radius_m", format_number(turning_radius_m),
-                       "must be >= 1/" + format_number(kMaxDistanceInRadii) +
-                           " of the distance from start to goal (" + format_number(d) +
-                           " m), i.e. >= " + format_number(d / kMaxDistanceInRadii) + " m");
+  // the goal first: a goal too far for any radius is the goal's fault (and located there)
   if (d > kMaxDistance_m)
     throw InvalidInput(field + ".goal",
                        "[" + format_number(goal[0]) + ", " + format_number(goal[1]) + ", " +
                            format_number(goal[2]) + "]",
                        "is " + format_number(d) + " m from the start; at most " +
                            format_number(kMaxDistance_m) + " m are supported");
+  if (d > kMaxDistanceInRadii * turning_radius_m)
+    throw InvalidInput(field + ".turning_radius_m", format_number(turning_radius_m),
+                       "must be >= 1/" + format_number(kMaxDistanceInRadii) +
+                           " of the distance from start to goal (" + format_number(d) +
+                           " m), i.e. >= " + format_number(d / kMaxDistanceInRadii) +
+                           " m, or the goal must be closer");
 }
 
 std::vector<ManeuverPiece> rs_pieces(const ompl::base::StateSpace& space, ManeuverPlanner planner,

@@ -59,8 +59,10 @@ void check_limits(const WaypointsSpec& sp, const std::string& f) {
       {"max_lateral_accel_m_per_s2", sp.max_lateral_accel_m_per_s2},
       {"max_jerk_m_per_s3", sp.max_jerk_m_per_s3}};
   for (const auto& [name, v] : lims)
-    if (!(std::isfinite(v) && v > 0.0))
-      throw InvalidInput(f + "." + name, format_number(v), "must be finite and > 0");
+    if (!(std::isfinite(v) && v >= SpeedProfile::kMinLimit && v <= SpeedProfile::kMaxLimit))
+      throw InvalidInput(f + "." + name, format_number(v),
+                         "must be finite, from " + format_number(SpeedProfile::kMinLimit) + " to " +
+                             format_number(SpeedProfile::kMaxLimit));
   const double jmax = 2.0 * sp.max_accel_m_per_s2 / SpeedProfile::kMinWindow_s;
   if (sp.max_jerk_m_per_s3 > jmax)
     throw InvalidInput(f + ".max_jerk_m_per_s3", format_number(sp.max_jerk_m_per_s3),

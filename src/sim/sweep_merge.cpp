@@ -2,6 +2,7 @@
 // the result trustworthy (each run index exactly once, in the shard that claims it, with the
 // seed the sweep's seed gives it; the shards of one sweep; well-formed files).
 #include <algorithm>
+#include <cmath>
 #include <charconv>
 #include <filesystem>
 #include <fstream>
@@ -314,10 +315,16 @@ void merge_sweeps(const std::vector<std::string>& dirs, std::string& runs_csv,
         throw InvalidInput("outcome", oc.empty() ? "(empty)" : oc,
                            invalid ? "must be empty for invalid_input" : "must be converged, not_converged, collided or diverged",
                            rec.at[status_col + 1]);
-      for (std::size_t c = metric0; c + 1 < n_cols; ++c)
+      for (std::size_t c = metric0; c + 1 < n_cols; ++c) {
         if (invalid ? !rec.fields[c].empty() : !parse_csv_number(rec.fields[c], v))
           throw InvalidInput(metric_names[c - metric0], rec.fields[c].empty() ? "(empty)" : rec.fields[c],
                              invalid ? "must be empty for invalid_input" : "must be a number", rec.at[c]);
+        // a run that ended ok has finite metrics (a non-finite value ends a run as diverged);
+        // the percentiles of sweep.json are taken over them
+        if (st == "ok" && !std::isfinite(v))
+          throw InvalidInput(metric_names[c - metric0], rec.fields[c],
+                             "must be finite for a run whose status is ok", rec.at[c]);
+      }
       all.push_back({run, i, rec.at[0].line, std::move(rec.text)});
     }
     rows_of[i] = count;

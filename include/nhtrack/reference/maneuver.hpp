@@ -65,11 +65,13 @@ struct ManeuverSpec {
   ObstaclePlanner obstacle_planner = ObstaclePlanner::kRrtStar;
   double plan_time_budget_s = 5.0;
 
-  // Limits (docs/scenarios.md), checked before OMPL is called: turning_radius_m >= 0.01 m and
+  // Limits (docs/scenarios.md), checked before OMPL is called: turning_radius_m from 0.01 m
+  // to 1000 m and
   // >= 1/1000 of the start-goal distance (OMPL's Reeds-Shepp code asserts on far goals in
   // units of the radius, and its path then misses the goal by more than 1e-9), the goal at
   // most 1e4 m away, max_jerk_m_per_s3 <= 200 max_accel_m_per_s2 (SpeedProfile::kMinWindow_s).
   static constexpr double kMinTurningRadius_m = 0.01;
+  static constexpr double kMaxTurningRadius_m = 1000.0;  // the paths join up (tests) up to it
   static constexpr double kMaxDistanceInRadii = 1000.0;
   static constexpr double kMaxDistance_m = 1e4;
 

@@ -46,6 +46,11 @@ class SpeedProfile {
   // j <= 200 a for T >= 10 ms; shorter windows lose the pose continuity between the pieces
   // cut at the kinks), and the grid at most kMaxNodes nodes.
   static constexpr double kMinWindow_s = 0.01;
+  // The range of a speed, acceleration or jerk limit in a scenario (m/s, m/s^2, m/s^3): below
+  // 1e-6 a path of a metre takes longer than 11 days (a denormal limit made durations infinite
+  // and piece poses NaN), above 1e6 nothing a robot does is limited.
+  static constexpr double kMinLimit = 1e-6;
+  static constexpr double kMaxLimit = 1e6;
   static constexpr std::size_t kMaxNodes = 2'000'001;
   SpeedProfile() = default;
   // Throws std::invalid_argument on a bad grid or non-positive bounds (callers validate first).
