@@ -148,8 +148,11 @@ int cmd_sweep(const SweepArgs& a) {
   files.write("report.html", sweep_report_html(ri, png_bytes, png_note));
   files.commit();
   const long n_rows = digest.rows;
+  // the outcomes first (the percentile line): "0 failed" next to 0 converged read as a success;
+  // the count of runs that ended early (status not ok) is named for what it is
   std::cout << "sweep " << base.name << ": " << n_rows << " runs (shard " << a.shard << "), "
-            << digest.failed << " failed, " << fmt(timing.wall_time_s, 4) << " s on " << timing.threads
+            << digest.failed << " ended early (diverged, step limit or bad input), "
+            << fmt(timing.wall_time_s, 4) << " s on " << timing.threads
             << " threads, " << fmt(static_cast<double>(n_rows) / timing.wall_time_s, 4)
             << " runs/s\n  " << percentile_line(sj) << "\n  wrote " << out
             << "/{runs.csv, sweep.json, " << (png_note.empty() ? "sweep.png, " : "") << "report.html}\n";

@@ -365,6 +365,12 @@ head -1 sensed/trace.csv | grep -q ',x_believed_m,y_believed_m,theta_believed_ra
 "$bin" sweep circle --runs 3 --seed 5 --set control.rate_hz=100 --set duration_s=2 --set sensing.noise.position_sd_m=0.001 --vary 'sensing.seed=seed()' --out swn > /dev/null || fail "sweep over noise seeds"
 [ "$(cut -d, -f3 swn/runs.csv | sort -u | wc -l)" = 4 ] || fail "noise seeds are not distinct: $(cut -d, -f3 swn/runs.csv)"
 
+# issue 29: a sweep in which nothing converged never says that nothing failed
+"$bin" sweep circle --runs 3 --seed 2 --set duration_s=2 --vary 'robot.mass_kg=rel(10%)' --out swnc > swnc.out 2>&1 || fail "sweep of short circles"
+grep -q 'failed' swnc.out && fail "the sweep's summary speaks of failures: $(cat swnc.out)"
+grep -q '^sweep circle: 3 runs (shard 1/1), 0 ended early (diverged, step limit or bad input), ' swnc.out || fail "sweep counts: $(head -1 swnc.out)"
+grep -q '; 0 converged, 3 not converged, 0 diverged, 0 rejected as bad input$' swnc.out || fail "sweep outcomes: $(cat swnc.out)"
+
 if [ "$fails" -gt 0 ]; then
   echo "$fails failure(s)"
   exit 1

@@ -224,3 +224,48 @@ TEST(Outcome, DivergedRunHasNoLastWindow) {
   EXPECT_NE(j.find("\"max_abs_error_last_5s\": null"), std::string::npos);
   EXPECT_NE(j.find("\"outcome\": \"diverged\""), std::string::npos);
 }
+
+// estimate_drift (issue 29): judged over the last min(drift_window_s, t_end / 2) of any run of
+// at least 120 s, so that a 10-minute run that drifts is warned (it was judged only from 20
+// minutes on); below 120 s it is not judged; the threshold is checked on both sides.
+TEST(Outcome, EstimateDriftIsJudgedOverAWindowScaledToTheRun) {
+  Scenario sc;
+  sc.robot.mass_kg = 10.0;
+  sc.robot.yaw_inertia_kg_m2 = 5.0;
+  auto drifting = [](double t_end, double m_per_h) {
+    Summary s = clean();
+    s.t_end = t_end;
+    s.estimate_drift_per_h = Vec2(m_per_h, 0.0);
+    return s;
+  };
+  // limit: 5 % of 10 kg per hour = 0.5 kg/h
+  Summary s = drifting(600.0, 0.51);
+  judge_outcome(sc, s);
+  ASSERT_TRUE(has(s, "estimate_drift"));
+  for (const auto& w : s.warnings)
+    if (w.code == "estimate_drift")
+      EXPECT_EQ(w.message.substr(0, 44), "over the last 300 s the estimates moved 0.51") << w.message;
+  s = drifting(600.0, 0.49);
+  judge_outcome(sc, s);
+  EXPECT_FALSE(has(s, "estimate_drift"));
+  s = drifting(3600.0, -0.51);  // an hour: the whole drift_window_s
+  judge_outcome(sc, s);
+  ASSERT_TRUE(has(s, "estimate_drift"));
+  for (const auto& w : s.warnings)
+    if (w.code == "estimate_drift") EXPECT_EQ(w.message.substr(0, 19), "over the last 600 s");
+  s = drifting(119.0, 5.0);  // too short to tell drift from the start-up transient
+  judge_outcome(sc, s);
+  EXPECT_FALSE(has(s, "estimate_drift"));
+  s = drifting(120.0, 5.0);
+  judge_outcome(sc, s);
+  EXPECT_TRUE(has(s, "estimate_drift"));
+}
+
+// and the slope is taken over the same window: the summary says where it starts
+TEST(Outcome, DriftWindowOfASimulatedRunIsItsLastHalf) {
+  Scenario sc = test::builtin("circle");
+  sc.duration_s = 130.0;
+  sc.output_dt_s = 0.5;
+  const SimResult r = simulate(sc);
+  EXPECT_DOUBLE_EQ(r.summary.drift_window_start_s, 65.0);
+}

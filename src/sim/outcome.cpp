@@ -107,9 +107,11 @@ void judge_outcome(const Scenario& sc, Summary& s) {
                                        num(s.swing_max_heading_excursion_rad) +
                                        " rad away from the goal heading (goal.max_swing_rad = " +
                                        num(g.max_swing_rad) + " rad)"});
-  // drift: judged only on runs long enough to hold the window twice (a start-up transient
-  // is not drift)
-  if (s.status == Status::kOk && s.t_end >= 2.0 * g.drift_window_s - 1e-9) {
+  // drift: over the last W = min(drift_window_s, t_end / 2) of runs of at least
+  // kMinDriftRun_s (the first half is the start-up transient, which is not drift); the
+  // accumulator's slope is over the same window (SummaryAccumulator::drift_from_)
+  const double window = std::min(g.drift_window_s, 0.5 * s.t_end);
+  if (s.status == Status::kOk && s.t_end >= GoalSpec::kMinDriftRun_s - 1e-9) {
     const double ref_m = s.plant.effective_mass_kg > 0 ? s.plant.effective_mass_kg : sc.robot.mass_kg;
     const double ref_i = s.plant.effective_yaw_inertia_kg_m2 > 0 ? s.plant.effective_yaw_inertia_kg_m2
                                                                  : sc.robot.yaw_inertia_kg_m2;
@@ -117,7 +119,7 @@ void judge_outcome(const Scenario& sc, Summary& s) {
     const double dm = s.estimate_drift_per_h(0), di = s.estimate_drift_per_h(1);
     if (std::abs(dm) > lim_m || std::abs(di) > lim_i)
       s.warnings.push_back(
-          {"estimate_drift", "over the last " + num(g.drift_window_s) + " s the estimates moved " +
+          {"estimate_drift", "over the last " + num(window) + " s the estimates moved " +
                                  num(dm) + " kg/h (M_hat) and " + num(di) +
                                  " kg m^2/h (I_hat); warned above " + num(lim_m) + " kg/h and " +
                                  num(lim_i) + " kg m^2/h (" +

@@ -184,9 +184,11 @@ struct ActuatorLimits {
 //                       per wheel that would accelerate the robot at 100 g; 490 N m for the
 //                       paper's 10 kg robot on 0.1 m wheels);
 //   estimate_negative   M_hat or I_hat < 0 at any output-grid point;
-//   estimate_drift      a run of at least 2 drift_window_s whose M_hat or I_hat moves, over
-//                       the last drift_window_s (least-squares slope), faster than
-//                       max_estimate_drift_per_h times the plant's effective M or I per hour;
+//   estimate_drift      a run of at least kMinDriftRun_s = 120 s whose M_hat or I_hat moves,
+//                       over its last W = min(drift_window_s, t_end / 2) (least-squares
+//                       slope), faster than max_estimate_drift_per_h times the plant's
+//                       effective M or I per hour (a 10-minute run is judged over its last
+//                       5 minutes; a run shorter than 2 minutes is not judged);
 //   left_corridor       the true position was farther than corridor_m [m] from the planned
 //                       path while the reference moved (Summary::corridor_max_path_distance_m);
 //   swing               the heading turned more than max_swing_rad [rad] away from the goal
@@ -194,6 +196,7 @@ struct ActuatorLimits {
 // corridor_m and max_swing_rad are NaN by default (off: not judged; YAML `off`); they are
 // judged only on a reference that stops.
 struct GoalSpec {
+  static constexpr double kMinDriftRun_s = 120.0;  // shorter runs are not judged for drift
   double drift_window_s = 600.0;
   double max_estimate_drift_per_h = 0.05;
   double position_tolerance_m = 0.05;
