@@ -5,7 +5,7 @@ set(NHTRACK_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/nhtrack)
 
 pybind11_add_module(_nhtrack MODULE src/module.cpp src/value_types.cpp src/bind_step.cpp
   src/fast_methods.cpp
-  src/bind_run.cpp src/bind_plant.cpp)
+  src/bind_run.cpp src/bind_plant.cpp src/bind_controller.cpp)
 # the static library's private dependencies (yaml-cpp, MuJoCo) come with it; yaml-cpp is also
 # used here for Scenario.to_dict()
 target_link_libraries(_nhtrack PRIVATE nhtrack::nhtrack yaml-cpp)

@@ -126,7 +126,7 @@ if(NHTRACK_PYTHON)
   endif()
   # under the sanitizers: the runtimes preloaded (NHTRACK_PY_SANITIZER_ENV, CMakeLists.txt)
   list(APPEND NHTRACK_PYTEST_ENV ${NHTRACK_PY_SANITIZER_ENV})
-  foreach(t api errors cli_agreement step_loop plant_loop sweep docs)
+  foreach(t api errors cli_agreement step_loop plant_loop controller sweep docs)
     add_test(NAME python_${t}
       COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
               ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${t}.py)

@@ -24,6 +24,8 @@ Step API (your own simulator or robot loop)
     .disturbance() give these objects with a scenario's parameters.
 
 Your own loop around the library's plant
+    Controller(scenario, set=None): the controller a robot runs (the one simulate() runs):
+    ``update(measurement)`` -> WheelTorques; ``state``, ``set_state``.
     Plant(scenario, set=None, plant=None): the sampled-data loop's plant (ideal or MuJoCo) with
     the scenario's actuators and sensing; ``step(wheels)`` -> Measurement (what the controller
     reads), ``truth`` -> PlantTruth (for judging only).
@@ -111,7 +113,7 @@ if _typing.TYPE_CHECKING:  # pragma: no cover
     import pandas
 
 __all__ = [
-    "AdaptiveTorqueController", "Disturbance", "HandoverVelocityController", "InvalidInput",
+    "AdaptiveTorqueController", "Controller", "Disturbance", "HandoverVelocityController", "InvalidInput",
     "KanayamaVelocityController", "Measurement", "Note", "PaperVelocityController", "Plant",
     "PlantTruth", "PolarVelocityController", "Pose", "Reference", "ReferenceSample", "Result",
     "Robot",
@@ -330,6 +332,34 @@ class Plant(_nhtrack.Plant):
         else:
             sc = load(scenario, set, plant)
         super().__init__(sc)
+
+
+class Controller(_nhtrack._Controller):
+    """The controller a robot's loop calls once per control period: nhtrack::Controller, the
+    same object that simulate()'s sampled-data loop runs (docs/deploy.md).
+
+    Controller(scenario, set=None, plant=None, plant_torque_limit_n_m=inf): scenario, set,
+    plant as for load(); the scenario must have ``control.rate_hz`` > 0. It holds the velocity
+    law, the torque law (18)-(20) with every option of the scenario (robust laws, wheel
+    friction, bounded commands, q = 1 to 4), the estimator's exact hold over the measured
+    period, the regressor low-pass, the limits with frozen adaptation, the projection and the
+    torque quantisation. plant_torque_limit_n_m: the plant's own limit (``Plant.torque_limit_n_m``
+    for a MuJoCo model's ctrlrange); the controller saturates at the smaller of it and
+    actuator_limits.wheel_torque_n_m.
+
+    ``update(measurement)`` -> WheelTorques (right, left) [N m]: a Measurement of nhtrack.Plant
+    (or any object with t_s, pose and velocity). ``state`` / ``set_state(dict)`` carry the
+    estimates and filters from one run to the next; ``state_text`` / ``set_state_text(text)``
+    are their small file form. The GIL is released in update().
+    """
+
+    def __init__(self, scenario: ScenarioLike, set: _typing.Optional[_typing.Mapping[str, _typing.Any]] = None,
+                 plant: _typing.Optional[str] = None, plant_torque_limit_n_m: float = float("inf")) -> None:
+        if isinstance(scenario, Scenario) and not set and plant is None:
+            sc = scenario
+        else:
+            sc = load(scenario, set, plant)
+        super().__init__(sc, float(plant_torque_limit_n_m))
 
 
 def write_run(dir: _typing.Union[str, "_os.PathLike[str]"], scenario: ScenarioLike,

@@ -19,6 +19,8 @@ void bind_step(py::module_& m);
 void bind_run(py::module_& m);
 // nhtrack.Plant (one's own loop around the library's plant, actuators and sensors), write_run.
 void bind_plant(py::module_& m);
+// nhtrack.Controller: the object a robot's loop calls (include/nhtrack/controller.hpp).
+void bind_controller(py::module_& m);
 
 // A new 1-D NumPy float64 array of n doubles copied from v, made with NumPy's C API directly
 // (py::array_t's constructor costs several times more, which a step call would notice).

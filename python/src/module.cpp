@@ -62,5 +62,6 @@ PYBIND11_MODULE(_nhtrack, m) {
   nhtrack::python::bind_step(m);
   nhtrack::python::bind_run(m);
   nhtrack::python::bind_plant(m);
+  nhtrack::python::bind_controller(m);
   nhtrack::python::bind_fast_methods(m);
 }
