@@ -311,7 +311,7 @@ printf 'name: m\nduration_s: 5\nreference: {type: maneuver, goal: [1, 2, 0], max
 expect 2 "man6.yaml:3:65: reference.max_speed_m_per_s: -1: must be finite, from 1e-06 to 1e+06" -- "$bin" run man6.yaml --out m6
 expect 2 "--set reference.turning_radius_m=-1: reference.turning_radius_m: -1: must be finite and > 0" -- "$bin" run park_parallel --set reference.turning_radius_m=-1 --out m7
 expect 2 "--set reference.max_accel_m_per_s2=0: reference.max_accel_m_per_s2: 0: must be finite, from 1e-06 to 1e+06" -- "$bin" run dock --set reference.max_accel_m_per_s2=0 --out m7
-expect 2 "--set reference.max_jerk_m_per_s3=-2: reference.max_jerk_m_per_s3: -2: must be finite, from 1e-06 to 1e+06" -- "$bin" run park_garage --set reference.max_jerk_m_per_s3=-2 --out m7
+expect 2 "--set reference.max_jerk_m_per_s3=-2: reference.max_jerk_m_per_s3: -2: must be finite and >= 1e-06" -- "$bin" run park_garage --set reference.max_jerk_m_per_s3=-2 --out m7
 expect 2 "--set reference.max_lateral_accel_m_per_s2=0: reference.max_lateral_accel_m_per_s2: 0: must be finite, from 1e-06 to 1e+06" -- "$bin" run park_garage --set reference.max_lateral_accel_m_per_s2=0 --out m7
 expect 2 "--set reference.goal=[1, 2, 3, 4]: reference.goal: [1, 2, 3, 4]: must have 3 entries (has 4)" -- "$bin" run park_parallel --set 'reference.goal=[1, 2, 3, 4]' --out m7
 expect 2 "--set reference.goal=5: reference.goal: 5: must be a list of numbers" -- "$bin" run park_parallel --set reference.goal=5 --out m7

@@ -25,10 +25,13 @@ bool has(const Summary& s, const char* code) {
 }
 }  // namespace
 
+// with the defaults (issue 30): exact_hold is the default estimator update
 TEST(LongRun, ExactHoldStaysBoundedForAnHourAt100And250Hz) {
+  ASSERT_EQ(test::builtin("circle").control.estimator_update, EstimatorUpdate::kExactHold);
+  ASSERT_EQ(ControlOptions{}.estimator_update, EstimatorUpdate::kExactHold);
   for (const char* name : {"circle", "figure_eight"}) {
     for (double rate : {100.0, 250.0}) {
-      const Summary s = hour(name, rate, EstimatorUpdate::kExactHold);
+      const Summary s = hour(name, rate, test::builtin(name).control.estimator_update);
       ASSERT_EQ(s.status, Status::kOk) << name << " " << rate << ": " << s.message;
       EXPECT_EQ(s.outcome, Outcome::kConverged) << name << " " << rate;
       // bounded: under 5 % of the true value per hour over the last 10 minutes
@@ -45,6 +48,23 @@ TEST(LongRun, ForwardEulerOfTheInternalModelDivergesAt100Hz) {
   const Summary s = hour("circle", 100.0, EstimatorUpdate::kEuler);
   EXPECT_NE(s.status, Status::kOk);
   EXPECT_LT(s.t_end, 400.0);
+  // and a run that asks for it is warned
+  Scenario sc = test::builtin("circle");
+  sc.control.rate_hz = 100.0;
+  sc.control.estimator_update = EstimatorUpdate::kEuler;
+  sc.duration_s = 5.0;
+  Summary w = simulate(sc, {false}).summary;
+  judge_outcome(sc, w);
+  EXPECT_TRUE(has(w, "euler_estimator"));
+  sc.control.rate_hz = 1000.0;
+  w = simulate(sc, {false}).summary;
+  judge_outcome(sc, w);
+  EXPECT_FALSE(has(w, "euler_estimator"));
+  sc.control.rate_hz = 100.0;
+  sc.control.estimator_update = EstimatorUpdate::kExactHold;
+  w = simulate(sc, {false}).summary;
+  judge_outcome(sc, w);
+  EXPECT_FALSE(has(w, "euler_estimator"));
 }
 
 // field_circle (issue 17) for an hour at each recommended rate, 1 kHz and 100 Hz: bounded (no

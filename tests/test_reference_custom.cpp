@@ -326,7 +326,7 @@ TEST(WaypointsReference, RejectsBadInput) {
   EXPECT_EQ(build(w), "reference.max_lateral_accel_m_per_s2: 0: must be finite, from 1e-06 to 1e+06");
   w.max_lateral_accel_m_per_s2 = 0.5;
   w.max_jerk_m_per_s3 = -1.0;
-  EXPECT_EQ(build(w), "reference.max_jerk_m_per_s3: -1: must be finite, from 1e-06 to 1e+06");
+  EXPECT_EQ(build(w), "reference.max_jerk_m_per_s3: -1: must be finite and >= 1e-06");
 }
 
 TEST(SamplesReference, FigureEightAt20HzMatchesTheExpression) {

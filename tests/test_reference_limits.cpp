@@ -170,7 +170,7 @@ TEST(ManeuverLimits, RadiusAndGoalAreCheckedBeforeOmpl) {
   m.goal = {1000.0, 0.0, 0.0};
   EXPECT_EQ(rejection([&] { (void)ManeuverPlan::plan(m, {0.0, 0.0, 0.0}, "reference"); }),
             "reference.turning_radius_m: 0.1: must be >= 1/1000 of the distance from start to "
-            "goal (1000 m), i.e. >= 1 m");
+            "goal (1000 m), i.e. >= 1 m, or the goal must be closer");
   m.turning_radius_m = 1e3;
   m.goal = {1e6, 0.0, 0.0};
   EXPECT_TRUE(contains(rejection([&] { (void)ManeuverPlan::plan(m, {0.0, 0.0, 0.0}, "reference"); }),

@@ -98,7 +98,10 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
     const double h = t - s_.t_last_s;
     s_.theta_hat += h * s_.theta_hat_dot;  // exact for the rate held over the period
     p_.torque.clamp_to_box(s_.theta_hat);  // the projection box holds after the step too
-    if (p_.estimator_update == EstimatorUpdate::kExactHold) {
+    if ((s_.tau_m_hat_dot.array() == 0.0).all()) {
+      // a zero rate held (frozen adaptation, or no adaptation): tau_m_hat stays, exactly
+      // (Phi tau + Psi (-E tau) equals tau only to rounding)
+    } else if (p_.estimator_update == EstimatorUpdate::kExactHold) {
       if (hold_.h != h) hold_.set(tp.e, tp.q(), h);
       // forcing b = rate - E tau_m_hat (zero when adaptation is frozen: then tau_m_hat stays)
       const Vec4 b = s_.tau_m_hat_dot - tp.e * s_.tau_m_hat;

@@ -99,8 +99,7 @@ std::string scenario_to_yaml(const Scenario& sc) {
      << YAML::Value
      << (sc.control.rate_hz > 0.0 ? format_number(sc.control.rate_hz) : std::string("continuous"));
   if (sc.control.latency_s > 0.0) emit_num(em, "latency_s", sc.control.latency_s);
-  if (sc.control.estimator_update != EstimatorUpdate::kEuler)
-    em << YAML::Key << "estimator_update" << YAML::Value << to_string(sc.control.estimator_update);
+  em << YAML::Key << "estimator_update" << YAML::Value << to_string(sc.control.estimator_update);
   em << YAML::EndMap;
   em << YAML::Key << "actuator_limits" << YAML::Value << YAML::BeginMap;
   em << YAML::Key << "wheel_torque_n_m" << YAML::Value

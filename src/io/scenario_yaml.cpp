@@ -305,6 +305,9 @@ void read_scenario(Reader& r, const YAML::Node& n, Scenario& sc, bool is_file) {
       r.fail(ref, "reference.type", "(missing)", "is required");
     }
   }
+  // a scenario file without a disturbance: section has none (the paper's built-ins give theirs
+  // explicitly); a section without `enabled` is on
+  if (is_file && n.IsMap() && !n["disturbance"]) sc.disturbance.enabled = false;
   r.map(n, "", kTopKeys, [&](const std::string& k, const YAML::Node& v, const std::string& path) {
     if (k == "name") sc.name = r.text(v, path);
     else if (k == "plant_mode")

@@ -47,16 +47,18 @@ void ManeuverSpec::validate(const std::string& field) const {
   };
   positive("turning_radius_m", turning_radius_m);
   // a denormal or absurd limit: durations infinite, poses NaN (speed_profile.hpp)
-  auto in_range = [&](const char* k, double v) {
-    if (!(std::isfinite(v) && v >= SpeedProfile::kMinLimit && v <= SpeedProfile::kMaxLimit))
+  auto in_range = [&](const char* k, double v, double hi = SpeedProfile::kMaxLimit) {
+    if (!(std::isfinite(v) && v >= SpeedProfile::kMinLimit && v <= hi))
       throw InvalidInput(field + "." + k, format_number(v),
-                         "must be finite, from " + format_number(SpeedProfile::kMinLimit) + " to " +
-                             format_number(SpeedProfile::kMaxLimit));
+                         std::isfinite(hi) ? "must be finite, from " + format_number(SpeedProfile::kMinLimit) +
+                                                 " to " + format_number(hi)
+                                           : "must be finite and >= " + format_number(SpeedProfile::kMinLimit));
   };
   in_range("max_speed_m_per_s", max_speed_m_per_s);
   in_range("max_accel_m_per_s2", max_accel_m_per_s2);
   in_range("max_lateral_accel_m_per_s2", max_lateral_accel_m_per_s2);
-  in_range("max_jerk_m_per_s3", max_jerk_m_per_s3);
+  // the jerk's upper bound is the window's rule below (j <= 200 a)
+  in_range("max_jerk_m_per_s3", max_jerk_m_per_s3, std::numeric_limits<double>::infinity());
   positive("max_turn_rate_step_rad_per_s", max_turn_rate_step_rad_per_s);
   positive("plan_time_budget_s", plan_time_budget_s);
   if (!(std::isfinite(min_clearance_m) && min_clearance_m >= 0.0))

@@ -58,11 +58,15 @@ void check_limits(const WaypointsSpec& sp, const std::string& f) {
       {"max_accel_m_per_s2", sp.max_accel_m_per_s2},
       {"max_lateral_accel_m_per_s2", sp.max_lateral_accel_m_per_s2},
       {"max_jerk_m_per_s3", sp.max_jerk_m_per_s3}};
-  for (const auto& [name, v] : lims)
-    if (!(std::isfinite(v) && v >= SpeedProfile::kMinLimit && v <= SpeedProfile::kMaxLimit))
+  // (the jerk's upper bound is the window's rule below: j <= 200 a)
+  for (const auto& [name, v] : lims) {
+    const bool jerk = name == std::string("max_jerk_m_per_s3");
+    if (!(std::isfinite(v) && v >= SpeedProfile::kMinLimit && (jerk || v <= SpeedProfile::kMaxLimit)))
       throw InvalidInput(f + "." + name, format_number(v),
-                         "must be finite, from " + format_number(SpeedProfile::kMinLimit) + " to " +
-                             format_number(SpeedProfile::kMaxLimit));
+                         jerk ? "must be finite and >= " + format_number(SpeedProfile::kMinLimit)
+                              : "must be finite, from " + format_number(SpeedProfile::kMinLimit) +
+                                    " to " + format_number(SpeedProfile::kMaxLimit));
+  }
   const double jmax = 2.0 * sp.max_accel_m_per_s2 / SpeedProfile::kMinWindow_s;
   if (sp.max_jerk_m_per_s3 > jmax)
     throw InvalidInput(f + ".max_jerk_m_per_s3", format_number(sp.max_jerk_m_per_s3),

@@ -107,6 +107,14 @@ void judge_outcome(const Scenario& sc, Summary& s) {
                                        num(s.swing_max_heading_excursion_rad) +
                                        " rad away from the goal heading (goal.max_swing_rad = " +
                                        num(g.max_swing_rad) + " rad)"});
+  // the Euler update of the internal model below 1 kHz (issue 30: it was the default)
+  if (sc.control.rate_hz > 0.0 && sc.control.rate_hz < 1000.0 &&
+      sc.control.estimator_update == EstimatorUpdate::kEuler && sc.torque_controller.adaptive)
+    s.warnings.push_back(
+        {"euler_estimator", "control.estimator_update: euler at " + num(sc.control.rate_hz) +
+                                " Hz advances the internal model by forward Euler, which is not "
+                                "exact below 1 kHz (the circle at 100 Hz diverges within 400 s); "
+                                "exact_hold, the default, is exact at any rate"});
   // drift: over the last W = min(drift_window_s, t_end / 2) of runs of at least
   // kMinDriftRun_s (the first half is the start-up transient, which is not drift); the
   // accumulator's slope is over the same window (SummaryAccumulator::drift_from_)

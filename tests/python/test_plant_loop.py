@@ -12,7 +12,10 @@ import pytest
 import nhtrack
 from conftest import run_cli
 
-BASE = {"control.rate_hz": 1000, "duration_s": 10.0}
+# the step API's loop below advances the estimates by Euler: the library's loop with
+# control.estimator_update: euler (exact_hold is the default since issue 30; the Controller,
+# tests/python/test_controller.py, runs either)
+BASE = {"control.rate_hz": 1000, "duration_s": 10.0, "control.estimator_update": "euler"}
 # every sensing and actuator model at once, seeded
 SENSED = {
     **BASE,
@@ -42,7 +45,7 @@ def own_loop(sc, plant, record=False):
     ref, vel, tq, robot = (sc.reference(), sc.velocity_controller(), sc.torque_controller(),
                            sc.robot())
     freeze = sc.to_dict()["actuator_limits"]["freeze_adaptation_when_saturated"]
-    assert sc.to_dict()["control"].get("estimator_update", "euler") == "euler"
+    assert sc.to_dict()["control"]["estimator_update"] == "euler"
     rate, dur = sc.to_dict()["control"]["rate_hz"], sc.duration_s
     th = np.concatenate((tq.theta_hat0, np.zeros(4 - tq.num_params)))
     tm = np.array(tq.tau_m_hat0)
@@ -122,7 +125,8 @@ def test_a_different_seed_gives_different_numbers():
 @pytest.mark.skipif(not nhtrack.have_mujoco(), reason="built without MuJoCo")
 def test_python_loop_is_simulate_on_mujoco():
     sets = {"control.rate_hz": 500, "duration_s": 2.0, "sensing.pose": "odometry",
-            "sensing.encoders.counts_per_rev": 2048, "actuator.viscous_friction_n_m_s": 0.01}
+            "sensing.encoders.counts_per_rev": 2048, "actuator.viscous_friction_n_m_s": 0.01,
+            "control.estimator_update": "euler"}
     sc = nhtrack.load("circle", set=sets, plant="mujoco")
     want = nhtrack.simulate(sc)
     plant = nhtrack.Plant(sc)

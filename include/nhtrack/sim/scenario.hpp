@@ -158,7 +158,9 @@ struct PlantSpec {
 struct ControlOptions {
   double rate_hz = 0.0;
   double latency_s = 0.0;
-  EstimatorUpdate estimator_update = EstimatorUpdate::kEuler;
+  // exact_hold by default (issue 30): forward Euler of the internal model diverged at 100 Hz
+  // within 400 s on the circle (test_long_run); euler below 1 kHz is warned (euler_estimator)
+  EstimatorUpdate estimator_update = EstimatorUpdate::kExactHold;
 };
 
 // Symmetric limit on each wheel torque, |tau_r|, |tau_l| <= limit [N m] (+inf = none). When a
@@ -189,6 +191,7 @@ struct ActuatorLimits {
 //                       slope), faster than max_estimate_drift_per_h times the plant's
 //                       effective M or I per hour (a 10-minute run is judged over its last
 //                       5 minutes; a run shorter than 2 minutes is not judged);
+//   euler_estimator     control.estimator_update: euler below 1 kHz (adaptive controller);
 //   left_corridor       the true position was farther than corridor_m [m] from the planned
 //                       path while the reference moved (Summary::corridor_max_path_distance_m);
 //   swing               the heading turned more than max_swing_rad [rad] away from the goal
