@@ -52,12 +52,32 @@ endif()
 #   the parameters, the references' compilation and planning, reading and writing scenarios.
 # The split also balances the two units on two cores with the command's unit after setup
 # (docs/build.md).
-set(NHTRACK_SOURCES_SIM
-  src/core/large_blocks.cpp
+# the controller a robot runs (nhtrack::controller, the CMake component `controller`, pkg-config
+# nhtrack-controller): Eigen alone, no scenario files, no simulator (docs/deploy.md); in two
+# groups like the library's: the per-step code, and the parameter checks (COLD)
+set(NHTRACK_SOURCES_CONTROLLER
   src/model/robot.cpp
   src/control/velocity_controller.cpp
   src/control/adaptive_torque.cpp
   src/control/controller.cpp
+)
+set(NHTRACK_SOURCES_CONTROLLER_SETUP
+  src/core/error.cpp
+  src/control/adaptive_torque_params.cpp
+)
+add_library(nhtrack_controller ${NHTRACK_SOURCES_CONTROLLER} ${NHTRACK_SOURCES_CONTROLLER_SETUP})
+nhtrack_unity_group(nhtrack_controller step ${NHTRACK_SOURCES_CONTROLLER})
+nhtrack_unity_group(nhtrack_controller setup COLD ${NHTRACK_SOURCES_CONTROLLER_SETUP})
+add_library(nhtrack::controller ALIAS nhtrack_controller)
+target_include_directories(nhtrack_controller PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(nhtrack_controller PUBLIC Eigen3::Eigen)
+target_compile_options(nhtrack_controller PRIVATE ${NHTRACK_WARNINGS})
+set_target_properties(nhtrack_controller PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME controller)
+
+set(NHTRACK_SOURCES_SIM
+  src/core/large_blocks.cpp
   src/sim/controller_scenario.cpp
   src/disturbance/disturbance.cpp
   src/sensing/sensors.cpp
@@ -79,10 +99,8 @@ set(NHTRACK_SOURCES_SIM
   src/io/output.cpp
 )
 set(NHTRACK_SOURCES_SETUP
-  src/core/error.cpp
   src/core/data_dir.cpp
   src/sim/outcome.cpp
-  src/control/adaptive_torque_params.cpp
   src/reference/expression_compile.cpp
   src/reference/samples_csv.cpp
   src/reference/obstacle_planner.cpp
@@ -98,6 +116,7 @@ set(NHTRACK_SOURCES_SETUP
   src/io/scenario_emit.cpp
   src/io/builtin_scenarios.cpp
   src/io/scenario_load.cpp
+  src/io/controller_c.cpp
 )
 if(NHTRACK_WITH_MUJOCO)
   list(APPEND NHTRACK_SOURCES_SIM src/sim/mujoco_plant.cpp)
@@ -119,7 +138,7 @@ endif()
 target_include_directories(nhtrack PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(nhtrack PUBLIC Eigen3::Eigen Boost::headers Threads::Threads PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(nhtrack PUBLIC nhtrack_controller Eigen3::Eigen Boost::headers Threads::Threads PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_link_libraries(nhtrack PRIVATE PkgConfig::GINAC PkgConfig::MUPARSER ${NHTRACK_OMPL_LIBRARY})
 # SYSTEM: OMPL's headers are not held to our warnings (ProblemDefinition.h trips -Wconversion)
 target_include_directories(nhtrack SYSTEM PRIVATE ${NHTRACK_OMPL_INCLUDE_DIR})
@@ -227,9 +246,21 @@ if(NHTRACK_BUILD_BENCHMARKS)
 endif()
 
 # install and package config
+# two export sets: the controller alone (find_package(nhtrack COMPONENTS controller), which
+# needs Eigen only) and the full library
+install(TARGETS nhtrack_controller EXPORT nhtrackControllerTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(EXPORT nhtrackControllerTargets NAMESPACE nhtrack:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/nhtrack)
 install(TARGETS nhtrack EXPORT nhtrackTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# relocatable: the prefix relative to the .pc file (cmake --install --prefix anywhere)
+file(RELATIVE_PATH NHTRACK_PC_TO_PREFIX "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
+string(REGEX REPLACE "/$" "" NHTRACK_PC_TO_PREFIX "${NHTRACK_PC_TO_PREFIX}")
+configure_file(cmake/nhtrack-controller.pc.in ${CMAKE_CURRENT_BINARY_DIR}/nhtrack-controller.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/nhtrack-controller.pc
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(DIRECTORY include/nhtrack DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/nhtrack/scenarios)
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/nhtrack/models)

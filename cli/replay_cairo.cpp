@@ -529,7 +529,7 @@ ReplayFrames::ReplayFrames(const ReplayRun& run, int width_px, int height_px) : 
   // the run's peak (summary.json, every integration step) can lie between two trace samples
   const bool hidden_peak = m.run.peak_abs_wheel_torque_n_m > peak * (1 + 1e-3);
   m.make_panel(c, 2,
-               std::string("τ_r solid, τ_l dashed [N m]") + (clip > 0 ? "; clipped ±" + num(clip) : "") +
+               std::string("τ_r solid, τ_l dashed [N m]") + (clip > 0 ? "; axis shows ±" + num(clip) + " only, largest " + num(peak) + " off the axis" : "") +
                    (hidden_peak ? "; run peak " + num(m.run.peak_abs_wheel_torque_n_m) + " between samples" : ""),
                tq, false, {}, clip);
   S es = both(tr.m_hat_kg, &m.run.ideal.m_hat_kg), ei = both(tr.i_hat_kg_m2, &m.run.ideal.i_hat_kg_m2);
@@ -585,7 +585,9 @@ const unsigned char* ReplayFrames::draw(double t, const std::string& caption) {
   // close-up, following the robot
   const Body& rb = m.bodies[0];
   const double px = at(*rb.t, *rb.x, std::min(t, rb.t->back())), py = at(*rb.t, *rb.y, std::min(t, rb.t->back()));
-  const double s = kClose.w / (14 * m.radius);
+  // 14 footprint radii across, at most a third of the overview's width (as replay.html)
+  const double span = std::max(4 * m.radius, std::min(14 * m.radius, kView.w / m.view.s / 3));
+  const double s = kClose.w / span;
   const Map cm{s, kClose.x + kClose.w / 2 - s * px, kClose.y + kClose.h / 2 + s * py};
   cairo_save(c);
   cairo_rectangle(c, kClose.x + 0.5, kClose.y + 0.5, kClose.w - 1, kClose.h - 1);
@@ -610,7 +612,7 @@ const unsigned char* ReplayFrames::draw(double t, const std::string& caption) {
   }
   cairo_restore(c);
   cairo_set_source_rgb(c, 0.33, 0.33, 0.33);
-  text(c, kClose.x + 44, kClose.y + 14, "close-up, " + num(14 * m.radius) + " m across", 10);
+  text(c, kClose.x + 44, kClose.y + 14, "close-up, " + num(span) + " m across", 10);
   // readout: one column per robot
   const char* rows[] = {"x_e [m]", "y_e [m]", "θ_e [rad]", "|e| [m]", "τ_r [N m]", "τ_l [N m]", "M̂ [kg]", "Î [kg m²]"};
   cairo_set_source_rgb(c, 0.13, 0.13, 0.13);

@@ -24,7 +24,7 @@ h1 { font-size: 20px; margin: 0 0 4px 0; }
 #controls button { width: 80px; font-size: 14px; }
 #time { width: 640px; }
 #clock { font-variant-numeric: tabular-nums; min-width: 160px; }
-#main { display: flex; gap: 12px; }
+#main { display: flex; flex-wrap: wrap; gap: 12px; }
 figure { margin: 0; }
 figcaption { font-size: 12px; color: #555; }
 canvas { border: 1px solid #ccc; background: #fff; display: block; }
@@ -34,7 +34,7 @@ canvas { border: 1px solid #ccc; background: #fff; display: block; }
 #readout { margin-top: 4px; border-collapse: collapse; font-size: 12px; font-variant-numeric: tabular-nums; }
 #readout td, #readout th { border: 1px solid #ddd; padding: 1px 4px; text-align: right; }
 #readout th:first-child, #readout td:first-child { text-align: left; }
-#panels { display: flex; gap: 8px; margin-top: 8px; }
+#panels { display: flex; flex-wrap: wrap; gap: 8px; margin-top: 8px; }
 #warnings { font-size: 12px; color: #8a5a00; }
 )CSS";
 
@@ -220,7 +220,9 @@ const clearances = runs.filter(function (r) { return r.clearance !== null && r.c
 $('view-caption').textContent = 'the (x, y) plane, whole run in view; footprints to scale (1 m = ' +
   fmtv(TV.s) + ' px); faint: the whole path, solid: the trail so far' +
   (obstacles.length ? '; brown: obstacles, smallest clearance of the footprint ' + clearances.join(', ') : '');
-const spanClose = 14 * rmax;
+// the close-up: 14 footprint radii across, but at most a third of the overview's width, so
+// that on a small manoeuvre (park_slot: 4.7 m against an overview of a few metres) it zooms in
+const spanClose = Math.max(4 * rmax, Math.min(14 * rmax, view.w / TV.s / 3));
 $('closeup-caption').textContent = 'close-up following the ' + bodies[0].label + ', ' + fmtv(spanClose) +
   ' m across (1 m = ' + fmtv(close.w / spanClose) + ' px)';
 
@@ -326,7 +328,7 @@ const clip = (p99 > 0 && peak > 3 * p99) ? 1.2 * p99 : 0;
 // the run's peak (summary.json, every integration step) can lie between two trace samples
 const runPeak = Math.max.apply(null, runs.map(function (r) { return r.peak; }));
 const notes = [];
-if (clip) notes.push('clipped at ±' + fmtv(clip) + '; peak on the trace ' + fmtv(peak));
+if (clip) notes.push('axis shows ±' + fmtv(clip) + ' N m only; the largest torque, ' + fmtv(peak) + ' N m, is off the axis');
 if (runPeak > peak * (1 + 1e-3)) notes.push('run peak ' + fmtv(runPeak) + ' N m, between trace samples (summary.json)');
 panels.push(panel('panel-torque', 'wheel torques [N m]: τ_r solid, τ_l dashed',
   S('tr').concat(bodies.map(function (b) { return {b: b, key: 'tl', colour: b.colour, dash: [6, 3]}; })),
@@ -414,9 +416,15 @@ if (q !== null) {
     if (t !== v) $('note').textContent += ' ?t=' + q + ' is outside [' + fmtv(t0) + ', ' + fmtv(t1) + '] s; showing t = ' + fmtv(t) + ' s.';
   }
   render();
+} else if (new URLSearchParams(location.search).get('play') !== null) {
+  render(); setPlaying(true);  // ?play: plays from the start
 } else {
-  render(); setPlaying(true);
+  // the end of the run, paused (a screenshot or a first look shows the whole run); play
+  // replays it from the start
+  t = t1; render();
 }
+// the page's width, for the test that it fits a 1280 px window without scrolling sideways
+body.dataset.pageWidthPx = String(document.documentElement.scrollWidth);
 body.dataset.ready = '1';
 })();
 )JS";

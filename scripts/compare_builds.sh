@@ -60,12 +60,24 @@ for q in 1 2 3 4; do
   run "circle_q${q}_sampled" "$data/circle_q$q.yaml" --set control.rate_hz=100 \
     --set control.estimator_update=exact_hold
 done
-run circle_mujoco circle --plant mujoco --set duration_s=20
 # the sampled-data loop's options, each held by nhtrack::Controller (issue 30): the Euler
 # update, sensing with latency, quantisation, saturation with frozen adaptation, the
-# regressor's low-pass, projection, a duration that is not a whole number of periods
-sampled=(--set control.rate_hz=100 --set duration_s=20)
-run circle_euler circle "${sampled[@]}" --set control.estimator_update=euler
+# regressor's low-pass, a duration that is not a whole number of periods, MuJoCo. The key
+# control.estimator_update is given in each (its default changed from euler to exact_hold in
+# issue 30); the Euler run's summary gained the warning euler_estimator then, so only its
+# trace is compared. Against a build before issue 30, the two MuJoCo runs differ by about 1e-12
+# (saturated 94 % of the time): a frozen tau_m_hat is now held exactly, where the old exact
+# hold moved it in its last bits (docs/robustness.md)
+hold=(--set control.estimator_update=exact_hold)
+run circle_mujoco circle --plant mujoco --set duration_s=20 "${hold[@]}"
+sampled=(--set control.rate_hz=100 --set duration_s=20 "${hold[@]}")
+for b in old new; do
+  bin=$old
+  [ $b = new ] && bin=$new
+  "$bin" run circle --set control.rate_hz=100 --set duration_s=20 --set control.estimator_update=euler \
+    --out "$out/$b/circle_euler" --no-figure --no-replay > /dev/null 2>&1
+done
+compare circle_euler trace.csv
 run circle_sensed circle "${sampled[@]}" --set sensing.pose=fused --set sensing.velocity=encoders \
   --set sensing.encoders.counts_per_rev=4096 --set sensing.localization.rate_hz=50 \
   --set sensing.localization.position_sd_m=0.001 --set sensing.seed=3 --set control.latency_s=0.005
@@ -73,8 +85,8 @@ run circle_saturated circle "${sampled[@]}" --set actuator_limits.wheel_torque_n
   --set actuator.torque_resolution_n_m=0.01
 run circle_filtered circle "${sampled[@]}" \
   --set torque_controller.robust.regressor_velocity_time_constant_s=0.05
-run circle_odd_duration circle --set control.rate_hz=100 --set duration_s=10.005
-run park_mujoco park_parallel --plant mujoco --set control.rate_hz=200
+run circle_odd_duration circle --set control.rate_hz=100 --set duration_s=10.005 "${hold[@]}"
+run park_mujoco park_parallel --plant mujoco --set control.rate_hz=200 "${hold[@]}"
 
 # sweep ARGS...: the same sweep with both builds, whole and as two merged shards
 for b in old new; do

@@ -44,6 +44,16 @@ target_compile_definitions(nhtrack_tests PRIVATE ${NHTRACK_TEST_DEFS})
 target_compile_options(nhtrack_tests PRIVATE ${NHTRACK_WARNINGS})
 gtest_discover_tests(nhtrack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# the C API (include/nhtrack/controller.h) from a C program
+enable_language(C)
+add_executable(nhtrack_c_api_test c_api_test.c)
+set_target_properties(nhtrack_c_api_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+  LINKER_LANGUAGE CXX)  # the static library is C++
+target_compile_options(nhtrack_c_api_test PRIVATE -Wall -Wextra -pedantic -Werror)
+target_link_libraries(nhtrack_c_api_test PRIVATE nhtrack::nhtrack m)
+add_test(NAME c_api_drives_a_robot_and_reports_bad_input
+  COMMAND nhtrack_c_api_test ${PROJECT_SOURCE_DIR}/scenarios/circle.yaml)
+
 # counts operator new; must be its own executable
 add_executable(nhtrack_no_alloc_test test_no_alloc.cpp)
 target_link_libraries(nhtrack_no_alloc_test PRIVATE nhtrack::nhtrack GTest::gtest_main)

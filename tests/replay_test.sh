@@ -112,6 +112,17 @@ if [ "$part" = browser ]; then
   "$bin" sweep circle --set duration_s=20 --runs 12 --seed 5 --vary 'robot.mass_kg=rel(50%)' \
     --vary 'velocity_controller.k1_per_s=uniform(0.2,3)' --out sw > /dev/null 2>&1 || fail "sweep"
 
+  # issue 29: at 1280x800 the page does not scroll sideways (its width fits the window), and
+  # park_slot's close-up zooms in (it was 4.7 m across, nearly the overview)
+  "$bin" run park_slot --out slot --no-figure > /dev/null || fail "park_slot run"
+  for page in par/replay.html cmp/compare.html slot/replay.html; do
+    browse "$page.800.dom" "$page.800.log" --window-size=1280,800 --dump-dom "file://$work/$page?t=1"
+    console_clean "$page.800.log" "$page at 1280x800"
+    wpx=$(grep -o 'data-page-width-px="[0-9]*"' "$page.800.dom" | cut -d'"' -f2)
+    [ -n "$wpx" ] && [ "$wpx" -le 1280 ] || fail "$page is ${wpx:-?} px wide at a 1280 px window (it scrolls sideways)"
+  done
+  span=$(grep -o 'close-up following the [^,]*, [0-9.]* m across' slot/replay.html.800.dom | grep -o '[0-9.]* m across' | cut -d' ' -f1)
+  $py -c "import sys; sys.exit(0 if 0 < float('${span:-0}') <= 2.0 else 1)" || fail "park_slot's close-up is ${span:-?} m across (want at most 2 m)"
   for page in par/replay.html cmp/compare.html; do
     for t in 0 20; do
       browse "$page.$t.dom" "$page.$t.log" --dump-dom "file://$work/$page?t=$t"
@@ -158,8 +169,13 @@ if [ "$part" = browser ]; then
   $py "$stats" colour par/replay.html.20.png 7e57c2 0 0 || fail "a truth replay has the believed ghost's colour"
   grep -q '"label":"gk"' cmp/compare.html || fail "compare.html lacks the second run"
   [ "$(grep -o 'class="sw"' cmp/compare.html.0.dom | wc -l)" = 2 ] || fail "compare legend: not two robots"
-  # without ?t the page plays: time has advanced and the button offers pause
-  browse play.dom play.log --dump-dom "file://$work/par/replay.html"
+  # without ?t the page opens at the run's end, paused (issue 29: a headless screenshot showed
+  # t = 0.55 s); with ?play it plays: time has advanced and the button offers pause
+  browse end.dom end.log --dump-dom "file://$work/par/replay.html"
+  console_clean end.log "replay.html at its end"
+  grep -q 'data-t="40"' end.dom && grep -q '<button id="play" type="button">play</button>' end.dom ||
+    fail "replay.html does not open at the run's end, paused: $(grep -o 'data-t="[^"]*"' end.dom)"
+  browse play.dom play.log --dump-dom "file://$work/par/replay.html?play"
   console_clean play.log "replay.html playing"
   t_play=$(grep -o 'data-t="[^"]*"' play.dom | cut -d'"' -f2)
   $py -c "import sys; sys.exit(0 if float('${t_play:-0}') > 0 else 1)" && grep -q '<button id="play" type="button">pause</button>' play.dom ||
