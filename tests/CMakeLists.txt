@@ -54,6 +54,20 @@ target_link_libraries(nhtrack_c_api_test PRIVATE nhtrack::nhtrack m)
 add_test(NAME c_api_drives_a_robot_and_reports_bad_input
   COMMAND nhtrack_c_api_test ${PROJECT_SOURCE_DIR}/scenarios/circle.yaml)
 
+# the controller built without exceptions and RTTI, as for a microcontroller (issue 30)
+add_library(nhtrack_controller_noexcept STATIC EXCLUDE_FROM_ALL
+  ${PROJECT_SOURCE_DIR}/src/core/error.cpp ${PROJECT_SOURCE_DIR}/src/model/robot.cpp
+  ${PROJECT_SOURCE_DIR}/src/control/velocity_controller.cpp
+  ${PROJECT_SOURCE_DIR}/src/control/adaptive_torque.cpp
+  ${PROJECT_SOURCE_DIR}/src/control/adaptive_torque_params.cpp
+  ${PROJECT_SOURCE_DIR}/src/control/controller.cpp)
+target_include_directories(nhtrack_controller_noexcept PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(nhtrack_controller_noexcept PUBLIC Eigen3::Eigen)
+target_compile_options(nhtrack_controller_noexcept PUBLIC -fno-exceptions -fno-rtti PRIVATE ${NHTRACK_WARNINGS})
+add_executable(nhtrack_controller_noexcept_test controller_noexcept_test.cpp)
+target_link_libraries(nhtrack_controller_noexcept_test PRIVATE nhtrack_controller_noexcept)
+add_test(NAME controller_without_exceptions_gives_the_same_messages COMMAND nhtrack_controller_noexcept_test)
+
 # counts operator new; must be its own executable
 add_executable(nhtrack_no_alloc_test test_no_alloc.cpp)
 target_link_libraries(nhtrack_no_alloc_test PRIVATE nhtrack::nhtrack GTest::gtest_main)

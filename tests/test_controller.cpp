@@ -271,3 +271,27 @@ TEST(Controller, StateFileErrorsAreLocated) {
   EXPECT_EQ(test::invalid_input_of([&] { ctl.set_state(s); }),
             "state.theta_hat[3]: 1: must be 0: the controller has 2 parameters");
 }
+
+// The messages that the build without exceptions records (tests/controller_noexcept_test.cpp
+// expects the same strings): the library with exceptions throws them.
+TEST(Controller, ParameterChecksThrowTheMessagesTheNoExceptionBuildRecords) {
+  AdaptiveTorqueParams tp;
+  tp.kp(0, 0) = -1.0;
+  EXPECT_EQ(test::invalid_input_of([&] { AdaptiveTorqueController c(tp); }),
+            "torque_controller.kp: [[-1, 0], [0, 8]]: must be positive definite (smallest eigenvalue -1)");
+  const AdaptiveTorqueParams good;
+  EXPECT_EQ(test::invalid_input_of([&] {
+              Controller c(ControllerParams{PaperVelocityController({4.0, 4.0, 1.0 / 3.0, 0.5, 0.0}),
+                                            AdaptiveTorqueController(good), RobotParams{}, 20.0, true, 0.0,
+                                            EstimatorUpdate::kExactHold, -5.0, 0.0},
+                           ControllerState{});
+            }),
+            "control.rate_hz: -5: must be finite and > 0");
+  EXPECT_EQ(test::invalid_input_of([&] { PaperVelocityController v({4.0, 4.0, 0.8, 0.5, 0.0}); }),
+            "velocity_controller.epsilon: 0.8: epsilon * (1 + gamma) = 1.2000000000000002 must be < 8/9 "
+            "so that alpha stays > 0");
+  // and with exceptions an ErrorCapture sees nothing: the check threw past it
+  ErrorCapture check;
+  EXPECT_NE(test::invalid_input_of([&] { AdaptiveTorqueController c(tp); }), "(accepted)");
+  EXPECT_FALSE(check.failed());
+}

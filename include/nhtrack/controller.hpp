@@ -26,6 +26,10 @@
 // update() allocates nothing, throws nothing and makes no virtual call (tests/test_no_alloc,
 // test_controller). A measurement that is not finite, or whose time does not increase, is
 // Status::kInvalidMeasurement: the command is zero torque and the state is left as it was.
+// Without exceptions (-fno-exceptions -fno-rtti; NHTRACK_THROW in core/error.hpp) the
+// parameter checks record the same message in an ErrorCapture; a controller whose checks
+// failed is !valid() and commands zero torque (kInvalidMeasurement). The state's file form
+// (format/parse_controller_state) is in builds with exceptions only.
 #pragma once
 
 #include <limits>
@@ -125,13 +129,21 @@ class Controller {
   // Sets the estimates and filters (e.g. where the last run ended). The next update is then a
   // first one (k = 0) unless s.started. InvalidInput if an entry is not finite or an entry
   // beyond p or q is not 0.
-  void set_state(const ControllerState& s);
+  // true when accepted (without exceptions: false, the state left as it was, the message in
+  // the ErrorCapture alive).
+  bool set_state(const ControllerState& s);
   // The estimates only, keeping the loop's timing: the start of a new run from old estimates.
-  void set_estimates(const Vec4& theta_hat, const Vec4& tau_m_hat);
+  bool set_estimates(const Vec4& theta_hat, const Vec4& tau_m_hat);
+  // false when a parameter check failed in a build without exceptions (ErrorCapture has the
+  // message; update then commands zero torque); with exceptions the constructor throws
+  bool valid() const { return valid_; }
 
  private:
+  void construct(const ControllerState& initial);
+
   ControllerParams p_;
   ControllerState s_;
+  bool valid_ = true;
   std::shared_ptr<const Reference> reference_;  // the scenario's (null when built from params)
   detail::HoldMap hold_;
   double nominal_period_s_ = 0.01;
@@ -148,10 +160,12 @@ ControllerParams controller_params(const Scenario& sc, VelocityController veloci
 // The scenario's initial estimates (torque_controller.theta_hat0, tau_m_hat0).
 ControllerState initial_controller_state(const Scenario& sc);
 
+#if NHTRACK_HAS_EXCEPTIONS
 // The state's small file form: one `key: value` line per entry (a YAML mapping), with units in
 // the keys; theta_hat and tau_m_hat as lists. parse_controller_state reads it back exactly
 // (shortest round-trip numbers); InvalidInput "FILE:LINE:COL: FIELD: VALUE: rule" otherwise.
 std::string format_controller_state(const ControllerState& s);
 ControllerState parse_controller_state(const std::string& text, const std::string& file = "state");
+#endif
 
 }  // namespace nhtrack

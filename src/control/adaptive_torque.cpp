@@ -1,6 +1,7 @@
 // The adaptive computed-torque controller (18)-(20) (adaptive_torque.hpp); its parameters' checks
 // are in adaptive_torque_params.cpp.
 #include "nhtrack/control/adaptive_torque.hpp"
+#include "nhtrack/core/error.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -24,7 +25,14 @@ Eigen::Matrix<double, 4, 2> internal_model_gain(const AdaptiveTorqueParams& p) {
 }  // namespace
 
 AdaptiveTorqueController::AdaptiveTorqueController(const AdaptiveTorqueParams& p) : p_(p) {
-  p_.validate();
+  {
+    ErrorCapture check;  // without exceptions: stop at a failed check (valid() is false)
+    p_.validate();
+    if (check.failed()) {
+      valid_ = false;
+      return;
+    }
+  }
   const int np = p_.num_params();
   gamma_inv_.setZero();
   gamma_inv_.topLeftCorner(np, np) = p_.gamma.topLeftCorner(np, np).inverse();

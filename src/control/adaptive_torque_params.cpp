@@ -38,19 +38,19 @@ std::string list_text(const V& v, int n) {
 
 template <class M>
 void require_finite(const M& m, const std::string& field) {
-  if (!m.allFinite()) throw InvalidInput(field, matrix_text(m), "all entries must be finite");
+  if (!m.allFinite()) NHTRACK_THROW(InvalidInput(field, matrix_text(m), "all entries must be finite"));
 }
 
 void require_spd(const Eigen::MatrixXd& m, const std::string& field) {
   require_finite(m, field);
   const double scale = m.cwiseAbs().maxCoeff();
   if (!((m - m.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale))
-    throw InvalidInput(field, matrix_text(m), "must be symmetric");
+    NHTRACK_THROW(InvalidInput(field, matrix_text(m), "must be symmetric"));
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(m);
   if (!(es.eigenvalues().minCoeff() > 0.0))
-    throw InvalidInput(field, matrix_text(m),
+    NHTRACK_THROW(InvalidInput(field, matrix_text(m),
                        "must be positive definite (smallest eigenvalue " +
-                           format_number(es.eigenvalues().minCoeff()) + ")");
+                           format_number(es.eigenvalues().minCoeff()) + ")"));
 }
 
 }  // namespace
@@ -66,8 +66,8 @@ namespace {
 void validate_bandwidth(const AdaptiveTorqueParams& p, const std::string& pf) {
   const double bw = p.bandwidth_rad_per_s;
   if (!(std::isfinite(bw) && bw >= 0.0))
-    throw InvalidInput(pf + ".bandwidth_rad_per_s", format_number(bw),
-                       "must be finite and > 0 (or absent: kp is used)");
+    NHTRACK_THROW(InvalidInput(pf + ".bandwidth_rad_per_s", format_number(bw),
+                       "must be finite and > 0 (or absent: kp is used)"));
   const std::pair<const char*, double> nominals[2] = {
       {"nominal_mass_kg", p.nominal_mass_kg},
       {"nominal_yaw_inertia_kg_m2", p.nominal_yaw_inertia_kg_m2}};
@@ -75,18 +75,18 @@ void validate_bandwidth(const AdaptiveTorqueParams& p, const std::string& pf) {
     const std::string field = pf + "." + key;
     if (bw > 0.0) {
       if (std::isnan(v))
-        throw InvalidInput(field, "(missing)",
+        NHTRACK_THROW(InvalidInput(field, "(missing)",
                            "is required when " + pf +
                                ".bandwidth_rad_per_s is set (K_p = bandwidth_rad_per_s * "
-                               "diag(nominal_mass_kg, nominal_yaw_inertia_kg_m2))");
+                               "diag(nominal_mass_kg, nominal_yaw_inertia_kg_m2))"));
       if (!(std::isfinite(v) && v > 0.0))
-        throw InvalidInput(field, format_number(v), "must be finite and > 0");
+        NHTRACK_THROW(InvalidInput(field, format_number(v), "must be finite and > 0"));
     } else if (!std::isnan(v)) {
-      throw InvalidInput(
+      NHTRACK_THROW(InvalidInput(
           field, format_number(v),
           "is used only with " + pf +
               ".bandwidth_rad_per_s (K_p = bandwidth_rad_per_s * diag(nominal_mass_kg, "
-              "nominal_yaw_inertia_kg_m2)); set the bandwidth too or remove this key");
+              "nominal_yaw_inertia_kg_m2)); set the bandwidth too or remove this key"));
     }
   }
 }
@@ -106,44 +106,44 @@ void validate_projection(const AdaptiveTorqueParams& p, const std::string& pf) {
     const std::string field = pf + ".projection." + b.key;
     const std::string text = list_text(b.range, 2);
     if (b.range.hasNaN())
-      throw InvalidInput(field, "(missing)",
-                         "is required when " + pf + ".projection.enabled is true ([min, max])");
+      NHTRACK_THROW(InvalidInput(field, "(missing)",
+                         "is required when " + pf + ".projection.enabled is true ([min, max])"));
     if (!(b.range.allFinite() && b.range(0) < b.range(1)))
-      throw InvalidInput(field, text, "must be [min, max] with finite min < max");
+      NHTRACK_THROW(InvalidInput(field, text, "must be [min, max] with finite min < max"));
     const double x0 = p.theta_hat0(b.index);
     if (!(x0 >= b.range(0) && x0 <= b.range(1)))
-      throw InvalidInput(
+      NHTRACK_THROW(InvalidInput(
           pf + ".theta_hat0", list_text(p.theta_hat0, np),
           std::string(b.symbol) + "(0) = " + format_number(x0) + " is outside " + field + " = " +
-              text + "; the projection keeps the estimate in its box, so it must start there");
+              text + "; the projection keeps the estimate in its box, so it must start there"));
   }
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < np; ++j)
       if (j != i && (p.gamma(i, j) != 0.0 || p.gamma(j, i) != 0.0))
-        throw InvalidInput(pf + ".gamma", matrix_text(p.gamma.topLeftCorner(np, np)),
+        NHTRACK_THROW(InvalidInput(pf + ".gamma", matrix_text(p.gamma.topLeftCorner(np, np)),
                            "must not couple M or I with another parameter when projection is "
-                           "enabled (the projection works per coordinate; see docs/derivation.md)");
+                           "enabled (the projection works per coordinate; see docs/derivation.md)"));
 }
 
 void validate_robust(const AdaptiveTorqueParams& p, const std::string& pf) {
   const WheelFrictionModel& w = p.wheel_friction;
   if (w.enabled) {
     if (p.model_friction)
-      throw InvalidInput(pf + ".wheel_friction.enabled", "true",
+      NHTRACK_THROW(InvalidInput(pf + ".wheel_friction.enabled", "true",
                          "cannot be combined with " + pf +
-                             ".model_friction: true (both use Theta_hat[2], Theta_hat[3])");
+                             ".model_friction: true (both use Theta_hat[2], Theta_hat[3])"));
     if (!(std::isfinite(w.sign_smoothing_rad_per_s) && w.sign_smoothing_rad_per_s > 0.0))
-      throw InvalidInput(pf + ".wheel_friction.sign_smoothing_rad_per_s",
-                         format_number(w.sign_smoothing_rad_per_s), "must be finite and > 0");
+      NHTRACK_THROW(InvalidInput(pf + ".wheel_friction.sign_smoothing_rad_per_s",
+                         format_number(w.sign_smoothing_rad_per_s), "must be finite and > 0"));
   }
   const RobustAdaptation& r = p.robust;
   const bool needs_geometry = w.enabled || r.dead_zone_m_per_s > 0.0 ||
                               r.leakage == Leakage::kEModification;
   if (needs_geometry && !(std::isfinite(p.wheel_radius_m) && p.wheel_radius_m > 0.0 &&
                           std::isfinite(p.half_track_m) && p.half_track_m > 0.0))
-    throw InvalidInput(pf, "(no geometry)",
+    NHTRACK_THROW(InvalidInput(pf, "(no geometry)",
                        "wheel_friction, robust.dead_zone_m_per_s and e_modification need the "
-                       "robot's wheel_radius_m and half_track_m (with_geometry)");
+                       "robot's wheel_radius_m and half_track_m (with_geometry)"));
   const std::string rf = pf + ".robust.";
   const std::pair<const char*, double> nonneg[4] = {
       {"sigma_per_s", r.sigma_per_s},
@@ -152,50 +152,50 @@ void validate_robust(const AdaptiveTorqueParams& p, const std::string& pf) {
       {"regressor_velocity_time_constant_s", r.regressor_velocity_time_constant_s}};
   for (const auto& [key, v] : nonneg)
     if (!(std::isfinite(v) && v >= 0.0))
-      throw InvalidInput(rf + key, format_number(v), "must be finite and >= 0");
+      NHTRACK_THROW(InvalidInput(rf + key, format_number(v), "must be finite and >= 0"));
   if (!(r.excitation_threshold.allFinite() && (r.excitation_threshold.array() >= 0.0).all()))
-    throw InvalidInput(rf + "excitation_threshold", list_text(r.excitation_threshold, 2),
-                       "must be [a_v m/s^2, a_w rad/s^2], finite and >= 0");
+    NHTRACK_THROW(InvalidInput(rf + "excitation_threshold", list_text(r.excitation_threshold, 2),
+                       "must be [a_v m/s^2, a_w rad/s^2], finite and >= 0"));
   const int np = p.num_params();
   if (r.leakage == Leakage::kNone) {
     if (r.sigma_per_s > 0.0 || r.e_modification_per_m > 0.0)
-      throw InvalidInput(rf + (r.sigma_per_s > 0.0 ? "sigma_per_s" : "e_modification_per_m"),
+      NHTRACK_THROW(InvalidInput(rf + (r.sigma_per_s > 0.0 ? "sigma_per_s" : "e_modification_per_m"),
                          format_number(r.sigma_per_s > 0.0 ? r.sigma_per_s : r.e_modification_per_m),
-                         "is used only with " + rf + "leakage: sigma or e_modification");
+                         "is used only with " + rf + "leakage: sigma or e_modification"));
     return;
   }
   const bool sigma = r.leakage == Leakage::kSigma;
   const double rate = sigma ? r.sigma_per_s : r.e_modification_per_m;
   if (!(rate > 0.0))
-    throw InvalidInput(rf + (sigma ? "sigma_per_s" : "e_modification_per_m"),
+    NHTRACK_THROW(InvalidInput(rf + (sigma ? "sigma_per_s" : "e_modification_per_m"),
                        rate == 0.0 ? "(missing)" : format_number(rate),
                        std::string("must be > 0 with ") + rf + "leakage: " +
-                           (sigma ? "sigma" : "e_modification"));
+                           (sigma ? "sigma" : "e_modification")));
   if (sigma ? r.e_modification_per_m > 0.0 : r.sigma_per_s > 0.0)
-    throw InvalidInput(rf + (sigma ? "e_modification_per_m" : "sigma_per_s"),
+    NHTRACK_THROW(InvalidInput(rf + (sigma ? "e_modification_per_m" : "sigma_per_s"),
                        format_number(sigma ? r.e_modification_per_m : r.sigma_per_s),
                        std::string("is not used with ") + rf + "leakage: " +
-                           (sigma ? "sigma" : "e_modification"));
+                           (sigma ? "sigma" : "e_modification")));
   if (r.theta0.head(np).hasNaN())
-    throw InvalidInput(rf + "theta0", "(missing)",
+    NHTRACK_THROW(InvalidInput(rf + "theta0", "(missing)",
                        "is required with a leakage: the nominal estimate it pulls toward (" +
-                           std::to_string(np) + " entries, not 0 unless 0 is nominal)");
+                           std::to_string(np) + " entries, not 0 unless 0 is nominal)"));
   if (!r.theta0.head(np).allFinite())
-    throw InvalidInput(rf + "theta0", list_text(r.theta0, np), "all entries must be finite");
+    NHTRACK_THROW(InvalidInput(rf + "theta0", list_text(r.theta0, np), "all entries must be finite"));
 }
 
 void validate_internal_model(const AdaptiveTorqueParams& p, const std::string& pf) {
   const int q = p.q();
   if (!(q >= 1 && q <= 4))
-    throw InvalidInput(pf + ".e", std::to_string(q) + " x " + std::to_string(q),
-                       "the internal model must have 1 to 4 states (E is q x q)");
+    NHTRACK_THROW(InvalidInput(pf + ".e", std::to_string(q) + " x " + std::to_string(q),
+                       "the internal model must have 1 to 4 states (E is q x q)"));
   const Eigen::MatrixXd pq = p.p.topLeftCorner(q, q), eq = p.e.topLeftCorner(q, q);
   require_spd(pq, pf + ".p");
   require_finite(eq, pf + ".e");
   if (eq.cwiseAbs().maxCoeff() > kMaxDisturbanceFrequency_rad_per_s)
-    throw InvalidInput(pf + ".e", matrix_text(eq),
+    NHTRACK_THROW(InvalidInput(pf + ".e", matrix_text(eq),
                        "entries must be within +/- " + format_number(kMaxDisturbanceFrequency_rad_per_s) +
-                           " 1/s (the integrator resolves the internal model's fastest mode)");
+                           " 1/s (the integrator resolves the internal model's fastest mode)"));
   require_finite(p.f.leftCols(q), pf + ".f");
   require_finite(Eigen::VectorXd(p.tau_m_hat0.head(q)), pf + ".tau_m_hat0");
   // the padding beyond q (set_internal_model) must be inert
@@ -205,16 +205,16 @@ void validate_internal_model(const AdaptiveTorqueParams& p, const std::string& p
   pad_e.topLeftCorner(q, q) = eq;
   if (p.p != pad_p || p.e != pad_e || (p.f.rightCols(4 - q).array() != 0.0).any() ||
       (p.tau_m_hat0.tail(4 - q).array() != 0.0).any())
-    throw InvalidInput(pf + ".e", matrix_text(eq),
+    NHTRACK_THROW(InvalidInput(pf + ".e", matrix_text(eq),
                        "E, F, P and tau_m_hat0 must all have the internal model's size q = " +
-                           std::to_string(q) + " (padding beyond q must be 0, P's identity)");
+                           std::to_string(q) + " (padding beyond q must be 0, P's identity)"));
   const Eigen::MatrixXd sym = pq * eq + eq.transpose() * pq;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(sym);
   const double top = es.eigenvalues().maxCoeff();
   if (top > 1e-12 * (1.0 + sym.cwiseAbs().maxCoeff()))
-    throw InvalidInput(pf + ".e", matrix_text(eq),
+    NHTRACK_THROW(InvalidInput(pf + ".e", matrix_text(eq),
                        "P E + E^T P must be negative semidefinite (largest eigenvalue " +
-                           format_number(top) + ")");
+                           format_number(top) + ")"));
 }
 
 }  // namespace
@@ -236,14 +236,14 @@ void AdaptiveTorqueParams::set_internal_model(const Eigen::MatrixXd& e_q, const 
   };
   const long q = e_q.rows();
   if (!(q >= 1 && q <= 4 && e_q.cols() == q))
-    throw InvalidInput(pf + ".e", dims(e_q), "must be square, q x q with q from 1 to 4 (the internal model's size)");
+    NHTRACK_THROW(InvalidInput(pf + ".e", dims(e_q), "must be square, q x q with q from 1 to 4 (the internal model's size)"));
   if (f_q.rows() != 2 || f_q.cols() != q)
-    throw InvalidInput(pf + ".f", dims(f_q), "must be 2 x q = 2 x " + std::to_string(q) + " (q is the size of " + pf + ".e)");
+    NHTRACK_THROW(InvalidInput(pf + ".f", dims(f_q), "must be 2 x q = 2 x " + std::to_string(q) + " (q is the size of " + pf + ".e)"));
   if (p_q.rows() != q || p_q.cols() != q)
-    throw InvalidInput(pf + ".p", dims(p_q), "must be q x q = " + std::to_string(q) + " x " + std::to_string(q) + " (q is the size of " + pf + ".e)");
+    NHTRACK_THROW(InvalidInput(pf + ".p", dims(p_q), "must be q x q = " + std::to_string(q) + " x " + std::to_string(q) + " (q is the size of " + pf + ".e)"));
   if (tau0_q.size() != q)
-    throw InvalidInput(pf + ".tau_m_hat0", std::to_string(tau0_q.size()) + " entries",
-                       "must have q = " + std::to_string(q) + " entries (q is the size of " + pf + ".e)");
+    NHTRACK_THROW(InvalidInput(pf + ".tau_m_hat0", std::to_string(tau0_q.size()) + " entries",
+                       "must have q = " + std::to_string(q) + " entries (q is the size of " + pf + ".e)"));
   internal_model_size = static_cast<int>(q);
   e.setZero();
   e.topLeftCorner(q, q) = e_q;
@@ -258,18 +258,27 @@ void AdaptiveTorqueParams::set_internal_model(const Eigen::MatrixXd& e_q, const 
 void AdaptiveTorqueParams::validate(const char* prefix) const {
   const std::string pf(prefix);
   const int np = num_params();
+  // without exceptions a failed check returns from its helper: stop at the first (the later
+  // checks may index by an invalid size)
+  ErrorCapture check;
   validate_bandwidth(*this, pf);
+  if (check.failed()) return;
   if (bandwidth_rad_per_s == 0.0) require_spd(kp, pf + ".kp");
+  if (check.failed()) return;
   require_spd(gamma.topLeftCorner(np, np), pf + ".gamma");
+  if (check.failed()) return;
   validate_internal_model(*this, pf);
+  if (check.failed()) return;
   require_finite(theta_hat0, pf + ".theta_hat0");
+  if (check.failed()) return;
   for (int i = np; i < kMaxParams; ++i) {
     if (theta_hat0(i) != 0.0)
-      throw InvalidInput(pf + ".theta_hat0", matrix_text(theta_hat0.transpose()),
+      NHTRACK_THROW(InvalidInput(pf + ".theta_hat0", matrix_text(theta_hat0.transpose()),
                          "has " + std::to_string(kMaxParams) +
-                             " entries but friction is not modelled (p = 2); give 2 entries");
+                             " entries but friction is not modelled (p = 2); give 2 entries"));
   }
   validate_projection(*this, pf);
+  if (check.failed()) return;
   validate_robust(*this, pf);
 }
 

@@ -21,43 +21,55 @@ bool finite(const Vec4& v) { return v.allFinite(); }
 void check_state(const ControllerState& s, int np, int q) {
   for (int i = 0; i < 4; ++i) {
     if (!std::isfinite(s.theta_hat(i)))
-      throw InvalidInput("state.theta_hat[" + std::to_string(i) + "]", format_number(s.theta_hat(i)),
-                         "must be finite");
+      NHTRACK_THROW(InvalidInput("state.theta_hat[" + std::to_string(i) + "]", format_number(s.theta_hat(i)),
+                         "must be finite"));
     if (i >= np && s.theta_hat(i) != 0.0)
-      throw InvalidInput("state.theta_hat[" + std::to_string(i) + "]", format_number(s.theta_hat(i)),
-                         "must be 0: the controller has " + std::to_string(np) + " parameters");
+      NHTRACK_THROW(InvalidInput("state.theta_hat[" + std::to_string(i) + "]", format_number(s.theta_hat(i)),
+                         "must be 0: the controller has " + std::to_string(np) + " parameters"));
     if (!std::isfinite(s.tau_m_hat(i)))
-      throw InvalidInput("state.tau_m_hat[" + std::to_string(i) + "]", format_number(s.tau_m_hat(i)),
-                         "must be finite");
+      NHTRACK_THROW(InvalidInput("state.tau_m_hat[" + std::to_string(i) + "]", format_number(s.tau_m_hat(i)),
+                         "must be finite"));
     if (i >= q && s.tau_m_hat(i) != 0.0)
-      throw InvalidInput("state.tau_m_hat[" + std::to_string(i) + "]", format_number(s.tau_m_hat(i)),
-                         "must be 0: the internal model has q = " + std::to_string(q) + " states");
+      NHTRACK_THROW(InvalidInput("state.tau_m_hat[" + std::to_string(i) + "]", format_number(s.tau_m_hat(i)),
+                         "must be 0: the internal model has q = " + std::to_string(q) + " states"));
   }
   if (!finite(s.theta_hat_dot) || !finite(s.tau_m_hat_dot) || !std::isfinite(s.t_last_s) ||
       !std::isfinite(s.x2_filtered.v) || !std::isfinite(s.x2_filtered.w) ||
       !std::isfinite(s.x2_last.v) || !std::isfinite(s.x2_last.w))
-    throw InvalidInput("state", "(not finite)", "every rate, time and filter state must be finite");
+    NHTRACK_THROW(InvalidInput("state", "(not finite)", "every rate, time and filter state must be finite"));
 }
 
 }  // namespace
 
 Controller::Controller(ControllerParams params, const ControllerState& initial)
     : p_(std::move(params)) {
+  // without exceptions a failed check returns here with valid_ false (update then commands
+  // zero torque); the caller's ErrorCapture has the message
+  valid_ = false;
+  if (!p_.torque.valid()) return;
+  ErrorCapture check;
+  construct(initial);
+  valid_ = !check.failed();
+}
+
+void Controller::construct(const ControllerState& initial) {
   if (!(p_.rate_hz > 0.0) || !std::isfinite(p_.rate_hz))
-    throw InvalidInput("control.rate_hz", format_number(p_.rate_hz), "must be finite and > 0");
+    NHTRACK_THROW(InvalidInput("control.rate_hz", format_number(p_.rate_hz), "must be finite and > 0"));
   if (!(p_.wheel_torque_limit_n_m > 0.0))
-    throw InvalidInput("actuator_limits.wheel_torque_n_m", format_number(p_.wheel_torque_limit_n_m),
-                       "must be > 0");
+    NHTRACK_THROW(InvalidInput("actuator_limits.wheel_torque_n_m", format_number(p_.wheel_torque_limit_n_m),
+                       "must be > 0"));
   if (!(p_.torque_resolution_n_m >= 0.0) || !std::isfinite(p_.torque_resolution_n_m))
-    throw InvalidInput("actuator.torque_resolution_n_m", format_number(p_.torque_resolution_n_m),
-                       "must be finite and >= 0");
+    NHTRACK_THROW(InvalidInput("actuator.torque_resolution_n_m", format_number(p_.torque_resolution_n_m),
+                       "must be finite and >= 0"));
   const double tau = p_.regressor_velocity_time_constant_s;
   if (!(tau >= 0.0) || !std::isfinite(tau))
-    throw InvalidInput("torque_controller.robust.regressor_velocity_time_constant_s",
-                       format_number(tau), "must be finite and >= 0");
+    NHTRACK_THROW(InvalidInput("torque_controller.robust.regressor_velocity_time_constant_s",
+                       format_number(tau), "must be finite and >= 0"));
   nominal_period_s_ = 1.0 / p_.rate_hz;
   nominal_alpha_ = tau > 0.0 ? -std::expm1(-1.0 / (p_.rate_hz * tau)) : 1.0;
+  ErrorCapture check;
   check_state(initial, p_.torque.num_params(), p_.torque.params().q());
+  if (check.failed()) return;
   s_ = initial;
 }
 
@@ -67,22 +79,25 @@ Controller::Controller(ControllerParams params, const ControllerState& initial,
   reference_ = std::move(reference);
 }
 
-void Controller::set_state(const ControllerState& s) {
+bool Controller::set_state(const ControllerState& s) {
+  ErrorCapture check;
   check_state(s, p_.torque.num_params(), p_.torque.params().q());
+  if (check.failed()) return false;  // (without exceptions) the state is left as it was
   s_ = s;
+  return true;
 }
 
-void Controller::set_estimates(const Vec4& theta_hat, const Vec4& tau_m_hat) {
+bool Controller::set_estimates(const Vec4& theta_hat, const Vec4& tau_m_hat) {
   ControllerState s = s_;
   s.theta_hat = theta_hat;
   s.tau_m_hat = tau_m_hat;
-  set_state(s);
+  return set_state(s);
 }
 
 Status Controller::update(const ControllerMeasurement& m, const ReferenceSample& r,
                           ControllerOutput& out) {
   const double t = m.t_s;
-  const bool bad = !std::isfinite(t) || !std::isfinite(m.pose.x) || !std::isfinite(m.pose.y) ||
+  const bool bad = !valid_ || !std::isfinite(t) || !std::isfinite(m.pose.x) || !std::isfinite(m.pose.y) ||
                    !std::isfinite(m.pose.theta) || !std::isfinite(m.velocity.v) ||
                    !std::isfinite(m.velocity.w) || (s_.started && !(t > s_.t_last_s));
   if (bad) {
@@ -146,7 +161,8 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
   return Status::kOk;
 }
 
-// --- the state's file form -----------------------------------------------------------------
+// --- the state's file form (the library with exceptions: it reads text) --------------------
+#if NHTRACK_HAS_EXCEPTIONS
 
 namespace {
 
@@ -223,7 +239,7 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
     const std::size_t colon = body.find(':');
     const int col0 = static_cast<int>(line.find_first_not_of(" \t")) + 1;
     if (colon == std::string::npos)
-      throw InvalidInput("state", body, "must be `key: value`", {file, line_no, col0});
+      NHTRACK_THROW(InvalidInput("state", body, "must be `key: value`", {file, line_no, col0}));
     const std::string key = trim_blanks(body.substr(0, colon));
     const std::string val = trim_blanks(body.substr(colon + 1));
     const int vcol = static_cast<int>(line.find(val, line.find(':'))) + 1;
@@ -231,18 +247,18 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
     int k = -1;
     for (int i = 0; i < kKeys; ++i)
       if (key == keys[i]) k = i;
-    if (k < 0) throw InvalidInput("state." + key, key, "unknown key", {file, line_no, col0});
-    if (seen[k]) throw InvalidInput("state." + key, key, "duplicate key", {file, line_no, col0});
+    if (k < 0) NHTRACK_THROW(InvalidInput("state." + key, key, "unknown key", {file, line_no, col0}));
+    if (seen[k]) NHTRACK_THROW(InvalidInput("state." + key, key, "duplicate key", {file, line_no, col0}));
     seen[k] = true;
     const std::string field = "state." + key;
     if (k == 4) {
-      if (val != "true" && val != "false") throw InvalidInput(field, val, "must be true or false", at);
+      if (val != "true" && val != "false") NHTRACK_THROW(InvalidInput(field, val, "must be true or false", at));
       s.started = val == "true";
       continue;
     }
     if (k == 0 || k == 1 || k == 8 || k == 9) {
       if (val.size() < 2 || val.front() != '[' || val.back() != ']')
-        throw InvalidInput(field, val, "must be a list of 4 numbers", at);
+        NHTRACK_THROW(InvalidInput(field, val, "must be a list of 4 numbers", at));
       Vec4 v = Vec4::Zero();
       std::string inner = val.substr(1, val.size() - 2);
       int n = 0;
@@ -252,17 +268,17 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
         const std::string item = trim_blanks(inner.substr(p0, c == std::string::npos ? std::string::npos : c - p0));
         double x = 0.0;
         if (n >= 4 || !parse_double(item, x) || !std::isfinite(x))
-          throw InvalidInput(field, val, "must be a list of 4 finite numbers", at);
+          NHTRACK_THROW(InvalidInput(field, val, "must be a list of 4 finite numbers", at));
         v(n++) = x;
         if (c == std::string::npos) break;
         p0 = c + 1;
       }
-      if (n != 4) throw InvalidInput(field, val, "must be a list of 4 finite numbers", at);
+      if (n != 4) NHTRACK_THROW(InvalidInput(field, val, "must be a list of 4 finite numbers", at));
       (k == 0 ? s.theta_hat : k == 1 ? s.tau_m_hat : k == 8 ? s.theta_hat_dot : s.tau_m_hat_dot) = v;
       continue;
     }
     double x = 0.0;
-    if (!parse_double(val, x) || !std::isfinite(x)) throw InvalidInput(field, val, "must be a finite number", at);
+    if (!parse_double(val, x) || !std::isfinite(x)) NHTRACK_THROW(InvalidInput(field, val, "must be a finite number", at));
     switch (k) {
       case 2: s.x2_filtered.v = x; break;
       case 3: s.x2_filtered.w = x; break;
@@ -274,8 +290,10 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
     }
   }
   for (int i = 0; i < kKeys; ++i)
-    if (!seen[i]) throw InvalidInput(std::string("state.") + keys[i], "(missing)", "is required", {file, 0, 0});
+    if (!seen[i]) NHTRACK_THROW(InvalidInput(std::string("state.") + keys[i], "(missing)", "is required", {file, 0, 0}));
   return s;
 }
+
+#endif  // NHTRACK_HAS_EXCEPTIONS
 
 }  // namespace nhtrack

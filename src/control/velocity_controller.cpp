@@ -98,7 +98,7 @@ void kanayama_law(const KanayamaControllerParams& p, const ErrorT<T>& e, T vr, T
 }
 
 void check(bool ok, const char* prefix, const char* name, double v, const char* rule) {
-  if (!ok) throw InvalidInput(std::string(prefix) + "." + name, format_number(v), rule);
+  if (!ok) NHTRACK_THROW(InvalidInput(std::string(prefix) + "." + name, format_number(v), rule));
 }
 
 }  // namespace
@@ -131,9 +131,9 @@ void PaperControllerParams::validate(const char* prefix) const {
   check(std::isfinite(epsilon) && epsilon > 0.0, prefix, "epsilon", epsilon,
         "must be finite and > 0");
   if (!(epsilon * (1.0 + gamma) < 8.0 / 9.0)) {
-    throw InvalidInput(std::string(prefix) + ".epsilon", format_number(epsilon),
+    NHTRACK_THROW(InvalidInput(std::string(prefix) + ".epsilon", format_number(epsilon),
                        "epsilon * (1 + gamma) = " + format_number(epsilon * (1.0 + gamma)) +
-                           " must be < 8/9 so that alpha stays > 0");
+                           " must be < 8/9 so that alpha stays > 0"));
   }
   check(std::isfinite(t0_s), prefix, "t0_s", t0_s, "must be finite");
   check(max_feedback_speed_m_per_s > 0.0, prefix, "max_feedback_speed_m_per_s",
@@ -353,9 +353,9 @@ HandoverVelocityController::HandoverVelocityController(PrimaryVelocityController
       start_s_(rest_time_s + p.delay_s), blend_s_(p.blend_s) {
   p.validate();
   if (!std::isfinite(rest_time_s))
-    throw InvalidInput("velocity_controller.final_approach", "polar",
+    NHTRACK_THROW(InvalidInput("velocity_controller.final_approach", "polar",
                        "the reference never comes to rest, so there is no final approach to "
-                       "hand over to");
+                       "hand over to"));
 }
 
 void HandoverVelocityController::compute(double t, const Pose& q, const Velocity& x2,

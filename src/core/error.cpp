@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 
 namespace nhtrack {
 namespace {
@@ -85,6 +86,33 @@ InvalidInput::InvalidInput(std::string field, std::string value, std::string rul
       value_(std::move(value)),
       rule_(std::move(rule)),
       where_(std::move(where)) {}
+
+namespace {
+thread_local ErrorCapture* g_capture = nullptr;  // the innermost capture of this thread
+}  // namespace
+
+void detail_record(ErrorCapture* c, const InvalidInput& e) {
+  if (c->failed_) return;
+  c->failed_ = true;
+  c->message_ = e.what();
+  c->field_ = e.field();
+}
+
+ErrorCapture::ErrorCapture() : outer_(g_capture) { g_capture = this; }
+
+ErrorCapture::~ErrorCapture() {
+  g_capture = outer_;
+  if (failed_ && outer_ && !outer_->failed_) {
+    outer_->failed_ = true;
+    outer_->message_ = message_;
+    outer_->field_ = field_;
+  }
+}
+
+void detail::record_failure(const InvalidInput& e) {
+  if (!g_capture) std::abort();  // as an exception nobody catches
+  detail_record(g_capture, e);
+}
 
 std::string format_number(double x) {
   if (std::isnan(x)) return "nan";

@@ -18,13 +18,13 @@ double wrap_angle(double a) {
 namespace {
 void require_positive(const char* prefix, const char* name, double v) {
   if (!std::isfinite(v) || v <= 0.0)
-    throw InvalidInput(std::string(prefix) + "." + name, format_number(v),
-                       "must be finite and > 0");
+    NHTRACK_THROW(InvalidInput(std::string(prefix) + "." + name, format_number(v),
+                       "must be finite and > 0"));
 }
 void require_nonnegative(const char* prefix, const char* name, double v) {
   if (!std::isfinite(v) || v < 0.0)
-    throw InvalidInput(std::string(prefix) + "." + name, format_number(v),
-                       "must be finite and >= 0");
+    NHTRACK_THROW(InvalidInput(std::string(prefix) + "." + name, format_number(v),
+                       "must be finite and >= 0"));
 }
 }  // namespace
 

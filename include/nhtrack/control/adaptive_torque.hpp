@@ -205,9 +205,13 @@ class AdaptiveTorqueController {
   void clamp_to_box(Vec4& theta_hat) const;
 
   const Mat2& kp() const { return kp_; }  // K_p in use
+  // false when a parameter check failed in a build without exceptions (ErrorCapture has the
+  // message); with exceptions the constructor throws instead
+  bool valid() const { return valid_; }
 
  private:
   AdaptiveTorqueParams p_;
+  bool valid_ = true;
   Mat2 kp_;  // effective_kp()
   int np_ = 2;
   bool robust_ = false;  // a dead zone, a gate or a leakage is on

@@ -36,6 +36,50 @@ class InvalidInput : public std::runtime_error {
   SourceLocation where_;
 };
 
+// Builds without exceptions (-fno-exceptions: the controller for a microcontroller, the
+// library nhtrack::controller). A check that would throw InvalidInput records it instead in
+// the innermost ErrorCapture alive on this thread (the first failure only) and returns from
+// the function it is in; a failure with no capture alive calls std::abort, as an uncaught
+// exception would end the program. With exceptions, NHTRACK_THROW throws and an ErrorCapture
+// never sees a failure.
+//
+//   nhtrack::ErrorCapture check;                 // no-exception builds
+//   nhtrack::Controller ctl(params, state);
+//   if (check.failed()) report(check.message()); // "FIELD: VALUE: rule", the same message
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
+#define NHTRACK_HAS_EXCEPTIONS 1
+#define NHTRACK_THROW(...) throw __VA_ARGS__
+#else
+#define NHTRACK_HAS_EXCEPTIONS 0
+#define NHTRACK_THROW(...)                                    \
+  do {                                                        \
+    ::nhtrack::detail::record_failure(__VA_ARGS__);           \
+    return;                                                   \
+  } while (0)
+#endif
+
+class ErrorCapture {
+ public:
+  ErrorCapture();
+  ~ErrorCapture();  // hands a failure on to the enclosing capture, if there is one
+  ErrorCapture(const ErrorCapture&) = delete;
+  ErrorCapture& operator=(const ErrorCapture&) = delete;
+  bool failed() const { return failed_; }
+  const std::string& message() const { return message_; }  // what() of the first failure
+  const std::string& field() const { return field_; }
+
+ private:
+  friend void detail_record(ErrorCapture*, const InvalidInput&);
+  ErrorCapture* outer_;
+  bool failed_ = false;
+  std::string message_, field_;
+};
+
+namespace detail {
+// the innermost capture records e (if it has no failure yet); std::abort without one
+void record_failure(const InvalidInput& e);
+}  // namespace detail
+
 // Formats a double the way messages and YAML output show it (shortest round-trip form).
 std::string format_number(double x);
 
