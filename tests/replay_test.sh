@@ -189,7 +189,7 @@ if [ "$part" = browser ]; then
   "$bin" run line --set 'reference={type: line, x0_m: 0, y0_m: 0, heading_rad: 0, speed_m_per_s: 0.5}' \
     --set 'initial_state={x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0.5, w_rad_per_s: 0}' \
     --set disturbance.enabled=false --set duration_s=6 \
-    --set 'obstacles=[{center: [1.5, 1], size: [1, 0.5], yaw_rad: 0.3}]' --out obx --no-figure > /dev/null || fail "obstacle run"
+    --set 'obstacles=[{center: [2.8, 0.6], size: [1, 0.4], yaw_rad: 0.1}]' --out obx --no-figure > /dev/null || fail "obstacle run"
   browse obx.dom obx.log --dump-dom "file://$work/obx/replay.html?t=3"
   console_clean obx.log "replay.html with an obstacle"
   grep -q 'data-obstacles="1"' obx.dom || fail "the obstacle replay does not count its obstacle"
@@ -278,12 +278,13 @@ if [ "$part" = video ]; then
   ffmpeg -v error -sseof -0.2 -i bel.mp4 -frames:v 1 -f rawvideo -pix_fmt rgb24 bel.rgb
   $py "$stats" colour bel.rgb:1280x720 7e57c2 30 1000000 810,64,1270,364 || fail "animate draws no believed ghost"
   $py "$stats" colour last.rgb:1280x720 7e57c2 0 0 || fail "a truth run's video has the believed ghost's colour"
-  # obstacles: a box beside a line, drawn brown (#8d6e63) in the overview (x 10-800, y 64-504)
+  # obstacles: a box beside the end of a line (so that the close-up, a third of the overview
+  # at most, holds it at the last frame), drawn brown (#8d6e63) in the overview (x 10-800, y 64-504)
   # and in the close-up; none in a run without obstacles
   "$bin" run line --set 'reference={type: line, x0_m: 0, y0_m: 0, heading_rad: 0, speed_m_per_s: 0.5}' \
     --set 'initial_state={x_m: 0, y_m: 0, theta_rad: 0, v_m_per_s: 0.5, w_rad_per_s: 0}' \
     --set disturbance.enabled=false --set duration_s=6 \
-    --set 'obstacles=[{center: [1.5, 1], size: [1, 0.5], yaw_rad: 0.3}]' --out obx --no-figure --no-replay > /dev/null || fail "obstacle run"
+    --set 'obstacles=[{center: [2.8, 0.6], size: [1, 0.4], yaw_rad: 0.1}]' --out obx --no-figure --no-replay > /dev/null || fail "obstacle run"
   "$bin" animate obx --out obx.mp4 --fps 10 --speed 2 > /dev/null 2>&1 || fail "animate an obstacle run"
   ffmpeg -v error -sseof -0.2 -i obx.mp4 -frames:v 1 -f rawvideo -pix_fmt rgb24 obx.rgb
   $py "$stats" colour obx.rgb:1280x720 8d6e63 2000 1000000 10,64,800,504 || fail "animate draws no obstacle in the overview"

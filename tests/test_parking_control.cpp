@@ -559,10 +559,14 @@ TEST(ParkingYaml, ShowOutputOfEveryNewKeyLoadsToTheSameScenario) {
     EXPECT_EQ(simulate(sc, {false}).summary.final_state,
               simulate(back, {false}).summary.final_state);
   }
-  // the paper's scenarios print no new key
+  // the paper's scenarios print no hand-over or bandwidth key; since issue 30 show prints the
+  // effective projection, wheel friction and robust keys at their defaults (off)
   const std::string p = scenario_to_yaml(test::builtin("parallel"));
-  for (const char* key : {"final_approach", "polar", "bandwidth", "nominal", "projection"})
+  for (const char* key : {"final_approach", "polar", "bandwidth", "nominal"})
     EXPECT_EQ(p.find(key), std::string::npos) << key;
+  EXPECT_NE(p.find("  projection:\n    enabled: false\n"), std::string::npos) << p;
+  EXPECT_NE(p.find("  wheel_friction:\n    enabled: false\n"), std::string::npos) << p;
+  EXPECT_NE(p.find("  robust:\n    leakage: none\n"), std::string::npos) << p;
 }
 
 // --- projection in a simulation ---------------------------------------------------------------

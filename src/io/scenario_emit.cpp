@@ -98,7 +98,7 @@ std::string scenario_to_yaml(const Scenario& sc) {
   em << YAML::Key << "control" << YAML::Value << YAML::BeginMap << YAML::Key << "rate_hz"
      << YAML::Value
      << (sc.control.rate_hz > 0.0 ? format_number(sc.control.rate_hz) : std::string("continuous"));
-  if (sc.control.latency_s > 0.0) emit_num(em, "latency_s", sc.control.latency_s);
+  emit_num(em, "latency_s", sc.control.latency_s);
   em << YAML::Key << "estimator_update" << YAML::Value << to_string(sc.control.estimator_update);
   em << YAML::EndMap;
   em << YAML::Key << "actuator_limits" << YAML::Value << YAML::BeginMap;

@@ -369,21 +369,19 @@ void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc) {
   emit_matrix(em, "f", Eigen::MatrixXd(tc.f.leftCols(q)));
   emit_vector(em, "theta_hat0", tc.theta_hat0, np);
   emit_vector(em, "tau_m_hat0", tc.tau_m_hat0, q);
-  if (tc.projection) {
-    em << YAML::Key << "projection" << YAML::Value << YAML::BeginMap;
-    em << YAML::Key << "enabled" << YAML::Value << true;
-    emit_vector(em, "mass_kg", tc.projection_mass_kg, 2);
+  // every effective key, defaults included (issue 30); a box not given (NaN) is left out
+  em << YAML::Key << "projection" << YAML::Value << YAML::BeginMap;
+  em << YAML::Key << "enabled" << YAML::Value << tc.projection;
+  if (tc.projection_mass_kg.allFinite()) emit_vector(em, "mass_kg", tc.projection_mass_kg, 2);
+  if (tc.projection_yaw_inertia_kg_m2.allFinite())
     emit_vector(em, "yaw_inertia_kg_m2", tc.projection_yaw_inertia_kg_m2, 2);
-    em << YAML::EndMap;
-  }
-  if (tc.wheel_friction.enabled) {
-    em << YAML::Key << "wheel_friction" << YAML::Value << YAML::BeginMap;
-    em << YAML::Key << "enabled" << YAML::Value << true;
-    emit_num(em, "sign_smoothing_rad_per_s", tc.wheel_friction.sign_smoothing_rad_per_s);
-    em << YAML::EndMap;
-  }
+  em << YAML::EndMap;
+  em << YAML::Key << "wheel_friction" << YAML::Value << YAML::BeginMap;
+  em << YAML::Key << "enabled" << YAML::Value << tc.wheel_friction.enabled;
+  emit_num(em, "sign_smoothing_rad_per_s", tc.wheel_friction.sign_smoothing_rad_per_s);
+  em << YAML::EndMap;
   const RobustAdaptation& a = tc.robust;
-  if (a.any()) {
+  {
     em << YAML::Key << "robust" << YAML::Value << YAML::BeginMap;
     em << YAML::Key << "leakage" << YAML::Value
        << (a.leakage == Leakage::kNone    ? "none"

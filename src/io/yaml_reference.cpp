@@ -350,13 +350,10 @@ void emit_maneuver_keys(YAML::Emitter& em, const ManeuverSpec& m) {
   emit_num(em, "max_lateral_accel_m_per_s2", m.max_lateral_accel_m_per_s2);
   emit_num(em, "max_jerk_m_per_s3", m.max_jerk_m_per_s3);
   emit_num(em, "max_turn_rate_step_rad_per_s", m.max_turn_rate_step_rad_per_s);
-  // the obstacle-planning keys only when set (the output of a scenario without them is unchanged)
-  const ManeuverSpec d;
-  if (m.min_clearance_m != d.min_clearance_m) emit_num(em, "min_clearance_m", m.min_clearance_m);
-  if (m.obstacle_planner != d.obstacle_planner)
-    em << YAML::Key << "obstacle_planner" << YAML::Value << to_string(m.obstacle_planner);
-  if (m.plan_time_budget_s != d.plan_time_budget_s)
-    emit_num(em, "plan_time_budget_s", m.plan_time_budget_s);
+  // the obstacle-planning keys too, defaults included (show prints every effective key)
+  emit_num(em, "min_clearance_m", m.min_clearance_m);
+  em << YAML::Key << "obstacle_planner" << YAML::Value << to_string(m.obstacle_planner);
+  emit_num(em, "plan_time_budget_s", m.plan_time_budget_s);
 }
 
 std::vector<std::string> reference_keys(ReferenceKind k) {
