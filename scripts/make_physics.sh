@@ -15,7 +15,8 @@ garage_slow='{type: piecewise, pieces: [
   {type: turn, duration_s: 15, x0_m: 0, y0_m: 4, theta0_rad: pi, rate_rad_per_s: pi/30},
   {type: line, duration_s: 12, x0_m: 0, y0_m: 4, heading_rad: 3*pi/2, speed_m_per_s: 1/3},
   {type: hold, x_m: 0, y_m: 0, theta_rad: 3*pi/2}]}'
-run() { local dir=$1; shift; "$bin" run "$@" --out "$out/$dir" > /dev/null 2>&1 || true; }
+# control.estimator_update pinned to euler: the default when these tables were measured; exact_hold is the default since issue 30, and these tables are not regenerated with it yet
+run() { local dir=$1; shift; "$bin" run "$@" --set control.estimator_update=euler --out "$out/$dir" > /dev/null 2>&1 || true; }
 
 for s in line garage parallel circle regulation; do
   run "$s-paper" "$s" --plant mujoco --set control.rate_hz=1000 --no-figure

@@ -29,7 +29,8 @@ size_kb() { echo $(( ($(stat -c %s "$1") + 512) / 1024 )); }
 cd "$work"
 echo "runs"
 "$bin" run parallel --out parallel > parallel.out
-"$bin" run circle --plant mujoco --set disturbance.amplitude=0.1 --set disturbance.offset=1 \
+# control.estimator_update pinned to euler: the default when these tables were measured; exact_hold is the default since issue 30, and these tables are not regenerated with it yet
+"$bin" run circle --plant mujoco --set control.estimator_update=euler --set disturbance.amplitude=0.1 --set disturbance.offset=1 \
   --set disturbance.transient_gain=1 --out mujoco > mujoco.out 2> /dev/null
 "$bin" run garage --out paper --no-figure > /dev/null
 "$bin" run garage --set velocity_controller.type=kanayama --out kanayama --no-figure > /dev/null

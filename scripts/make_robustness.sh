@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the discretisation table of docs/robustness.md: `circle` and `figure_eight`, 1 h
 # at each control rate with the paper's gains and perfect sensing, with the estimator advanced
-# by forward Euler (control.estimator_update: euler, the default) and exactly over the hold
+# by forward Euler (control.estimator_update: euler, the default before issue 30) and exactly over the hold
 # (exact_hold). Output grid 1 s, so that each run is cheap. Prints Markdown rows; then the
 # tables of the robust options (scripts/make_field.py: the field profile side by side with the
 # faithful controller, noise seeds, field_park, latency margin, far starts, lowest rates).

@@ -26,7 +26,8 @@ echo "|---|---|---|"
 for c in "${cases[@]}"; do
   label=${c%%|*}
   sets=${c#*|}
-  args=(--set control.rate_hz=1000)
+  # control.estimator_update pinned to euler: the default when these tables were measured; exact_hold is the default since issue 30, and these tables are not regenerated with it yet
+  args=(--set control.rate_hz=1000 --set control.estimator_update=euler)
   for s in $sets; do args+=(--set "$s"); done
   row="| $label |"
   for sc in circle park_parallel; do

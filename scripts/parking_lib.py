@@ -24,9 +24,12 @@ TUG_NOMINAL = (25.4, 1.3042)  # kg, kg m^2: the tug's total mass and yaw inertia
 PLANTS = {
     # name: (--plant, extra --set, nominal (M, I) a user would know, targets (m, rad), limit N m)
     "ideal": ("ideal", [], (10.0, 5.0), (0.01, 0.01), 3.0),
-    "shipped MuJoCo": ("mujoco", ["control.rate_hz=1000"], (10.0, 5.0), (0.03, 0.03), 3.0),
+    # control.estimator_update pinned to euler: the default when these tables were measured; exact_hold is the default since issue 30, and these tables are not regenerated with it yet
+    "shipped MuJoCo": ("mujoco", ["control.rate_hz=1000", "control.estimator_update=euler"],
+                       (10.0, 5.0), (0.03, 0.03), 3.0),
     "tug": ("mujoco:" + os.path.join(ROOT, "models", "tug.xml"),
-            ["control.rate_hz=1000"] + TUG_SETS, TUG_NOMINAL, (0.05, 0.05), 6.0),
+            ["control.rate_hz=1000", "control.estimator_update=euler"] + TUG_SETS, TUG_NOMINAL,
+            (0.05, 0.05), 6.0),
 }
 # nominal mass and inertia factors a user might get wrong by up to +-30 % (tug only)
 TUG_CORNERS = [(1.0, 1.0), (0.7, 0.7), (0.7, 1.3), (1.3, 0.7), (1.3, 1.3)]
