@@ -212,6 +212,11 @@ TEST(Controller, AnInvalidScenarioIsInvalidInputNamingTheField) {
   EXPECT_EQ(test::invalid_input_of([&] { Controller c(sc); }),
             "control.rate_hz: 0: a Controller runs a sampled-data loop: set control.rate_hz (10 to "
             "10000 Hz)");
+  // the wheel map's geometry, for parameters built in code
+  ControllerParams p = controller_params(sampled_circle(), PaperVelocityController({4.0, 4.0, 1.0 / 3.0, 0.5, 0.0}));
+  p.geometry.half_track_m = 0.0;
+  EXPECT_EQ(test::invalid_input_of([&] { Controller c(p, ControllerState{}); }),
+            "robot.half_track_m: 0: must be finite and > 0");
   sc = sampled_circle();
   sc.torque_controller.kp(0, 0) = -1.0;
   EXPECT_NE(test::invalid_input_of([&] { Controller c(sc); }).find("torque_controller.kp"),
@@ -264,12 +269,23 @@ TEST(Controller, StateFileErrorsAreLocated) {
   EXPECT_EQ(err(good + "started: true\n"), "s.state:14:1: state.started: started: duplicate key");
   EXPECT_EQ(err("started: yes\n"), "s.state:1:10: state.started: yes: must be true or false");
   EXPECT_EQ(err("# nothing\n"), "s.state: state.theta_hat: (missing): is required");
-  // entries beyond p must be 0
+  // entries beyond p must be 0, and so must their rates
   ControllerState s;
   s.theta_hat(3) = 1.0;
   Controller ctl(sampled_circle());
   EXPECT_EQ(test::invalid_input_of([&] { ctl.set_state(s); }),
             "state.theta_hat[3]: 1: must be 0: the controller has 2 parameters");
+  s = ControllerState{};
+  s.tau_m_hat_dot(3) = 0.5;
+  EXPECT_EQ(test::invalid_input_of([&] { ctl.set_state(s); }),
+            "state: (rates beyond p or q): the rates beyond the controller's 2 parameters and 3 "
+            "internal-model states must be 0");
+  // the controller's own state passes its own check after updates
+  ControllerOutput out;
+  ASSERT_EQ(ctl.update({0.0, {0.0, -5.0, 0.0}, {0.0, 0.0}}, out), Status::kOk);
+  ASSERT_EQ(ctl.update({0.01, {0.0, -5.0, 0.0}, {0.1, 0.0}}, out), Status::kOk);
+  EXPECT_TRUE(ctl.set_state(ctl.state()));
+  EXPECT_TRUE(ctl.set_state(parse_controller_state(format_controller_state(ctl.state()))));
 }
 
 // The messages that the build without exceptions records (tests/controller_noexcept_test.cpp

@@ -14,7 +14,9 @@
 //     The regressor velocity's low-pass (robust.regressor_velocity_time_constant_s = T > 0):
 //       x2_f += a (x2_{k-1} - x2_f),  a = 1 - exp(-h / T),
 //     exact for a first-order filter with its input held over the period; the nominal
-//     period's a is used when h is within 1e-9 of it (the same value to the last bit).
+//     period's a is used when h is within 1e-9 of it (the same value to the last bit). A
+//     shorter last period (duration_s not a whole number of periods) gets its own a: the loop
+//     before issue 30 used the nominal one there, which changes that last sample's command.
 //  2. The velocity law (14) (or the scenario's other velocity controller) at (t_k, q_k) with
 //     x2_f (or x2_k without the filter), giving x2* and dx2*/dt; the torque law (18) and the
 //     rates (19), (20) at x2_k.

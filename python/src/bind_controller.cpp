@@ -112,15 +112,17 @@ void bind_controller(py::module_& m) {
             const ControllerMeasurement cm = measurement_of(meas);
             ControllerOutput out;
             Status st;
+            double t_last = 0.0;
             {
               py::gil_scoped_release release;
               std::lock_guard<std::mutex> lock(p.mu);
               st = p.c.update(cm, out);
+              t_last = p.c.state().t_last_s;
             }
             if (st != Status::kOk)
               throw InvalidInput("measurement", "t_s = " + format_number(cm.t_s),
                                  "must be finite, with t_s after the last update's " +
-                                     format_number(p.c.state().t_last_s) +
+                                     format_number(t_last) +
                                      " s (the command is zero torque; the state is unchanged)");
             return out.wheels;
           },
@@ -131,22 +133,39 @@ void bind_controller(py::module_& m) {
           "quantisation and frozen adaptation. The GIL is released. A non-finite measurement, "
           "or a t_s that does not increase, raises InvalidInput and leaves the state unchanged.")
       .def_property_readonly(
-          "state", [](const PyController& p) { return state_dict(p.c.state()); },
+          "state",
+          [](PyController& p) {
+            ControllerState s;
+            {
+              std::lock_guard<std::mutex> lock(p.mu);  // an update may run in another thread
+              s = p.c.state();
+            }
+            return state_dict(s);
+          },
           "The estimates and filter states as a dict (theta_hat, tau_m_hat, ...): what a robot "
           "carries to its next run (set_state).")
       .def(
           "set_state",
-          [](PyController& p, const py::dict& d) { p.c.set_state(state_of(d, p.c.state())); },
+          [](PyController& p, const py::dict& d) {
+            std::lock_guard<std::mutex> lock(p.mu);
+            p.c.set_state(state_of(d, p.c.state()));
+          },
           "state"_a,
           "Sets the estimates and filter states from a dict of state's keys (those given; the "
           "others stay). InvalidInput for an unknown key or a non-finite entry.")
       .def_property_readonly(
-          "state_text", [](const PyController& p) { return format_controller_state(p.c.state()); },
+          "state_text",
+          [](PyController& p) {
+            std::lock_guard<std::mutex> lock(p.mu);
+            return format_controller_state(p.c.state());
+          },
           "The state's small file form (nhtrack::format_controller_state).")
       .def(
           "set_state_text",
           [](PyController& p, const std::string& text, const std::string& source) {
-            p.c.set_state(parse_controller_state(text, source));
+            const ControllerState s = parse_controller_state(text, source);
+            std::lock_guard<std::mutex> lock(p.mu);
+            p.c.set_state(s);
           },
           "text"_a, "source"_a = "state", "Sets the state from its file form (state_text).")
       .def_property_readonly(

@@ -26,7 +26,7 @@ Eigen::Matrix<double, 4, 2> internal_model_gain(const AdaptiveTorqueParams& p) {
 
 AdaptiveTorqueController::AdaptiveTorqueController(const AdaptiveTorqueParams& p) : p_(p) {
   {
-    ErrorCapture check;  // without exceptions: stop at a failed check (valid() is false)
+    ErrorCapture check{ErrorCapture::Internal{}};  // without exceptions: stop at a failed check (valid() is false)
     p_.validate();
     if (check.failed()) {
       valid_ = false;

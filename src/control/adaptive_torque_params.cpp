@@ -260,7 +260,7 @@ void AdaptiveTorqueParams::validate(const char* prefix) const {
   const int np = num_params();
   // without exceptions a failed check returns from its helper: stop at the first (the later
   // checks may index by an invalid size)
-  ErrorCapture check;
+  ErrorCapture check{ErrorCapture::Internal{}};
   validate_bandwidth(*this, pf);
   if (check.failed()) return;
   if (bandwidth_rad_per_s == 0.0) require_spd(kp, pf + ".kp");

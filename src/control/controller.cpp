@@ -1,6 +1,7 @@
 // nhtrack::Controller: one period of the sampled-data control loop (include/nhtrack/controller.hpp).
 #include "nhtrack/controller.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -33,6 +34,12 @@ void check_state(const ControllerState& s, int np, int q) {
       NHTRACK_THROW(InvalidInput("state.tau_m_hat[" + std::to_string(i) + "]", format_number(s.tau_m_hat(i)),
                          "must be 0: the internal model has q = " + std::to_string(q) + " states"));
   }
+  for (int i = 0; i < 4; ++i)
+    if ((i >= np && s.theta_hat_dot(i) != 0.0) || (i >= q && s.tau_m_hat_dot(i) != 0.0))
+      NHTRACK_THROW(InvalidInput("state", "(rates beyond p or q)",
+                                 "the rates beyond the controller's " + std::to_string(np) +
+                                     " parameters and " + std::to_string(q) +
+                                     " internal-model states must be 0"));
   if (!finite(s.theta_hat_dot) || !finite(s.tau_m_hat_dot) || !std::isfinite(s.t_last_s) ||
       !std::isfinite(s.x2_filtered.v) || !std::isfinite(s.x2_filtered.w) ||
       !std::isfinite(s.x2_last.v) || !std::isfinite(s.x2_last.w))
@@ -47,12 +54,19 @@ Controller::Controller(ControllerParams params, const ControllerState& initial)
   // zero torque); the caller's ErrorCapture has the message
   valid_ = false;
   if (!p_.torque.valid()) return;
-  ErrorCapture check;
+  ErrorCapture check{ErrorCapture::Internal{}};
   construct(initial);
   valid_ = !check.failed();
 }
 
 void Controller::construct(const ControllerState& initial) {
+  // the geometry of the wheel map (22): inf or NaN torques otherwise
+  if (!(p_.geometry.wheel_radius_m > 0.0) || !std::isfinite(p_.geometry.wheel_radius_m))
+    NHTRACK_THROW(InvalidInput("robot.wheel_radius_m", format_number(p_.geometry.wheel_radius_m),
+                               "must be finite and > 0"));
+  if (!(p_.geometry.half_track_m > 0.0) || !std::isfinite(p_.geometry.half_track_m))
+    NHTRACK_THROW(InvalidInput("robot.half_track_m", format_number(p_.geometry.half_track_m),
+                               "must be finite and > 0"));
   if (!(p_.rate_hz > 0.0) || !std::isfinite(p_.rate_hz))
     NHTRACK_THROW(InvalidInput("control.rate_hz", format_number(p_.rate_hz), "must be finite and > 0"));
   if (!(p_.wheel_torque_limit_n_m > 0.0))
@@ -67,7 +81,7 @@ void Controller::construct(const ControllerState& initial) {
                        format_number(tau), "must be finite and >= 0"));
   nominal_period_s_ = 1.0 / p_.rate_hz;
   nominal_alpha_ = tau > 0.0 ? -std::expm1(-1.0 / (p_.rate_hz * tau)) : 1.0;
-  ErrorCapture check;
+  ErrorCapture check{ErrorCapture::Internal{}};
   check_state(initial, p_.torque.num_params(), p_.torque.params().q());
   if (check.failed()) return;
   s_ = initial;
@@ -80,7 +94,7 @@ Controller::Controller(ControllerParams params, const ControllerState& initial,
 }
 
 bool Controller::set_state(const ControllerState& s) {
-  ErrorCapture check;
+  ErrorCapture check{ErrorCapture::Internal{}};
   check_state(s, p_.torque.num_params(), p_.torque.params().q());
   if (check.failed()) return false;  // (without exceptions) the state is left as it was
   s_ = s;
@@ -118,7 +132,7 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
       // (Phi tau + Psi (-E tau) equals tau only to rounding)
     } else if (p_.estimator_update == EstimatorUpdate::kExactHold) {
       if (hold_.h != h) hold_.set(tp.e, tp.q(), h);
-      // forcing b = rate - E tau_m_hat (zero when adaptation is frozen: then tau_m_hat stays)
+      // the held forcing b = P^-1 F^T e = rate - E tau_m_hat
       const Vec4 b = s_.tau_m_hat_dot - tp.e * s_.tau_m_hat;
       s_.tau_m_hat = hold_.phi * s_.tau_m_hat + hold_.psi * b;
     } else {
@@ -203,9 +217,10 @@ bool parse_double(const std::string& s, double& out) {
     out = s == "nan" ? std::nan("") : (s[0] == '-' ? -INFINITY : INFINITY);
     return true;
   }
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size();
+  // from_chars: the C locale whatever the process set (strtod reads "0.5" as 0 under a
+  // decimal-comma locale), and only the forms format_number writes
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
 std::string trim_blanks(const std::string& s) {

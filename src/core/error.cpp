@@ -100,8 +100,11 @@ void detail_record(ErrorCapture* c, const InvalidInput& e) {
 
 ErrorCapture::ErrorCapture() : outer_(g_capture) { g_capture = this; }
 
+ErrorCapture::ErrorCapture(Internal) : outer_(g_capture), internal_(true) { g_capture = this; }
+
 ErrorCapture::~ErrorCapture() {
   g_capture = outer_;
+  if (failed_ && internal_ && !outer_) std::abort();  // nobody to tell: as an uncaught exception
   if (failed_ && outer_ && !outer_->failed_) {
     outer_->failed_ = true;
     outer_->message_ = message_;

@@ -52,8 +52,32 @@ nhtrack_status create(F&& load, nhtrack_controller** out, char* msg, std::size_t
 }
 
 nhtrack_status bad_argument(const nhtrack_controller* c, const char* what) {
-  if (c) const_cast<nhtrack_controller*>(c)->error = what;
+  try {
+    if (c) const_cast<nhtrack_controller*>(c)->error = what;
+  } catch (...) {  // out of memory for the message: the status still says it
+  }
   return NHTRACK_INVALID_INPUT;
+}
+
+// f() with every exception stopped here: InvalidInput -> its status, anything else internal
+template <class F>
+nhtrack_status guarded(nhtrack_controller* c, F&& f) {
+  try {
+    return f();
+  } catch (const nhtrack::InvalidInput& e) {
+    try {
+      c->error = e.what();
+    } catch (...) {
+    }
+    return NHTRACK_INVALID_INPUT;
+  } catch (const std::exception& e) {
+    try {
+      c->error = std::string("internal error: ") + e.what();
+    } catch (...) {
+    }
+  } catch (...) {
+  }
+  return NHTRACK_INTERNAL_ERROR;
 }
 
 }  // namespace
@@ -94,13 +118,16 @@ nhtrack_status nhtrack_controller_update(nhtrack_controller* c, const nhtrack_me
   out->left_n_m = c->out.wheels.left_n_m;
   out->saturated = c->out.saturated ? 1 : 0;
   if (st != nhtrack::Status::kOk) {
-    // the message is built only on the failure path (update itself allocates nothing)
-    c->error = "measurement: t_s = " + nhtrack::format_number(m->t_s) +
-               ": must be finite, with t_s after the last update's " +
-               nhtrack::format_number(c->c.state().t_last_s) +
-               " s (the command is zero torque; the state is unchanged)";
     out->x_e_m = out->y_e_m = out->theta_e_rad = 0.0;
-    return NHTRACK_INVALID_MEASUREMENT;
+    // the message is built only on the failure path (update itself allocates nothing)
+    const nhtrack_status bad = guarded(c, [&] {
+      c->error = "measurement: t_s = " + nhtrack::format_number(m->t_s) +
+                 ": must be finite, with t_s after the last update's " +
+                 nhtrack::format_number(c->c.state().t_last_s) +
+                 " s (the command is zero torque; the state is unchanged)";
+      return NHTRACK_INVALID_MEASUREMENT;
+    });
+    return bad == NHTRACK_INTERNAL_ERROR ? NHTRACK_INVALID_MEASUREMENT : bad;
   }
   out->x_e_m = c->out.believed_error.x_e;
   out->y_e_m = c->out.believed_error.y_e;
@@ -122,7 +149,7 @@ nhtrack_status nhtrack_controller_get_estimates(const nhtrack_controller* c, nht
 nhtrack_status nhtrack_controller_set_estimates(nhtrack_controller* c, const nhtrack_estimates* e) {
   if (!c) return NHTRACK_INVALID_INPUT;
   if (!e) return bad_argument(c, "estimates: (null): must point to a struct");
-  try {
+  return guarded(c, [&] {
     nhtrack::ControllerState s;  // a new run: its next update is a first one
     for (int i = 0; i < 4; ++i) {
       s.theta_hat(i) = e->theta_hat[i];
@@ -131,10 +158,7 @@ nhtrack_status nhtrack_controller_set_estimates(nhtrack_controller* c, const nht
     c->c.set_state(s);
     c->error.clear();
     return NHTRACK_OK;
-  } catch (const nhtrack::InvalidInput& ex) {
-    c->error = ex.what();
-    return NHTRACK_INVALID_INPUT;
-  }
+  });
 }
 
 size_t nhtrack_controller_state_text(const nhtrack_controller* c, char* buf, size_t size) {
@@ -152,17 +176,11 @@ size_t nhtrack_controller_state_text(const nhtrack_controller* c, char* buf, siz
 nhtrack_status nhtrack_controller_set_state_text(nhtrack_controller* c, const char* text) {
   if (!c) return NHTRACK_INVALID_INPUT;
   if (!text) return bad_argument(c, "text: (null): must be a state's text");
-  try {
+  return guarded(c, [&] {
     c->c.set_state(nhtrack::parse_controller_state(text, "state"));
     c->error.clear();
     return NHTRACK_OK;
-  } catch (const nhtrack::InvalidInput& ex) {
-    c->error = ex.what();
-    return NHTRACK_INVALID_INPUT;
-  } catch (const std::exception& ex) {
-    c->error = std::string("internal error: ") + ex.what();
-    return NHTRACK_INTERNAL_ERROR;
-  }
+  });
 }
 
 const char* nhtrack_controller_last_error(const nhtrack_controller* c) {

@@ -60,7 +60,11 @@ class InvalidInput : public std::runtime_error {
 
 class ErrorCapture {
  public:
-  ErrorCapture();
+  ErrorCapture();  // a caller's capture: it keeps the failure (message())
+  // the library's own (around a check it must stop after): it hands a failure on to the
+  // enclosing capture, and with none calls std::abort (the rule above)
+  struct Internal {};
+  explicit ErrorCapture(Internal);
   ~ErrorCapture();  // hands a failure on to the enclosing capture, if there is one
   ErrorCapture(const ErrorCapture&) = delete;
   ErrorCapture& operator=(const ErrorCapture&) = delete;
@@ -71,6 +75,7 @@ class ErrorCapture {
  private:
   friend void detail_record(ErrorCapture*, const InvalidInput&);
   ErrorCapture* outer_;
+  bool internal_ = false;
   bool failed_ = false;
   std::string message_, field_;
 };
