@@ -96,8 +96,9 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
     }
     const Status cs = ctl.update(cm, out);
     o.ref = out.ref;
+    // with truth sensing the controller read the true pose: its trig and error are the truth's
     o.trig = truth ? out.trig : shared_trig(t, q, o.ref);
-    o.error = tracking_error(q, o.ref, o.trig);
+    o.error = truth ? out.believed_error : tracking_error(q, o.ref, o.trig);
     o.x2 = x2;
     o.cmd = out.cmd;
     o.torque = out.torque;
