@@ -62,6 +62,7 @@ set(NHTRACK_SOURCES_CONTROLLER
   src/control/controller.cpp
 )
 set(NHTRACK_SOURCES_CONTROLLER_SETUP
+  src/control/wire.cpp
   src/core/error.cpp
   src/control/adaptive_torque_params.cpp
 )
@@ -239,6 +240,7 @@ endif()
 
 if(NHTRACK_BUILD_TESTS)
   add_subdirectory(tests)
+  add_subdirectory(mcu)
 endif()
 
 if(NHTRACK_BUILD_BENCHMARKS)

@@ -36,8 +36,15 @@ if [ ${#target[@]} -eq 0 ]; then packages+=(chromium python3-pil); fi
 if [ ${#target[@]} -eq 0 ]; then packages+=(slurm-wlm munge); fi
 # fuzz/run_short.sh (ctest fuzz_short): libFuzzer with clang 14 (not needed for the command)
 if [ ${#target[@]} -eq 0 ]; then packages+=(clang-14 libclang-rt-14-dev); fi
-# scripts/make_performance.sh counts instructions with callgrind
+# the speed guard (ctest speed_guard) and scripts/make_performance.sh count instructions with
+# callgrind
+if [ ${#target[@]} -eq 0 ]; then packages+=(valgrind); fi
 case " $* " in *NHTRACK_BUILD_BENCHMARKS=ON*) packages+=(valgrind) ;; esac
+# the controller on a microcontroller (ctest mcu_*, mcu/build.sh): the Arm cross compiler with
+# newlib and its C++ library, and QEMU's mps2 boards for the processor-in-the-loop tests
+if [ ${#target[@]} -eq 0 ]; then
+  packages+=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm)
+fi
 # .ci/run records the commands the tests run (strace) and checks them (scripts/check_tools.sh)
 if [ ${#target[@]} -eq 0 ]; then packages+=(strace); fi
 if [ $list_only = 1 ]; then printf '%s\n' "${packages[@]}"; exit 0; fi

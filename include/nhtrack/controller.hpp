@@ -65,12 +65,12 @@ struct ControllerParams {
   VelocityController velocity;  // the velocity law (built against the scenario's reference)
   AdaptiveTorqueController torque;  // (18)-(20) with every option (with geometry set)
   RobotParams geometry;  // the controller's assumed wheel radius and half track (r, R) for (22)
-  double wheel_torque_limit_n_m = std::numeric_limits<double>::infinity();  // L
+  real wheel_torque_limit_n_m = std::numeric_limits<real>::infinity();  // L
   bool freeze_adaptation_when_saturated = true;
-  double torque_resolution_n_m = 0.0;  // 0 = exact commands
+  real torque_resolution_n_m = 0.0;  // 0 = exact commands
   EstimatorUpdate estimator_update = EstimatorUpdate::kExactHold;
-  double rate_hz = 100.0;  // nominal control rate (its period's filter constant is exact)
-  double regressor_velocity_time_constant_s = 0.0;  // T, 0 = off
+  real rate_hz = 100.0;  // nominal control rate (its period's filter constant is exact)
+  real regressor_velocity_time_constant_s = 0.0;  // T, 0 = off
 };
 
 // The estimates and filter states: what a robot carries from one update to the next (and
@@ -81,7 +81,7 @@ struct ControllerState {
   Velocity x2_filtered;           // the regressor velocity's low-pass state
   // the last sample (for step 1 of the next update)
   bool started = false;
-  double t_last_s = 0.0;
+  double t_last_s = 0.0;  // double in every build (core/types.hpp)
   Velocity x2_last;
   Vec4 theta_hat_dot = Vec4::Zero();  // rates of the last sample, as held (zero when frozen)
   Vec4 tau_m_hat_dot = Vec4::Zero();
@@ -115,10 +115,10 @@ class Controller {
   // update(measurement, out). plant_torque_limit_n_m: the plant's own limit (a MuJoCo model's
   // ctrlrange), combined with actuator_limits.wheel_torque_n_m as their minimum.
   explicit Controller(const Scenario& sc,
-                      double plant_torque_limit_n_m = std::numeric_limits<double>::infinity());
+                      real plant_torque_limit_n_m = std::numeric_limits<real>::infinity());
   // The same with the scenario's reference already built (sc validated), shared or aliased.
   Controller(const Scenario& sc, std::shared_ptr<const Reference> reference,
-             double plant_torque_limit_n_m);
+             real plant_torque_limit_n_m);
 
   // One period with the scenario's reference sampled at m.t_s. kInvalidMeasurement (zero
   // torque) when the controller was built without a reference.
@@ -148,8 +148,8 @@ class Controller {
   bool valid_ = true;
   std::shared_ptr<const Reference> reference_;  // the scenario's (null when built from params)
   detail::HoldMap hold_;
-  double nominal_period_s_ = 0.01;
-  double nominal_alpha_ = 1.0;
+  real nominal_period_s_ = 0.01;
+  real nominal_alpha_ = 1.0;
 };
 
 // The parameters of a scenario's controller (what Controller(sc) uses): its velocity law (built
@@ -158,7 +158,7 @@ class Controller {
 // resolution, the estimator update, the control rate and the regressor filter. sc must be
 // validated; control.rate_hz must be > 0.
 ControllerParams controller_params(const Scenario& sc, VelocityController velocity,
-                                   double plant_torque_limit_n_m = std::numeric_limits<double>::infinity());
+                                   real plant_torque_limit_n_m = std::numeric_limits<real>::infinity());
 // The scenario's initial estimates (torque_controller.theta_hat0, tau_m_hat0).
 ControllerState initial_controller_state(const Scenario& sc);
 

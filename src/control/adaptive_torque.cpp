@@ -18,7 +18,7 @@ namespace {
 // unchanged (LDLT's diagonal pivoting eliminates the padding without touching the q x q
 // block). test_internal_model checks it bit for bit against the q x q solve, for each q. One
 // instantiation of Eigen's LDLT, not one per q, saves compile time (docs/build.md).
-Eigen::Matrix<double, 4, 2> internal_model_gain(const AdaptiveTorqueParams& p) {
+Eigen::Matrix<real, 4, 2> internal_model_gain(const AdaptiveTorqueParams& p) {
   return p.p.ldlt().solve(p.f.transpose());
 }
 
@@ -58,10 +58,10 @@ Mat24 AdaptiveTorqueController::regressor(const Velocity& x2, const VelocityComm
     y(1, 3) = x2.w;
   } else if (p_.wheel_friction.enabled) {
     // per-wheel Coulomb (smooth sign of the commanded wheel speed) and viscous columns
-    const double r = p_.wheel_radius_m, rr = p_.half_track_m;
-    const double inv_ws = 1.0 / p_.wheel_friction.sign_smoothing_rad_per_s;
-    const double s_r = std::tanh((cmd.v + rr * cmd.w) / r * inv_ws);
-    const double s_l = std::tanh((cmd.v - rr * cmd.w) / r * inv_ws);
+    const real r = p_.wheel_radius_m, rr = p_.half_track_m;
+    const real inv_ws = 1.0 / p_.wheel_friction.sign_smoothing_rad_per_s;
+    const real s_r = std::tanh((cmd.v + rr * cmd.w) / r * inv_ws);
+    const real s_l = std::tanh((cmd.v - rr * cmd.w) / r * inv_ws);
     y(0, 2) = (s_r + s_l) / r;
     y(1, 2) = rr * (s_r - s_l) / r;
     y(0, 3) = 2.0 * cmd.v / (r * r);
@@ -84,26 +84,26 @@ void AdaptiveTorqueController::rates(const Mat24& y, const Vec2& e, const Vec4& 
     const RobustAdaptation& r = p_.robust;
     // |e|_w [m/s] (R = 0 when no geometry is given: then neither the dead zone nor
     // e_modification is on, validate())
-    const double rr = std::isfinite(p_.half_track_m) ? p_.half_track_m : 0.0;
-    const double en = std::hypot(e(0), rr * e(1));
+    const real rr = std::isfinite(p_.half_track_m) ? p_.half_track_m : 0.0;
+    const real en = std::hypot(e(0), rr * e(1));
     // continuous dead zone
     if (r.dead_zone_m_per_s > 0.0)
       theta_hat_dot *= en > r.dead_zone_m_per_s ? 1.0 - r.dead_zone_m_per_s / en : 0.0;
     // excitation gate of the M and I directions
     for (int i = 0; i < 2; ++i) {
-      const double a = r.excitation_threshold(i);
+      const real a = r.excitation_threshold(i);
       if (a > 0.0) theta_hat_dot(i) *= std::clamp(std::abs(y(i, i)) / a - 1.0, 0.0, 1.0);
     }
     // leakage toward theta0
     if (r.leakage != Leakage::kNone) {
-      const double sigma = r.leakage == Leakage::kSigma ? r.sigma_per_s : r.e_modification_per_m * en;
+      const real sigma = r.leakage == Leakage::kSigma ? r.sigma_per_s : r.e_modification_per_m * en;
       theta_hat_dot.head(np_) -= sigma * (theta_hat.head(np_) - r.theta0.head(np_));
     }
   }
   if (p_.projection) {
     // no outward rate on (or beyond) a face of the box
     for (int i = 0; i < 2; ++i) {
-      const double r = theta_hat_dot(i);
+      const real r = theta_hat_dot(i);
       if ((theta_hat(i) >= hi_(i) && r > 0.0) || (theta_hat(i) <= lo_(i) && r < 0.0))
         theta_hat_dot(i) = 0.0;
     }

@@ -7,7 +7,6 @@
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
-#include <sstream>
 #include <string>
 #include <utility>
 
@@ -16,17 +15,20 @@
 namespace nhtrack {
 namespace {
 
+// the checks' matrices: at most 4 x 4, held in place (no heap, also on a board)
+using MatQ = Eigen::Matrix<real, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>;
+using VecQ = Eigen::Matrix<real, Eigen::Dynamic, 1, 0, 4, 1>;
+
 template <class M>
 std::string matrix_text(const M& m) {
-  std::ostringstream os;
-  os << "[";
+  // (strings only: no iostreams, which a board need not link)
+  std::string out = "[";
   for (int i = 0; i < m.rows(); ++i) {
-    os << (i ? ", [" : "[");
-    for (int j = 0; j < m.cols(); ++j) os << (j ? ", " : "") << format_number(m(i, j));
-    os << "]";
+    out += i ? ", [" : "[";
+    for (int j = 0; j < m.cols(); ++j) out.append(j ? ", " : "").append(format_number(m(i, j)));
+    out += "]";
   }
-  os << "]";
-  return os.str();
+  return out + "]";
 }
 
 template <class V>
@@ -41,12 +43,12 @@ void require_finite(const M& m, const std::string& field) {
   if (!m.allFinite()) NHTRACK_THROW(InvalidInput(field, matrix_text(m), "all entries must be finite"));
 }
 
-void require_spd(const Eigen::MatrixXd& m, const std::string& field) {
+void require_spd(const MatQ& m, const std::string& field) {
   require_finite(m, field);
-  const double scale = m.cwiseAbs().maxCoeff();
+  const real scale = m.cwiseAbs().maxCoeff();
   if (!((m - m.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale))
     NHTRACK_THROW(InvalidInput(field, matrix_text(m), "must be symmetric"));
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(m);
+  Eigen::SelfAdjointEigenSolver<MatQ> es(m);
   if (!(es.eigenvalues().minCoeff() > 0.0))
     NHTRACK_THROW(InvalidInput(field, matrix_text(m),
                        "must be positive definite (smallest eigenvalue " +
@@ -64,11 +66,11 @@ Mat2 AdaptiveTorqueParams::effective_kp() const {
 namespace {
 
 void validate_bandwidth(const AdaptiveTorqueParams& p, const std::string& pf) {
-  const double bw = p.bandwidth_rad_per_s;
+  const real bw = p.bandwidth_rad_per_s;
   if (!(std::isfinite(bw) && bw >= 0.0))
     NHTRACK_THROW(InvalidInput(pf + ".bandwidth_rad_per_s", format_number(bw),
                        "must be finite and > 0 (or absent: kp is used)"));
-  const std::pair<const char*, double> nominals[2] = {
+  const std::pair<const char*, real> nominals[2] = {
       {"nominal_mass_kg", p.nominal_mass_kg},
       {"nominal_yaw_inertia_kg_m2", p.nominal_yaw_inertia_kg_m2}};
   for (const auto& [key, v] : nominals) {
@@ -110,7 +112,7 @@ void validate_projection(const AdaptiveTorqueParams& p, const std::string& pf) {
                          "is required when " + pf + ".projection.enabled is true ([min, max])"));
     if (!(b.range.allFinite() && b.range(0) < b.range(1)))
       NHTRACK_THROW(InvalidInput(field, text, "must be [min, max] with finite min < max"));
-    const double x0 = p.theta_hat0(b.index);
+    const real x0 = p.theta_hat0(b.index);
     if (!(x0 >= b.range(0) && x0 <= b.range(1)))
       NHTRACK_THROW(InvalidInput(
           pf + ".theta_hat0", list_text(p.theta_hat0, np),
@@ -145,7 +147,7 @@ void validate_robust(const AdaptiveTorqueParams& p, const std::string& pf) {
                        "wheel_friction, robust.dead_zone_m_per_s and e_modification need the "
                        "robot's wheel_radius_m and half_track_m (with_geometry)"));
   const std::string rf = pf + ".robust.";
-  const std::pair<const char*, double> nonneg[4] = {
+  const std::pair<const char*, real> nonneg[4] = {
       {"sigma_per_s", r.sigma_per_s},
       {"e_modification_per_m", r.e_modification_per_m},
       {"dead_zone_m_per_s", r.dead_zone_m_per_s},
@@ -165,7 +167,7 @@ void validate_robust(const AdaptiveTorqueParams& p, const std::string& pf) {
     return;
   }
   const bool sigma = r.leakage == Leakage::kSigma;
-  const double rate = sigma ? r.sigma_per_s : r.e_modification_per_m;
+  const real rate = sigma ? r.sigma_per_s : r.e_modification_per_m;
   if (!(rate > 0.0))
     NHTRACK_THROW(InvalidInput(rf + (sigma ? "sigma_per_s" : "e_modification_per_m"),
                        rate == 0.0 ? "(missing)" : format_number(rate),
@@ -189,7 +191,7 @@ void validate_internal_model(const AdaptiveTorqueParams& p, const std::string& p
   if (!(q >= 1 && q <= 4))
     NHTRACK_THROW(InvalidInput(pf + ".e", std::to_string(q) + " x " + std::to_string(q),
                        "the internal model must have 1 to 4 states (E is q x q)"));
-  const Eigen::MatrixXd pq = p.p.topLeftCorner(q, q), eq = p.e.topLeftCorner(q, q);
+  const MatQ pq = p.p.topLeftCorner(q, q), eq = p.e.topLeftCorner(q, q);
   require_spd(pq, pf + ".p");
   require_finite(eq, pf + ".e");
   if (eq.cwiseAbs().maxCoeff() > kMaxDisturbanceFrequency_rad_per_s)
@@ -197,7 +199,7 @@ void validate_internal_model(const AdaptiveTorqueParams& p, const std::string& p
                        "entries must be within +/- " + format_number(kMaxDisturbanceFrequency_rad_per_s) +
                            " 1/s (the integrator resolves the internal model's fastest mode)"));
   require_finite(p.f.leftCols(q), pf + ".f");
-  require_finite(Eigen::VectorXd(p.tau_m_hat0.head(q)), pf + ".tau_m_hat0");
+  require_finite(VecQ(p.tau_m_hat0.head(q)), pf + ".tau_m_hat0");
   // the padding beyond q (set_internal_model) must be inert
   Mat4 pad_p = Mat4::Identity();
   pad_p.topLeftCorner(q, q) = pq;
@@ -208,9 +210,9 @@ void validate_internal_model(const AdaptiveTorqueParams& p, const std::string& p
     NHTRACK_THROW(InvalidInput(pf + ".e", matrix_text(eq),
                        "E, F, P and tau_m_hat0 must all have the internal model's size q = " +
                            std::to_string(q) + " (padding beyond q must be 0, P's identity)"));
-  const Eigen::MatrixXd sym = pq * eq + eq.transpose() * pq;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(sym);
-  const double top = es.eigenvalues().maxCoeff();
+  const MatQ sym = pq * eq + eq.transpose() * pq;
+  Eigen::SelfAdjointEigenSolver<MatQ> es(sym);
+  const real top = es.eigenvalues().maxCoeff();
   if (top > 1e-12 * (1.0 + sym.cwiseAbs().maxCoeff()))
     NHTRACK_THROW(InvalidInput(pf + ".e", matrix_text(eq),
                        "P E + E^T P must be negative semidefinite (largest eigenvalue " +
@@ -219,19 +221,19 @@ void validate_internal_model(const AdaptiveTorqueParams& p, const std::string& p
 
 }  // namespace
 
-AdaptiveTorqueParams AdaptiveTorqueParams::with_geometry(double radius_m,
-                                                         double track_m) const {
+AdaptiveTorqueParams AdaptiveTorqueParams::with_geometry(real radius_m,
+                                                         real track_m) const {
   AdaptiveTorqueParams q = *this;
   q.wheel_radius_m = radius_m;
   q.half_track_m = track_m;
   return q;
 }
 
-void AdaptiveTorqueParams::set_internal_model(const Eigen::MatrixXd& e_q, const Eigen::MatrixXd& f_q,
-                                              const Eigen::MatrixXd& p_q,
-                                              const Eigen::VectorXd& tau0_q, const char* prefix) {
+void AdaptiveTorqueParams::set_internal_model(const MatX& e_q, const MatX& f_q,
+                                              const MatX& p_q,
+                                              const VecX& tau0_q, const char* prefix) {
   const std::string pf(prefix);
-  const auto dims = [](const Eigen::MatrixXd& m) {
+  const auto dims = [](const MatX& m) {
     return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
   };
   const long q = e_q.rows();

@@ -75,7 +75,7 @@ void Controller::construct(const ControllerState& initial) {
   if (!(p_.torque_resolution_n_m >= 0.0) || !std::isfinite(p_.torque_resolution_n_m))
     NHTRACK_THROW(InvalidInput("actuator.torque_resolution_n_m", format_number(p_.torque_resolution_n_m),
                        "must be finite and >= 0"));
-  const double tau = p_.regressor_velocity_time_constant_s;
+  const real tau = p_.regressor_velocity_time_constant_s;
   if (!(tau >= 0.0) || !std::isfinite(tau))
     NHTRACK_THROW(InvalidInput("torque_controller.robust.regressor_velocity_time_constant_s",
                        format_number(tau), "must be finite and >= 0"));
@@ -110,7 +110,7 @@ bool Controller::set_estimates(const Vec4& theta_hat, const Vec4& tau_m_hat) {
 
 Status Controller::update(const ControllerMeasurement& m, const ReferenceSample& r,
                           ControllerOutput& out) {
-  const double t = m.t_s;
+  const double t = m.t_s;  // double in every build (core/types.hpp)
   const bool bad = !valid_ || !std::isfinite(t) || !std::isfinite(m.pose.x) || !std::isfinite(m.pose.y) ||
                    !std::isfinite(m.pose.theta) || !std::isfinite(m.velocity.v) ||
                    !std::isfinite(m.velocity.w) || (s_.started && !(t > s_.t_last_s));
@@ -124,7 +124,7 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
   const bool filter = p_.regressor_velocity_time_constant_s > 0.0;
   // 1. the last sample's rates held over the measured period
   if (s_.started) {
-    const double h = t - s_.t_last_s;
+    const real h = static_cast<real>(t - s_.t_last_s);
     s_.theta_hat += h * s_.theta_hat_dot;  // exact for the rate held over the period
     p_.torque.clamp_to_box(s_.theta_hat);  // the projection box holds after the step too
     if ((s_.tau_m_hat_dot.array() == 0.0).all()) {
@@ -139,7 +139,7 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
       s_.tau_m_hat += h * s_.tau_m_hat_dot;  // forward Euler
     }
     if (filter) {
-      const double a = std::abs(h - nominal_period_s_) <= 1e-9 * nominal_period_s_
+      const real a = std::abs(h - nominal_period_s_) <= 1e-9 * nominal_period_s_
                            ? nominal_alpha_
                            : -std::expm1(-h / p_.regressor_velocity_time_constant_s);
       s_.x2_filtered.v += a * (s_.x2_last.v - s_.x2_filtered.v);
@@ -152,15 +152,15 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
   out.ref = r;
   out.trig = shared_trig(t, m.pose, r);
   out.believed_error = tracking_error(m.pose, r, out.trig);
-  compute(p_.velocity, t, m.pose, filter ? s_.x2_filtered : m.velocity, r, out.trig, out.cmd);
+  compute(p_.velocity, static_cast<real>(t), m.pose, filter ? s_.x2_filtered : m.velocity, r, out.trig, out.cmd);
   p_.torque.compute(m.velocity, out.cmd, s_.theta_hat, s_.tau_m_hat, out.torque);
   out.theta_hat = s_.theta_hat;
   out.tau_m_hat = s_.tau_m_hat;
   // 3. the wheels: limit, quantisation, frozen adaptation
   out.tau_bar = out.torque.tau_bar;
-  const double limit = p_.wheel_torque_limit_n_m;
+  const real limit = p_.wheel_torque_limit_n_m;
   out.saturated = saturate_wheels(p_.geometry, limit, out.tau_bar, out.wheels);
-  const double res = p_.torque_resolution_n_m;
+  const real res = p_.torque_resolution_n_m;
   if (res > 0.0) quantise_command(p_.geometry, res, limit, out.wheels, out.tau_bar);
   if (out.saturated && p_.freeze_adaptation_when_saturated) {
     out.torque.theta_hat_dot.setZero();
@@ -284,7 +284,7 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
         double x = 0.0;
         if (n >= 4 || !parse_double(item, x) || !std::isfinite(x))
           NHTRACK_THROW(InvalidInput(field, val, "must be a list of 4 finite numbers", at));
-        v(n++) = x;
+        v(n++) = static_cast<real>(x);
         if (c == std::string::npos) break;
         p0 = c + 1;
       }
@@ -295,13 +295,13 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
     double x = 0.0;
     if (!parse_double(val, x) || !std::isfinite(x)) NHTRACK_THROW(InvalidInput(field, val, "must be a finite number", at));
     switch (k) {
-      case 2: s.x2_filtered.v = x; break;
-      case 3: s.x2_filtered.w = x; break;
+      case 2: s.x2_filtered.v = static_cast<real>(x); break;
+      case 3: s.x2_filtered.w = static_cast<real>(x); break;
       case 5: s.t_last_s = x; break;
-      case 6: s.x2_last.v = x; break;
-      case 7: s.x2_last.w = x; break;
-      case 10: s.last_command.right_n_m = x; break;
-      default: s.last_command.left_n_m = x; break;
+      case 6: s.x2_last.v = static_cast<real>(x); break;
+      case 7: s.x2_last.w = static_cast<real>(x); break;
+      case 10: s.last_command.right_n_m = static_cast<real>(x); break;
+      default: s.last_command.left_n_m = static_cast<real>(x); break;
     }
   }
   for (int i = 0; i < kKeys; ++i)

@@ -1,4 +1,4 @@
-// Internal to src/control: the tracking error (9) for double or Dual, and the seeding of the
+// Internal to src/control: the tracking error (9) for real or Dual, and the seeding of the
 // duals with the true motion, so that a velocity law evaluated on them returns x2* and its
 // exact rate along the true motion (docs/derivation.md section 5).
 //
@@ -37,9 +37,9 @@ inline SharedTrig heading_trig(const Pose& q, const ReferenceSample& r) {
 }
 
 // (9): x_e = c dx + s dy, y_e = -s dx + c dy, theta_e = theta_r - theta
-inline ErrorT<double> error_t(const Pose& q, const ReferenceSample& r, const SharedTrig& tr) {
-  const double s = tr.sin_theta, c = tr.cos_theta, sr = tr.sin_theta_r, cr = tr.cos_theta_r;
-  const double dx = r.x - q.x, dy = r.y - q.y;
+inline ErrorT<real> error_t(const Pose& q, const ReferenceSample& r, const SharedTrig& tr) {
+  const real s = tr.sin_theta, c = tr.cos_theta, sr = tr.sin_theta_r, cr = tr.cos_theta_r;
+  const real dx = r.x - q.x, dy = r.y - q.y;
   return {c * dx + s * dy, -s * dx + c * dy, r.theta - q.theta, sr * c - cr * s, cr * c + sr * s};
 }
 
@@ -48,22 +48,22 @@ struct Seeded {
   Dual t, vr, wr;
   ErrorT<Dual> e;
 };
-inline Seeded seed(double t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
+inline Seeded seed(real t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
                    const SharedTrig& tr) {
-  const double s = tr.sin_theta, c = tr.cos_theta, sr = tr.sin_theta_r, cr = tr.cos_theta_r;
+  const real s = tr.sin_theta, c = tr.cos_theta, sr = tr.sin_theta_r, cr = tr.cos_theta_r;
   const Dual ds(s, c * x2.w), dc(c, -s * x2.w);
   const Dual dx(r.x - q.x, r.v * cr - x2.v * c), dy(r.y - q.y, r.v * sr - x2.v * s);
   const Dual th_e(r.theta - q.theta, r.w - x2.w);
-  const double se = sr * c - cr * s, ce = cr * c + sr * s;  // of theta_e, by angle difference
+  const real se = sr * c - cr * s, ce = cr * c + sr * s;  // of theta_e, by angle difference
   return {Dual(t, 1.0), Dual(r.v, r.v_dot), Dual(r.w, r.w_dot),
           ErrorT<Dual>{dc * dx + ds * dy, dc * dy - ds * dx, th_e, Dual(se, ce * th_e.der),
                        Dual(ce, -se * th_e.der)}};
 }
-inline Seeded seed(double t, const Pose& q, const Velocity& x2, const ReferenceSample& r) {
+inline Seeded seed(real t, const Pose& q, const Velocity& x2, const ReferenceSample& r) {
   return seed(t, q, x2, r, heading_trig(q, r));
 }
 
-inline ErrorT<double> plain_error(const Pose& q, const ReferenceSample& r) {
+inline ErrorT<real> plain_error(const Pose& q, const ReferenceSample& r) {
   return error_t(q, r, heading_trig(q, r));
 }
 

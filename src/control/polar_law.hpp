@@ -1,5 +1,5 @@
 // Internal to src/control: the polar parking law (header of velocity_controller.hpp and
-// docs/derivation.md section 9) for double or Dual arguments, so that one evaluation on seeded
+// docs/derivation.md section 9) for real or Dual arguments, so that one evaluation on seeded
 // duals gives x2* and its exact rate along the true motion.
 #pragma once
 
@@ -13,22 +13,22 @@
 namespace nhtrack::detail {
 
 // atan2 and hypot with their rates; the callers handle (0, 0) themselves
-inline double atan2_of(double y, double x) { return std::atan2(y, x); }
+inline real atan2_of(real y, real x) { return std::atan2(y, x); }
 inline Dual atan2_of(Dual y, Dual x) {
-  const double r2 = x.val * x.val + y.val * y.val;
+  const real r2 = x.val * x.val + y.val * y.val;
   return {std::atan2(y.val, x.val), (x.val * y.der - y.val * x.der) / r2};
 }
-inline double hypot_of(double x, double y) { return std::hypot(x, y); }
+inline real hypot_of(real x, real y) { return std::hypot(x, y); }
 inline Dual hypot_of(Dual x, Dual y) {
-  const double r = std::hypot(x.val, y.val);
+  const real r = std::hypot(x.val, y.val);
   return {r, (x.val * x.der + y.val * y.der) / r};
 }
 // |(x, y)| at (0, 0): value 0, one-sided rate |(x', y')| along the motion
-inline double hypot_at_origin(double, double) { return 0.0; }
+inline real hypot_at_origin(real, real) { return 0.0; }
 inline Dual hypot_at_origin(Dual x, Dual y) { return {0.0, std::hypot(x.der, y.der)}; }
 
 // wrap to (-pi, pi]; the rate is unchanged (a constant multiple of 2 pi is removed)
-inline double wrapped(double a) { return wrap_angle(a); }
+inline real wrapped(real a) { return wrap_angle(a); }
 inline Dual wrapped(Dual a) { return {wrap_angle(a.val), a.der}; }
 
 // sinc(z) = sin(z)/z, sinc(0) = 1; below |z| = 1e-3 its Taylor polynomial (error < 1e-19)
@@ -51,19 +51,19 @@ T smoothstep5(T u) {
 }
 
 struct PolarGains {
-  double k_rho, k_alpha, h;  // 1/s, 1/s, -
-  double dir;                // +1 forward, -1 reverse, 0 auto: the side of the goal, sgn(x_e)
-  double rho0;               // regularization length [m], 0 = none
-  double phi_max = 0.0;      // > 0: the heading-bounded shuffle law instead [rad]
-  double omega = 0.0;        // its stroke frequency 2 pi / shuffle_period_s [rad/s]
-  double y_tol = 0.0;        // its lateral band left uncorrected [m] (lateral_tolerance_m)
+  real k_rho, k_alpha, h;  // 1/s, 1/s, -
+  real dir;                // +1 forward, -1 reverse, 0 auto: the side of the goal, sgn(x_e)
+  real rho0;               // regularization length [m], 0 = none
+  real phi_max = 0.0;      // > 0: the heading-bounded shuffle law instead [rad]
+  real omega = 0.0;        // its stroke frequency 2 pi / shuffle_period_s [rad/s]
+  real y_tol = 0.0;        // its lateral band left uncorrected [m] (lateral_tolerance_m)
 };
 
 template <class T>
 T tanh_of(T z) {
   using std::exp;
   // tanh(z) = 1 - 2 / (1 + e^{2z}), with e^{2z} kept finite
-  const double zc = std::clamp(value_of(z), -20.0, 20.0);
+  const real zc = std::clamp(value_of(z), -20.0, 20.0);
   if (zc != value_of(z)) return T(zc > 0.0 ? 1.0 : -1.0);
   return 1.0 - 2.0 / (1.0 + exp(2.0 * z));
 }
@@ -82,7 +82,7 @@ void shuffle_law(const PolarGains& g, const ErrorT<T>& e, T t, T& v, T& w) {
   const T x_g = -(e.cos_e * e.x_e + e.sin_e * e.y_e);
   const T y_g = e.sin_e * e.x_e - e.cos_e * e.y_e;
   const T psi = -wrapped(e.theta_e);
-  const double s = g.dir > 0.0 ? -1.0 : g.dir < 0.0 ? 1.0 : (value_of(x_g) >= 0.0 ? 1.0 : -1.0);
+  const real s = g.dir > 0.0 ? -1.0 : g.dir < 0.0 ? 1.0 : (value_of(x_g) >= 0.0 ? 1.0 : -1.0);
   using std::cos;
   using std::sin;
   using std::sqrt;
@@ -99,7 +99,7 @@ void shuffle_law(const PolarGains& g, const ErrorT<T>& e, T t, T& v, T& w) {
 template <class T>
 void polar_law(const PolarGains& g, const ErrorT<T>& e, T& v, T& w, PolarInternals* in) {
   // the goal in the (virtual) robot frame: turned by pi when reversing
-  const double d = g.dir != 0.0 ? g.dir : (value_of(e.x_e) >= 0.0 ? 1.0 : -1.0);
+  const real d = g.dir != 0.0 ? g.dir : (value_of(e.x_e) >= 0.0 ? 1.0 : -1.0);
   const T X = d * e.x_e, Y = d * e.y_e;
   T rho, alpha, theta_a;
   if (value_of(X) != 0.0 || value_of(Y) != 0.0) {

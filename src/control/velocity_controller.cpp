@@ -21,29 +21,29 @@ using detail::seed;
 using detail::Seeded;
 
 // limit at s = 0 of x1 x0 / s along the motion: value 0, one-sided rate d0 d1 / |d|
-inline double q1_at_origin(double, double, double) { return 0.0; }
+inline real q1_at_origin(real, real, real) { return 0.0; }
 inline Dual q1_at_origin(Dual x0, Dual x1, Dual x2) {
-  const double n = std::sqrt(x0.der * x0.der + x1.der * x1.der + x2.der * x2.der);
+  const real n = std::sqrt(x0.der * x0.der + x1.der * x1.der + x2.der * x2.der);
   return {0.0, n > 0.0 ? x0.der * x1.der / n : 0.0};
 }
 
 // The soft clip of a feedback term u to (-lim, lim): the identity for |u| <= lim / 2, then
 // lim/2 + lim/2 tanh((|u| - lim/2) / (lim/2)) with the sign of u (C^2; slope in (0, 1]).
 // lim = infinity: the identity.
-inline double clip_value(double u, double lim, double& slope) {
+inline real clip_value(real u, real lim, real& slope) {
   slope = 1.0;
   if (!(std::abs(u) > 0.5 * lim)) return u;
-  const double b = 0.5 * lim, th = std::tanh((std::abs(u) - b) / b);
+  const real b = 0.5 * lim, th = std::tanh((std::abs(u) - b) / b);
   slope = 1.0 - th * th;
   return std::copysign(b + b * th, u);
 }
-inline double soft_clip(double u, double lim) {
-  double slope;
+inline real soft_clip(real u, real lim) {
+  real slope;
   return clip_value(u, lim, slope);
 }
-inline Dual soft_clip(Dual u, double lim) {
-  double slope;
-  const double v = clip_value(u.val, lim, slope);
+inline Dual soft_clip(Dual u, real lim) {
+  real slope;
+  const real v = clip_value(u.val, lim, slope);
   return {v, slope * u.der};
 }
 
@@ -52,7 +52,7 @@ template <class T>
 void paper_law(const PaperControllerParams& p, T sin_t, T cos_t, const ErrorT<T>& e, T vr, T wr,
                T& v, T& w, PaperInternals* in) {
   using std::sqrt;
-  const double eps = p.epsilon, k0 = p.k0_per_s, k1 = p.k1_per_s;
+  const real eps = p.epsilon, k0 = p.k0_per_s, k1 = p.k1_per_s;
   // (11)
   const T x0 = e.theta_e, x1 = e.y_e, x2 = -e.x_e;
   // (13)
@@ -97,7 +97,7 @@ void kanayama_law(const KanayamaControllerParams& p, const ErrorT<T>& e, T vr, T
   w = wr + vr * (p.ky_per_m2 * e.y_e + p.ktheta_per_m * s);
 }
 
-void check(bool ok, const char* prefix, const char* name, double v, const char* rule) {
+void check(bool ok, const char* prefix, const char* name, real v, const char* rule) {
   if (!ok) NHTRACK_THROW(InvalidInput(std::string(prefix) + "." + name, format_number(v), rule));
 }
 
@@ -105,12 +105,19 @@ void check(bool ok, const char* prefix, const char* name, double v, const char* 
 
 SharedTrig shared_trig(double t, const Pose& q, const ReferenceSample& r) {
   SharedTrig tr = heading_trig(q, r);
+#if defined(NHTRACK_FLOAT)
+  // t reduced in double first (float(t) alone is off by up to 2.4e-4 rad at t = 1 h); the
+  // constant is a long double literal, since -fsingle-precision-constant makes plain ones float
+  constexpr double kTwoPi = static_cast<double>(6.28318530717958647692528676655900577L);
+  sincos_of(static_cast<real>(t - kTwoPi * std::floor(t / kTwoPi)), tr.sin_t, tr.cos_t);
+#else
   sincos_of(t, tr.sin_t, tr.cos_t);
+#endif
   return tr;
 }
 
 TrackingError tracking_error(const Pose& q, const ReferenceSample& r, const SharedTrig& tr) {
-  const double dx = r.x - q.x, dy = r.y - q.y;
+  const real dx = r.x - q.x, dy = r.y - q.y;
   return {tr.cos_theta * dx + tr.sin_theta * dy, -tr.sin_theta * dx + tr.cos_theta * dy,
           r.theta - q.theta};
 }
@@ -149,22 +156,22 @@ PaperVelocityController::PaperVelocityController(const PaperControllerParams& p)
 
 namespace {
 // sin(t - t0), cos(t - t0) from sin t, cos t by the angle-difference formulas
-inline void shifted(const SharedTrig& tr, double s0, double c0, double& s, double& c) {
+inline void shifted(const SharedTrig& tr, real s0, real c0, real& s, real& c) {
   s = tr.sin_t * c0 - tr.cos_t * s0;
   c = tr.cos_t * c0 + tr.sin_t * s0;
 }
 }  // namespace
 
-void PaperVelocityController::compute(double t, const Pose& q, const Velocity& x2,
+void PaperVelocityController::compute(real t, const Pose& q, const Velocity& x2,
                                       const ReferenceSample& r, VelocityCommand& out) const {
   compute(t, q, x2, r, shared_trig(t, q, r), out);
 }
 
-void PaperVelocityController::compute(double t, const Pose& q, const Velocity& x2,
+void PaperVelocityController::compute(real t, const Pose& q, const Velocity& x2,
                                       const ReferenceSample& r, const SharedTrig& tr,
                                       VelocityCommand& out) const {
   const Seeded d = seed(t, q, x2, r, tr);
-  double st, ct;
+  real st, ct;
   shifted(tr, sin_t0_, cos_t0_, st, ct);
   Dual v, w;
   // d(t - t0)/dt = 1
@@ -172,26 +179,26 @@ void PaperVelocityController::compute(double t, const Pose& q, const Velocity& x
   out = {v.val, w.val, v.der, w.der};
 }
 
-Velocity PaperVelocityController::command(double t, const Pose& q,
+Velocity PaperVelocityController::command(real t, const Pose& q,
                                           const ReferenceSample& r) const {
   return command(t, q, r, shared_trig(t, q, r));
 }
 
-Velocity PaperVelocityController::command(double, const Pose& q, const ReferenceSample& r,
+Velocity PaperVelocityController::command(real, const Pose& q, const ReferenceSample& r,
                                           const SharedTrig& tr) const {
-  double st, ct;
+  real st, ct;
   shifted(tr, sin_t0_, cos_t0_, st, ct);
   Velocity out;
   paper_law(p_, st, ct, error_t(q, r, tr), r.v, r.w, out.v, out.w, nullptr);
   return out;
 }
 
-PaperInternals PaperVelocityController::internals(double t, const Pose& q,
+PaperInternals PaperVelocityController::internals(real t, const Pose& q,
                                                   const ReferenceSample& r) const {
   const SharedTrig tr = shared_trig(t, q, r);
-  double st, ct;
+  real st, ct;
   shifted(tr, sin_t0_, cos_t0_, st, ct);
-  double v = 0.0, w = 0.0;
+  real v = 0.0, w = 0.0;
   PaperInternals in;
   paper_law(p_, st, ct, error_t(q, r, tr), r.v, r.w, v, w, &in);
   return in;
@@ -211,12 +218,12 @@ KanayamaVelocityController::KanayamaVelocityController(const KanayamaControllerP
   p_.validate();
 }
 
-void KanayamaVelocityController::compute(double t, const Pose& q, const Velocity& x2,
+void KanayamaVelocityController::compute(real t, const Pose& q, const Velocity& x2,
                                          const ReferenceSample& r, VelocityCommand& out) const {
   compute(t, q, x2, r, heading_trig(q, r), out);
 }
 
-void KanayamaVelocityController::compute(double, const Pose& q, const Velocity& x2,
+void KanayamaVelocityController::compute(real, const Pose& q, const Velocity& x2,
                                          const ReferenceSample& r, const SharedTrig& tr,
                                          VelocityCommand& out) const {
   const Seeded d = seed(0.0, q, x2, r, tr);
@@ -225,12 +232,12 @@ void KanayamaVelocityController::compute(double, const Pose& q, const Velocity& 
   out = {v.val, w.val, v.der, w.der};
 }
 
-Velocity KanayamaVelocityController::command(double t, const Pose& q,
+Velocity KanayamaVelocityController::command(real t, const Pose& q,
                                              const ReferenceSample& r) const {
   return command(t, q, r, heading_trig(q, r));
 }
 
-Velocity KanayamaVelocityController::command(double, const Pose& q, const ReferenceSample& r,
+Velocity KanayamaVelocityController::command(real, const Pose& q, const ReferenceSample& r,
                                              const SharedTrig& tr) const {
   Velocity out;
   kanayama_law(p_, error_t(q, r, tr), r.v, r.w, out.v, out.w);
@@ -279,7 +286,7 @@ void PolarControllerParams::validate(const std::string& prefix) const {
 
 namespace {
 detail::PolarGains gains_of(const PolarControllerParams& p, ApproachDirection d) {
-  const double dir = d == ApproachDirection::kForward   ? 1.0
+  const real dir = d == ApproachDirection::kForward   ? 1.0
                      : d == ApproachDirection::kReverse ? -1.0
                                                         : 0.0;
   return {p.gain_rho_per_s(), p.gain_alpha_per_s(), p.gain_h(), dir, p.regularization_m,
@@ -291,12 +298,12 @@ PolarVelocityController::PolarVelocityController(const PolarControllerParams& p)
   p_.validate();
 }
 
-void PolarVelocityController::compute(double t, const Pose& q, const Velocity& x2,
+void PolarVelocityController::compute(real t, const Pose& q, const Velocity& x2,
                                       const ReferenceSample& r, VelocityCommand& out) const {
   compute(t, q, x2, r, heading_trig(q, r), out);
 }
 
-void PolarVelocityController::compute(double t, const Pose& q, const Velocity& x2,
+void PolarVelocityController::compute(real t, const Pose& q, const Velocity& x2,
                                       const ReferenceSample& r, const SharedTrig& tr,
                                       VelocityCommand& out) const {
   const Seeded d = seed(t, q, x2, r, tr);
@@ -307,11 +314,11 @@ void PolarVelocityController::compute(double t, const Pose& q, const Velocity& x
   out = {v.val, w.val, v.der, w.der};
 }
 
-Velocity PolarVelocityController::command(double t, const Pose& q, const ReferenceSample& r) const {
+Velocity PolarVelocityController::command(real t, const Pose& q, const ReferenceSample& r) const {
   return command(t, q, r, heading_trig(q, r));
 }
 
-Velocity PolarVelocityController::command(double t, const Pose& q, const ReferenceSample& r,
+Velocity PolarVelocityController::command(real t, const Pose& q, const ReferenceSample& r,
                                           const SharedTrig& tr) const {
   Velocity out;
   const detail::PolarGains g = gains_of(p_, p_.direction);
@@ -321,7 +328,7 @@ Velocity PolarVelocityController::command(double t, const Pose& q, const Referen
 }
 
 PolarInternals PolarVelocityController::internals(const Pose& q, const ReferenceSample& r) const {
-  double v = 0.0, w = 0.0;
+  real v = 0.0, w = 0.0;
   PolarInternals in;
   detail::polar_law(gains_of(p_, p_.direction), detail::plain_error(q, r), v, w, &in);
   return in;
@@ -337,17 +344,17 @@ void HandoverParams::validate(const std::string& prefix) const {
         "must be finite and > 0");
 }
 
-BlendWeight handover_weight(double t, double start_s, double blend_s) {
+BlendWeight handover_weight(real t, real start_s, real blend_s) {
   if (t <= start_s) return {0.0, 0.0};
-  const double u = (t - start_s) / blend_s;
+  const real u = (t - start_s) / blend_s;
   if (u >= 1.0) return {1.0, 0.0};
-  const double um = 1.0 - u;
+  const real um = 1.0 - u;
   return {u * u * u * (10.0 - 15.0 * u + 6.0 * u * u), 30.0 * u * u * um * um / blend_s};
 }
 
 HandoverVelocityController::HandoverVelocityController(PrimaryVelocityController primary,
                                                        PolarVelocityController polar,
-                                                       double rest_time_s,
+                                                       real rest_time_s,
                                                        const HandoverParams& p)
     : primary_(std::move(primary)), polar_(std::move(polar)),
       start_s_(rest_time_s + p.delay_s), blend_s_(p.blend_s) {
@@ -358,12 +365,12 @@ HandoverVelocityController::HandoverVelocityController(PrimaryVelocityController
                        "hand over to"));
 }
 
-void HandoverVelocityController::compute(double t, const Pose& q, const Velocity& x2,
+void HandoverVelocityController::compute(real t, const Pose& q, const Velocity& x2,
                                          const ReferenceSample& r, VelocityCommand& out) const {
   compute(t, q, x2, r, shared_trig(t, q, r), out);
 }
 
-void HandoverVelocityController::compute(double t, const Pose& q, const Velocity& x2,
+void HandoverVelocityController::compute(real t, const Pose& q, const Velocity& x2,
                                          const ReferenceSample& r, const SharedTrig& tr,
                                          VelocityCommand& out) const {
   const BlendWeight b = handover_weight(t, start_s_, blend_s_);
@@ -381,19 +388,19 @@ void HandoverVelocityController::compute(double t, const Pose& q, const Velocity
   VelocityCommand p, z;
   primary(p);
   polar_.compute(t, q, x2, r, tr, z);
-  const double a = 1.0 - b.sigma;
+  const real a = 1.0 - b.sigma;
   out.v = a * p.v + b.sigma * z.v;
   out.w = a * p.w + b.sigma * z.w;
   out.v_dot = a * p.v_dot + b.sigma * z.v_dot + b.sigma_dot * (z.v - p.v);
   out.w_dot = a * p.w_dot + b.sigma * z.w_dot + b.sigma_dot * (z.w - p.w);
 }
 
-Velocity HandoverVelocityController::command(double t, const Pose& q,
+Velocity HandoverVelocityController::command(real t, const Pose& q,
                                              const ReferenceSample& r) const {
   return command(t, q, r, shared_trig(t, q, r));
 }
 
-Velocity HandoverVelocityController::command(double t, const Pose& q, const ReferenceSample& r,
+Velocity HandoverVelocityController::command(real t, const Pose& q, const ReferenceSample& r,
                                              const SharedTrig& tr) const {
   const BlendWeight b = handover_weight(t, start_s_, blend_s_);
   auto primary = [&] {

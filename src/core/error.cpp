@@ -81,14 +81,24 @@ std::string render(const std::string& field, const std::string& value, const std
 
 InvalidInput::InvalidInput(std::string field, std::string value, std::string rule,
                            SourceLocation where)
+#if NHTRACK_HAS_EXCEPTIONS
     : std::runtime_error(render(field, value, rule, where)),
+#else
+    : what_(render(field, value, rule, where)),
+#endif
       field_(std::move(field)),
       value_(std::move(value)),
       rule_(std::move(rule)),
       where_(std::move(where)) {}
 
 namespace {
-thread_local ErrorCapture* g_capture = nullptr;  // the innermost capture of this thread
+// the innermost capture of this thread (of the program, on a board without threads:
+// NHTRACK_NO_THREADS, mcu/build.sh)
+#if defined(NHTRACK_NO_THREADS)
+ErrorCapture* g_capture = nullptr;
+#else
+thread_local ErrorCapture* g_capture = nullptr;
+#endif
 }  // namespace
 
 void detail_record(ErrorCapture* c, const InvalidInput& e) {
@@ -124,6 +134,16 @@ std::string format_number(double x) {
   auto res = std::to_chars(buf, buf + sizeof buf, x);
   return std::string(buf, res.ptr);
 }
+
+#if defined(NHTRACK_FLOAT)
+std::string format_number(float x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, res.ptr);
+}
+#endif
 
 const char* to_string(Status s) {
   switch (s) {

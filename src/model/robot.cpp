@@ -8,20 +8,20 @@
 
 namespace nhtrack {
 
-double wrap_angle(double a) {
+real wrap_angle(real a) {
   if (a > -kPi && a <= kPi) return a;  // already in (-pi, pi]: what remainder would return
-  double r = std::remainder(a, 2.0 * kPi);  // in [-pi, pi]
+  real r = std::remainder(a, 2.0 * kPi);  // in [-pi, pi]
   if (r <= -kPi) r += 2.0 * kPi;
   return r;
 }
 
 namespace {
-void require_positive(const char* prefix, const char* name, double v) {
+void require_positive(const char* prefix, const char* name, real v) {
   if (!std::isfinite(v) || v <= 0.0)
     NHTRACK_THROW(InvalidInput(std::string(prefix) + "." + name, format_number(v),
                        "must be finite and > 0"));
 }
-void require_nonnegative(const char* prefix, const char* name, double v) {
+void require_nonnegative(const char* prefix, const char* name, real v) {
   if (!std::isfinite(v) || v < 0.0)
     NHTRACK_THROW(InvalidInput(std::string(prefix) + "." + name, format_number(v),
                        "must be finite and >= 0"));
@@ -38,18 +38,18 @@ void RobotParams::validate(const char* prefix) const {
 }
 
 WheelTorques wheel_torques_from_generalized(const RobotParams& p, const Vec2& tau_bar) {
-  const double half_r = 0.5 * p.wheel_radius_m;
-  const double turn = tau_bar(1) / p.half_track_m;
+  const real half_r = 0.5 * p.wheel_radius_m;
+  const real turn = tau_bar(1) / p.half_track_m;
   return {half_r * (tau_bar(0) + turn), half_r * (tau_bar(0) - turn)};
 }
 
 Vec2 generalized_from_wheel_torques(const RobotParams& p, const WheelTorques& tau) {
-  const double inv_r = 1.0 / p.wheel_radius_m;
+  const real inv_r = 1.0 / p.wheel_radius_m;
   return {(tau.right_n_m + tau.left_n_m) * inv_r,
           p.half_track_m * (tau.right_n_m - tau.left_n_m) * inv_r};
 }
 
-bool saturate_wheels(const RobotParams& p, double limit, Vec2& tau_bar, WheelTorques& wheels) {
+bool saturate_wheels(const RobotParams& p, real limit, Vec2& tau_bar, WheelTorques& wheels) {
   wheels = wheel_torques_from_generalized(p, tau_bar);
   if (!(std::abs(wheels.right_n_m) > limit || std::abs(wheels.left_n_m) > limit)) return false;
   wheels.right_n_m = std::clamp(wheels.right_n_m, -limit, limit);
@@ -58,12 +58,12 @@ bool saturate_wheels(const RobotParams& p, double limit, Vec2& tau_bar, WheelTor
   return true;
 }
 
-double quantise_torque(double tau_n_m, double resolution_n_m) {
+real quantise_torque(real tau_n_m, real resolution_n_m) {
   if (!(resolution_n_m > 0.0)) return tau_n_m;
   return resolution_n_m * std::round(tau_n_m / resolution_n_m);
 }
 
-void quantise_command(const RobotParams& p, double resolution, double limit, WheelTorques& wheels,
+void quantise_command(const RobotParams& p, real resolution, real limit, WheelTorques& wheels,
                       Vec2& tau_bar) {
   wheels = {quantise_torque(wheels.right_n_m, resolution), quantise_torque(wheels.left_n_m, resolution)};
   if (std::abs(wheels.right_n_m) > limit) wheels.right_n_m = std::copysign(limit, wheels.right_n_m);

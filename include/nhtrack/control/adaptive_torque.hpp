@@ -105,21 +105,21 @@ enum class Leakage { kNone, kSigma, kEModification };
 
 struct WheelFrictionModel {
   bool enabled = false;
-  double sign_smoothing_rad_per_s = 0.1;  // omega_s > 0
+  real sign_smoothing_rad_per_s = 0.1;  // omega_s > 0
 };
 
 struct RobustAdaptation {
   Leakage leakage = Leakage::kNone;
-  double sigma_per_s = 0.0;         // leakage sigma [1/s]
-  double e_modification_per_m = 0.0;  // leakage e_modification sigma_e [1/m]
+  real sigma_per_s = 0.0;         // leakage sigma [1/s]
+  real e_modification_per_m = 0.0;  // leakage e_modification sigma_e [1/m]
   // nominal estimate the leakage pulls toward; NaN = not given (required with leakage)
-  Vec4 theta0 = Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
-  double dead_zone_m_per_s = 0.0;   // d0 on |e|_w; 0 = off
+  Vec4 theta0 = Vec4::Constant(std::numeric_limits<real>::quiet_NaN());
+  real dead_zone_m_per_s = 0.0;   // d0 on |e|_w; 0 = off
   Vec2 excitation_threshold = Vec2::Zero();  // (a_v [m/s^2], a_w [rad/s^2]); 0 = off
   // sampled-data loop only: dx2*/dt is taken along a first-order low-pass of the measured
   // velocity, read BEFORE the current sample enters it, so that its noise is not the noise
   // of the current e (0 = along the measured velocity, the paper's choice)
-  double regressor_velocity_time_constant_s = 0.0;
+  real regressor_velocity_time_constant_s = 0.0;
   bool any() const {
     return leakage != Leakage::kNone || dead_zone_m_per_s > 0.0 ||
            (excitation_threshold.array() > 0.0).any() || regressor_velocity_time_constant_s > 0.0;
@@ -140,27 +140,27 @@ struct AdaptiveTorqueParams {
   Vec4 theta_hat0 = Vec4::Zero();  // entries beyond p must be 0
   Vec4 tau_m_hat0 = Vec4::Zero();  // entries beyond q must be 0
   // gains as a loop bandwidth: 0 = off (K_p = kp); > 0 needs both nominals > 0
-  double bandwidth_rad_per_s = 0.0;
-  double nominal_mass_kg = std::numeric_limits<double>::quiet_NaN();            // NaN = not given
-  double nominal_yaw_inertia_kg_m2 = std::numeric_limits<double>::quiet_NaN();  // NaN = not given
+  real bandwidth_rad_per_s = 0.0;
+  real nominal_mass_kg = std::numeric_limits<real>::quiet_NaN();            // NaN = not given
+  real nominal_yaw_inertia_kg_m2 = std::numeric_limits<real>::quiet_NaN();  // NaN = not given
   // projection of (19) onto [min, max] boxes for M_hat [kg] and I_hat [kg m^2]; NaN = not given
   bool projection = false;
-  Vec2 projection_mass_kg = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
-  Vec2 projection_yaw_inertia_kg_m2 = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+  Vec2 projection_mass_kg = Vec2::Constant(std::numeric_limits<real>::quiet_NaN());
+  Vec2 projection_yaw_inertia_kg_m2 = Vec2::Constant(std::numeric_limits<real>::quiet_NaN());
 
   WheelFrictionModel wheel_friction;
   RobustAdaptation robust;
   // the geometry the controller assumes (the scenario's robot.wheel_radius_m, half_track_m),
   // set by with_geometry; needed by wheel_friction, the dead zone and e_modification
-  double wheel_radius_m = std::numeric_limits<double>::quiet_NaN();
-  double half_track_m = std::numeric_limits<double>::quiet_NaN();
+  real wheel_radius_m = std::numeric_limits<real>::quiet_NaN();
+  real half_track_m = std::numeric_limits<real>::quiet_NaN();
 
   int num_params() const { return model_friction || wheel_friction.enabled ? 4 : 2; }
   int q() const { return internal_model_size; }
   // Sets q and the q x q, 2 x q, q entries of E, F, P, tau_m_hat0 (padding the rest); the
   // sizes must agree (q = e.rows() = e.cols() in 1..4), else InvalidInput on the field.
-  void set_internal_model(const Eigen::MatrixXd& e, const Eigen::MatrixXd& f,
-                          const Eigen::MatrixXd& p, const Eigen::VectorXd& tau_m_hat0,
+  void set_internal_model(const MatX& e, const MatX& f,
+                          const MatX& p, const VecX& tau_m_hat0,
                           const char* prefix = "torque_controller");
   // K_p actually used: omega diag(M_nominal, I_nominal) with a bandwidth, else kp.
   Mat2 effective_kp() const;
@@ -173,7 +173,7 @@ struct AdaptiveTorqueParams {
   // thresholds finite and >= 0, theta0 given (p entries) with a leakage.
   void validate(const char* prefix = "torque_controller") const;
   // A copy with wheel_friction's geometry set from the robot the controller assumes.
-  AdaptiveTorqueParams with_geometry(double wheel_radius_m, double half_track_m) const;
+  AdaptiveTorqueParams with_geometry(real wheel_radius_m, real half_track_m) const;
 };
 
 struct TorqueOutput {
@@ -215,10 +215,10 @@ class AdaptiveTorqueController {
   Mat2 kp_;  // effective_kp()
   int np_ = 2;
   bool robust_ = false;  // a dead zone, a gate or a leakage is on
-  Vec4 lo_ = Vec4::Constant(-std::numeric_limits<double>::infinity());  // box (projection)
-  Vec4 hi_ = Vec4::Constant(std::numeric_limits<double>::infinity());
+  Vec4 lo_ = Vec4::Constant(-std::numeric_limits<real>::infinity());  // box (projection)
+  Vec4 hi_ = Vec4::Constant(std::numeric_limits<real>::infinity());
   Mat4 gamma_inv_;  // inverse of the p x p block, zero elsewhere
-  Eigen::Matrix<double, 4, 2> p_inv_ft_;  // P^{-1} F^T (q x q block; zero rows beyond q)
+  Eigen::Matrix<real, 4, 2> p_inv_ft_;  // P^{-1} F^T (q x q block; zero rows beyond q)
 };
 
 }  // namespace nhtrack

@@ -23,9 +23,9 @@ namespace nhtrack::detail {
 struct HoldMap {
   Mat4 phi = Mat4::Identity();  // beyond q: the identity
   Mat4 psi = Mat4::Zero();      // beyond q: 0 (those entries of tau_m_hat stay 0)
-  double h = -1.0;              // the interval phi and psi are of [s]; -1: not set
+  real h = -1.0;              // the interval phi and psi are of [s]; -1: not set
 
-  void set(const Mat4& e, int q, double step) {
+  void set(const Mat4& e, int q, real step) {
     h = step;
     if (q == 3) {
       set_padded<6>(e, q, step);
@@ -36,8 +36,8 @@ struct HoldMap {
 
  private:
   template <int N>
-  void set_padded(const Mat4& e, int q, double step) {
-    using MN = Eigen::Matrix<double, N, N>;
+  void set_padded(const Mat4& e, int q, real step) {
+    using MN = Eigen::Matrix<real, N, N>;
     MN a = MN::Zero();
     a.topLeftCorner(q, q) = e.topLeftCorner(q, q) * step;
     a.block(0, q, q, q).diagonal().setConstant(step);

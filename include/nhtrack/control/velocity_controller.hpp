@@ -47,7 +47,7 @@
 // h theta_a^2) has dV/dt = -k_rho rho^2 cos^2(alpha) - k_alpha alpha^2, and the linearization at
 // the goal has the pole -k_rho and the roots of s^2 + k_alpha s + k_rho^2 h: exponential
 // convergence. bandwidth_rad_per_s = omega sets k_rho = omega, k_alpha = 4 omega, h = 4: rho
-// decays at -omega, the angles at a double pole -2 omega, so that they settle before rho gets
+// decays at -omega, the angles at a real pole -2 omega, so that they settle before rho gets
 // small (near rho = 0 the goal direction is ill-conditioned: a velocity error dv turns it at
 // dv/rho).
 // Direction: forward arrives moving forwards, reverse arrives moving backwards (it backs in);
@@ -108,12 +108,12 @@ namespace nhtrack {
 
 // x2* and its exact time derivative along the true motion.
 struct VelocityCommand {
-  double v = 0.0, w = 0.0;          // v* [m/s], w* [rad/s]
-  double v_dot = 0.0, w_dot = 0.0;  // dv*/dt [m/s^2], dw*/dt [rad/s^2]
+  real v = 0.0, w = 0.0;          // v* [m/s], w* [rad/s]
+  real v_dot = 0.0, w_dot = 0.0;  // dv*/dt [m/s^2], dw*/dt [rad/s^2]
 };
 
 struct TrackingError {
-  double x_e = 0.0, y_e = 0.0, theta_e = 0.0;  // m, m, rad (continuous)
+  real x_e = 0.0, y_e = 0.0, theta_e = 0.0;  // m, m, rad (continuous)
 };
 
 // sin and cos that several layers of one evaluation need, computed once (three sincos) and
@@ -124,9 +124,9 @@ struct TrackingError {
 //   cos theta_e = cos theta_r cos theta + sin theta_r sin theta      (theta_e = theta_r - theta),
 //   sin(t - t0), cos(t - t0) by the same angle-difference formulas with sin t0, cos t0.
 struct SharedTrig {
-  double sin_theta = 0.0, cos_theta = 1.0;
-  double sin_theta_r = 0.0, cos_theta_r = 1.0;
-  double sin_t = 0.0, cos_t = 1.0;
+  real sin_theta = 0.0, cos_theta = 1.0;
+  real sin_theta_r = 0.0, cos_theta_r = 1.0;
+  real sin_t = 0.0, cos_t = 1.0;
 };
 // Those of theta_r are taken from r when it has them (r.has_trig).
 SharedTrig shared_trig(double t, const Pose& q, const ReferenceSample& r);
@@ -137,11 +137,11 @@ TrackingError tracking_error(const Pose& q, const ReferenceSample& r);
 TrackingError tracking_error(const Pose& q, const ReferenceSample& r, const SharedTrig& tr);
 
 struct PaperControllerParams {
-  double k0_per_s = 4.0;
-  double k1_per_s = 4.0;
-  double epsilon = 1.0 / 3.0;
-  double gamma = 0.5;
-  double t0_s = 0.0;
+  real k0_per_s = 4.0;
+  real k1_per_s = 4.0;
+  real epsilon = 1.0 / 3.0;
+  real gamma = 0.5;
+  real t0_s = 0.0;
   // Bounded commands (beyond the paper; infinity = the paper's law): the feedback terms k0 x2
   // of (14a) and k1 xbar0 of (14b) pass through a soft clip, the identity for |u| <= lim/2 and
   // lim/2 (1 + tanh((|u| - lim/2)/(lim/2))) sgn u beyond (C^2, odd, slope in (0, 1]), and the
@@ -152,8 +152,8 @@ struct PaperControllerParams {
   // kept, and |v* - v_r cos x0| < lim_v, |w* - w_r - beta/alpha| < lim_w (docs/derivation.md
   // section 16). Near the reference (|k0 x2| <= lim_v / 2, |k1 xbar0| <= lim_w / 2) the law is
   // exactly the paper's.
-  double max_feedback_speed_m_per_s = std::numeric_limits<double>::infinity();
-  double max_feedback_turn_rate_rad_per_s = std::numeric_limits<double>::infinity();
+  real max_feedback_speed_m_per_s = std::numeric_limits<real>::infinity();
+  real max_feedback_turn_rate_rad_per_s = std::numeric_limits<real>::infinity();
   // Throws InvalidInput unless k0, k1 > 0, 0 < gamma < 1, eps > 0, eps (1 + gamma) < 8/9,
   // t0 finite, the feedback bounds > 0.
   void validate(const char* prefix = "velocity_controller") const;
@@ -161,8 +161,8 @@ struct PaperControllerParams {
 
 // Values inside (13)-(14) at one instant, for tests and diagnostics.
 struct PaperInternals {
-  double x0 = 0.0, x1 = 0.0, x2 = 0.0;
-  double lambda = 0.0, h = 0.0, xbar0 = 0.0, alpha = 0.0, beta = 0.0;
+  real x0 = 0.0, x1 = 0.0, x2 = 0.0;
+  real lambda = 0.0, h = 0.0, xbar0 = 0.0, alpha = 0.0, beta = 0.0;
 };
 
 class PaperVelocityController {
@@ -170,24 +170,24 @@ class PaperVelocityController {
   explicit PaperVelocityController(const PaperControllerParams& p);
   const PaperControllerParams& params() const { return p_; }
 
-  void compute(double t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
+  void compute(real t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
                VelocityCommand& out) const;
   // the same with the shared sines and cosines of (t, q, r) (shared_trig)
-  void compute(double t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
+  void compute(real t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
                const SharedTrig& tr, VelocityCommand& out) const;
-  Velocity command(double t, const Pose& q, const ReferenceSample& r) const;
-  Velocity command(double t, const Pose& q, const ReferenceSample& r, const SharedTrig& tr) const;
-  PaperInternals internals(double t, const Pose& q, const ReferenceSample& r) const;
+  Velocity command(real t, const Pose& q, const ReferenceSample& r) const;
+  Velocity command(real t, const Pose& q, const ReferenceSample& r, const SharedTrig& tr) const;
+  PaperInternals internals(real t, const Pose& q, const ReferenceSample& r) const;
 
  private:
   PaperControllerParams p_;
-  double sin_t0_ = 0.0, cos_t0_ = 1.0;
+  real sin_t0_ = 0.0, cos_t0_ = 1.0;
 };
 
 struct KanayamaControllerParams {
-  double kx_per_s = 10.0;
-  double ky_per_m2 = 64.0;
-  double ktheta_per_m = 16.0;
+  real kx_per_s = 10.0;
+  real ky_per_m2 = 64.0;
+  real ktheta_per_m = 16.0;
   void validate(const char* prefix = "velocity_controller") const;
 };
 
@@ -196,12 +196,12 @@ class KanayamaVelocityController {
   explicit KanayamaVelocityController(const KanayamaControllerParams& p);
   const KanayamaControllerParams& params() const { return p_; }
 
-  void compute(double t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
+  void compute(real t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
                VelocityCommand& out) const;
-  void compute(double t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
+  void compute(real t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
                const SharedTrig& tr, VelocityCommand& out) const;
-  Velocity command(double t, const Pose& q, const ReferenceSample& r) const;
-  Velocity command(double t, const Pose& q, const ReferenceSample& r, const SharedTrig& tr) const;
+  Velocity command(real t, const Pose& q, const ReferenceSample& r) const;
+  Velocity command(real t, const Pose& q, const ReferenceSample& r, const SharedTrig& tr) const;
 
  private:
   KanayamaControllerParams p_;
@@ -216,30 +216,30 @@ struct PolarControllerParams {
   // > 0: the gains come from this one number (k_rho = w, k_alpha = 4 w, h = 4); 0: the three
   // gains below are used.
   // defaults: the measured choice of scripts/make_parking.py (= bandwidth 0.3, rho0 = 1 cm)
-  double bandwidth_rad_per_s = 0.0;
-  double k_rho_per_s = 0.3;
-  double k_alpha_per_s = 1.2;
-  double h = 4.0;
-  double regularization_m = 0.01;  // rho0 [m] >= 0; 0 = the plain law
+  real bandwidth_rad_per_s = 0.0;
+  real k_rho_per_s = 0.3;
+  real k_alpha_per_s = 1.2;
+  real h = 4.0;
+  real regularization_m = 0.01;  // rho0 [m] >= 0; 0 = the plain law
   ApproachDirection direction = ApproachDirection::kAuto;
   // > 0: the heading-bounded shuffle law replaces the polar law (phi_max [rad], < pi/2; needs
   // rho0 > 0); k_rho is then its stroke gain and k_alpha its heading gain. 0 = off.
-  double max_heading_rad = 0.0;
-  double shuffle_period_s = 8.0;  // stroke period 2 pi / omega [s], > 0
+  real max_heading_rad = 0.0;
+  real shuffle_period_s = 8.0;  // stroke period 2 pi / omega [s], > 0
   // the shuffle's lateral band y_tol [m] >= 0: lateral error below it is left, and the strokes
   // fade in over the next rho0; < 0 (the default) = regularization_m
-  double lateral_tolerance_m = -1.0;
-  double band_m() const {
+  real lateral_tolerance_m = -1.0;
+  real band_m() const {
     return lateral_tolerance_m >= 0.0 ? lateral_tolerance_m : regularization_m;
   }
 
-  double gain_rho_per_s() const {
+  real gain_rho_per_s() const {
     return bandwidth_rad_per_s > 0.0 ? bandwidth_rad_per_s : k_rho_per_s;
   }
-  double gain_alpha_per_s() const {
+  real gain_alpha_per_s() const {
     return bandwidth_rad_per_s > 0.0 ? 4.0 * bandwidth_rad_per_s : k_alpha_per_s;
   }
-  double gain_h() const { return bandwidth_rad_per_s > 0.0 ? 4.0 : h; }
+  real gain_h() const { return bandwidth_rad_per_s > 0.0 ? 4.0 : h; }
   // Throws InvalidInput unless the bandwidth is 0 or finite and > 0, and the gains are finite
   // and > 0.
   void validate(const std::string& prefix = "velocity_controller.polar") const;
@@ -247,8 +247,8 @@ struct PolarControllerParams {
 
 // Values inside the polar law at one instant, for tests and diagnostics.
 struct PolarInternals {
-  double rho = 0.0, alpha = 0.0, theta_a = 0.0;
-  double direction = 1.0;  // +1 forward, -1 reverse
+  real rho = 0.0, alpha = 0.0, theta_a = 0.0;
+  real direction = 1.0;  // +1 forward, -1 reverse
 };
 
 class PolarVelocityController {
@@ -256,12 +256,12 @@ class PolarVelocityController {
   explicit PolarVelocityController(const PolarControllerParams& p);
   const PolarControllerParams& params() const { return p_; }
 
-  void compute(double t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
+  void compute(real t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
                VelocityCommand& out) const;
-  void compute(double t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
+  void compute(real t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
                const SharedTrig& tr, VelocityCommand& out) const;
-  Velocity command(double t, const Pose& q, const ReferenceSample& r) const;
-  Velocity command(double t, const Pose& q, const ReferenceSample& r, const SharedTrig& tr) const;
+  Velocity command(real t, const Pose& q, const ReferenceSample& r) const;
+  Velocity command(real t, const Pose& q, const ReferenceSample& r, const SharedTrig& tr) const;
   PolarInternals internals(const Pose& q, const ReferenceSample& r) const;
 
  private:
@@ -269,16 +269,16 @@ class PolarVelocityController {
 };
 
 struct HandoverParams {
-  double delay_s = 0.0;  // t_s = t_rest + delay_s [s], >= 0
-  double blend_s = 2.0;  // T [s], > 0
+  real delay_s = 0.0;  // t_s = t_rest + delay_s [s], >= 0
+  real blend_s = 2.0;  // T [s], > 0
   void validate(const std::string& prefix = "velocity_controller.handover") const;
 };
 
 // sigma and dsigma/dt [1/s] of the hand-over blend at time t [s].
 struct BlendWeight {
-  double sigma = 0.0, sigma_dot = 0.0;
+  real sigma = 0.0, sigma_dot = 0.0;
 };
-BlendWeight handover_weight(double t, double start_s, double blend_s);
+BlendWeight handover_weight(real t, real start_s, real blend_s);
 
 using PrimaryVelocityController = std::variant<PaperVelocityController, KanayamaVelocityController>;
 
@@ -286,40 +286,41 @@ class HandoverVelocityController {
  public:
   // rest_time_s must be finite; the blend runs on [rest_time_s + delay_s, ... + blend_s].
   HandoverVelocityController(PrimaryVelocityController primary, PolarVelocityController polar,
-                             double rest_time_s, const HandoverParams& p);
+                             real rest_time_s, const HandoverParams& p);
   const PrimaryVelocityController& primary() const { return primary_; }
   const PolarVelocityController& polar() const { return polar_; }
-  double start_s() const { return start_s_; }
-  double end_s() const { return start_s_ + blend_s_; }
+  real start_s() const { return start_s_; }
+  real end_s() const { return start_s_ + blend_s_; }
+  real blend_s() const { return blend_s_; }
 
-  void compute(double t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
+  void compute(real t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
                VelocityCommand& out) const;
-  void compute(double t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
+  void compute(real t, const Pose& q, const Velocity& x2, const ReferenceSample& r,
                const SharedTrig& tr, VelocityCommand& out) const;
-  Velocity command(double t, const Pose& q, const ReferenceSample& r) const;
-  Velocity command(double t, const Pose& q, const ReferenceSample& r, const SharedTrig& tr) const;
+  Velocity command(real t, const Pose& q, const ReferenceSample& r) const;
+  Velocity command(real t, const Pose& q, const ReferenceSample& r, const SharedTrig& tr) const;
 
  private:
   PrimaryVelocityController primary_;
   PolarVelocityController polar_;
-  double start_s_;
-  double blend_s_;
+  real start_s_;
+  real blend_s_;
 };
 
 // A velocity controller is a small value type; dispatch is by std::visit.
 using VelocityController = std::variant<PaperVelocityController, KanayamaVelocityController,
                                         PolarVelocityController, HandoverVelocityController>;
 
-inline void compute(const VelocityController& c, double t, const Pose& q, const Velocity& x2,
+inline void compute(const VelocityController& c, real t, const Pose& q, const Velocity& x2,
                     const ReferenceSample& r, VelocityCommand& out) {
   std::visit([&](const auto& k) { k.compute(t, q, x2, r, out); }, c);
 }
-inline Velocity command(const VelocityController& c, double t, const Pose& q,
+inline Velocity command(const VelocityController& c, real t, const Pose& q,
                         const ReferenceSample& r) {
   return std::visit([&](const auto& k) { return k.command(t, q, r); }, c);
 }
 // With the shared sines and cosines; a controller without such an overload computes its own.
-inline void compute(const VelocityController& c, double t, const Pose& q, const Velocity& x2,
+inline void compute(const VelocityController& c, real t, const Pose& q, const Velocity& x2,
                     const ReferenceSample& r, const SharedTrig& tr, VelocityCommand& out) {
   std::visit(
       [&](const auto& k) {
@@ -330,7 +331,7 @@ inline void compute(const VelocityController& c, double t, const Pose& q, const 
       },
       c);
 }
-inline Velocity command(const VelocityController& c, double t, const Pose& q,
+inline Velocity command(const VelocityController& c, real t, const Pose& q,
                         const ReferenceSample& r, const SharedTrig& tr) {
   return std::visit(
       [&](const auto& k) {

@@ -20,7 +20,25 @@ struct SourceLocation {
   int column = 0;    // 1-based; 0 = unknown
 };
 
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
+#define NHTRACK_HAS_EXCEPTIONS 1
+#define NHTRACK_THROW(...) throw __VA_ARGS__
+#else
+#define NHTRACK_HAS_EXCEPTIONS 0
+#define NHTRACK_THROW(...)                                    \
+  do {                                                        \
+    ::nhtrack::detail::record_failure(__VA_ARGS__);           \
+    return;                                                   \
+  } while (0)
+#endif
+
+#if NHTRACK_HAS_EXCEPTIONS
 class InvalidInput : public std::runtime_error {
+#else
+// without exceptions nothing throws it: the same message, without std::runtime_error (whose
+// run-time support a board need not link)
+class InvalidInput {
+#endif
  public:
   InvalidInput(std::string field, std::string value, std::string rule, SourceLocation where = {});
 
@@ -28,8 +46,14 @@ class InvalidInput : public std::runtime_error {
   const std::string& value() const { return value_; }
   const std::string& rule() const { return rule_; }
   const SourceLocation& where() const { return where_; }
+#if !NHTRACK_HAS_EXCEPTIONS
+  const char* what() const noexcept { return what_.c_str(); }
+#endif
 
  private:
+#if !NHTRACK_HAS_EXCEPTIONS
+  std::string what_;
+#endif
   std::string field_;
   std::string value_;
   std::string rule_;
@@ -46,17 +70,7 @@ class InvalidInput : public std::runtime_error {
 //   nhtrack::ErrorCapture check;                 // no-exception builds
 //   nhtrack::Controller ctl(params, state);
 //   if (check.failed()) report(check.message()); // "FIELD: VALUE: rule", the same message
-#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
-#define NHTRACK_HAS_EXCEPTIONS 1
-#define NHTRACK_THROW(...) throw __VA_ARGS__
-#else
-#define NHTRACK_HAS_EXCEPTIONS 0
-#define NHTRACK_THROW(...)                                    \
-  do {                                                        \
-    ::nhtrack::detail::record_failure(__VA_ARGS__);           \
-    return;                                                   \
-  } while (0)
-#endif
+
 
 class ErrorCapture {
  public:
@@ -87,6 +101,10 @@ void record_failure(const InvalidInput& e);
 
 // Formats a double the way messages and YAML output show it (shortest round-trip form).
 std::string format_number(double x);
+#if defined(NHTRACK_FLOAT)
+// the float build's values as floats (shortest round trip: 0.1f is "0.1", as the host writes it)
+std::string format_number(float x);
+#endif
 
 // Run-time outcome of a simulation.
 enum class Status {

@@ -22,12 +22,12 @@
 namespace nhtrack {
 
 struct RobotParams {
-  double mass_kg = 10.0;               // M, true value (unknown to the adaptive controller)
-  double yaw_inertia_kg_m2 = 5.0;      // I, true value
-  double wheel_radius_m = 0.1;         // r
-  double half_track_m = 0.25;          // R, centre to wheel
-  double friction_v_n_s_per_m = 0.0;   // b_v >= 0, viscous force -b_v v
-  double friction_w_n_m_s = 0.0;       // b_w >= 0, viscous torque -b_w w
+  real mass_kg = 10.0;               // M, true value (unknown to the adaptive controller)
+  real yaw_inertia_kg_m2 = 5.0;      // I, true value
+  real wheel_radius_m = 0.1;         // r
+  real half_track_m = 0.25;          // R, centre to wheel
+  real friction_v_n_s_per_m = 0.0;   // b_v >= 0, viscous force -b_v v
+  real friction_w_n_m_s = 0.0;       // b_w >= 0, viscous torque -b_w w
 
   // Throws InvalidInput (field names prefixed by `prefix`) unless M, I, r, R > 0 and finite,
   // b_v, b_w >= 0 and finite.
@@ -35,8 +35,8 @@ struct RobotParams {
 };
 
 struct WheelTorques {
-  double right_n_m = 0.0;
-  double left_n_m = 0.0;
+  real right_n_m = 0.0;
+  real left_n_m = 0.0;
 };
 
 // (22): generalized input (force [N], yaw torque [N m]) -> wheel torques.
@@ -47,14 +47,14 @@ Vec2 generalized_from_wheel_torques(const RobotParams& p, const WheelTorques& ta
 // Clamps each wheel torque to [-limit, limit] [N m]. Returns true if either was clamped; then
 // tau_bar is replaced by the generalized input of the clamped torques. wheels receives the
 // (possibly clamped) wheel torques.
-bool saturate_wheels(const RobotParams& p, double limit_n_m, Vec2& tau_bar, WheelTorques& wheels);
+bool saturate_wheels(const RobotParams& p, real limit_n_m, Vec2& tau_bar, WheelTorques& wheels);
 
 // actuator.torque_resolution_n_m: tau rounded to the nearest multiple of the resolution [N m]
 // (unchanged when the resolution is 0).
-double quantise_torque(double tau_n_m, double resolution_n_m);
+real quantise_torque(real tau_n_m, real resolution_n_m);
 // Each wheel torque quantised, clamped again to [-limit, limit] [N m], and tau_bar [N, N m]
 // made that of the quantised torques through (22).
-void quantise_command(const RobotParams& p, double resolution_n_m, double limit_n_m,
+void quantise_command(const RobotParams& p, real resolution_n_m, real limit_n_m,
                       WheelTorques& wheels, Vec2& tau_bar);
 
 // (7a): pose rate for velocities x2.
@@ -62,7 +62,7 @@ inline Pose pose_rate(const Pose& q, const Velocity& x2) {
   return {x2.v * std::cos(q.theta), x2.v * std::sin(q.theta), x2.w};
 }
 // (7a) with sin theta and cos theta given.
-inline Pose pose_rate(const Velocity& x2, double sin_theta, double cos_theta) {
+inline Pose pose_rate(const Velocity& x2, real sin_theta, real cos_theta) {
   return {x2.v * cos_theta, x2.v * sin_theta, x2.w};
 }
 

@@ -54,16 +54,18 @@
 #include <variant>
 #include <vector>
 
+#include "nhtrack/core/types.hpp"
+
 namespace nhtrack {
 
 struct ReferenceSample {
-  double x = 0.0, y = 0.0, theta = 0.0;  // m, m, rad
-  double v = 0.0, w = 0.0;               // m/s, rad/s
-  double v_dot = 0.0, w_dot = 0.0;       // m/s^2, rad/s^2
+  real x = 0.0, y = 0.0, theta = 0.0;  // m, m, rad
+  real v = 0.0, w = 0.0;               // m/s, rad/s
+  real v_dot = 0.0, w_dot = 0.0;       // m/s^2, rad/s^2
   // sin(theta) and cos(theta), when the primitive had them at no extra cost (line, arc,
   // parallel); has_trig = false otherwise, and a user computes them
   bool has_trig = false;
-  double sin_theta = 0.0, cos_theta = 1.0;
+  real sin_theta = 0.0, cos_theta = 1.0;
 };
 
 struct LinePrimitive {

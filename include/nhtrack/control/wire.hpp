@@ -1,0 +1,135 @@
+// The controller's wire format: how a host talks to an nhtrack::Controller that runs elsewhere
+// (a microcontroller over a UART, or another process over a pipe), one framed message per
+// period, in lockstep. The processor-in-the-loop test (mcu/, docs/deploy.md) uses it; so can a
+// robot whose controller board is fed by a host.
+//
+// A frame is
+//   0xA5 0x5A | type (1 byte) | n (2 bytes, little-endian) | payload (n bytes) | crc (2 bytes, LE)
+// with crc = CRC-16/CCITT-FALSE (polynomial 0x1021, initial 0xFFFF, no reflection, no final
+// xor) over type, n and the payload. Numbers are little-endian IEEE 754 (every supported target,
+// x86-64 and Arm Cortex-M, is little-endian: checked at compile time).
+//
+// The exchange:
+//   host -> device  'P' params: the ControllerParams and the initial estimates, as binary64
+//                   values (encode_params; about 130 values)
+//   device -> host  'A' ack: status byte (0 = accepted) and, when refused, the parameter
+//                   check's message (the same text as the InvalidInput of a host build)
+//   host -> device  'M' measurement: t_s (binary64), then binary32 pose (x, y, theta),
+//                   velocity (v, w) and the reference sample (x, y, theta, v, w, v_dot,
+//                   w_dot, has_trig as 0/1, sin theta_r, cos theta_r)
+//   device -> host  'C' command: status, the wheel torques (right, left) [N m], saturated, the
+//                   believed error (x_e, y_e, theta_e), theta_hat (4), tau_m_hat (4), and two
+//                   counters of the device: timer ticks spent in update() and bytes allocated
+//                   since set-up (0 when update allocates nothing)
+//   host -> device  'E' end: the device stops (the emulated one exits)
+// Measurements and commands are binary32 whatever the device's scalar: a float device and a
+// double one read the same inputs.
+#pragma once
+
+#include <bit>
+#include <cstddef>
+#include <cstdint>
+
+#include "nhtrack/controller.hpp"
+
+namespace nhtrack::wire {
+
+static_assert(std::endian::native == std::endian::little, "the wire format is little-endian");
+
+constexpr std::uint8_t kSync0 = 0xA5, kSync1 = 0x5A;
+constexpr std::size_t kMaxPayload = 2048;
+constexpr std::size_t kFrameOverhead = 7;  // sync (2), type, n (2), crc (2)
+
+enum FrameType : std::uint8_t {
+  kParams = 'P',
+  kAck = 'A',
+  kMeasurement = 'M',
+  kCommand = 'C',
+  kEnd = 'E',
+};
+
+// CRC-16/CCITT-FALSE of n bytes, continuing from crc (its check value, of "123456789", is 0x29B1)
+std::uint16_t crc16(const std::uint8_t* data, std::size_t n, std::uint16_t crc = 0xFFFF);
+
+// Writes the frame into out (room for n + kFrameOverhead bytes); returns its length, 0 when n
+// exceeds kMaxPayload.
+std::size_t encode_frame(std::uint8_t type, const std::uint8_t* payload, std::size_t n,
+                         std::uint8_t* out);
+
+// Reads frames one byte at a time (a UART's receive register); bytes before a sync pair are
+// skipped, so a reader that starts mid-stream finds the next frame.
+class FrameDecoder {
+ public:
+  enum Result { kNeedMore, kFrame, kBadCrc, kTooLong };
+  Result feed(std::uint8_t b);
+  std::uint8_t type() const { return type_; }
+  const std::uint8_t* payload() const { return buf_; }
+  std::size_t size() const { return n_; }
+
+ private:
+  int stage_ = 0;  // 0, 1: sync; 2: type; 3, 4: n; 5: payload; 6, 7: crc
+  std::uint8_t type_ = 0;
+  std::size_t n_ = 0, got_ = 0;
+  std::uint16_t crc_ = 0;
+  std::uint8_t buf_[kMaxPayload] = {};
+};
+
+// What a 'M' frame carries.
+struct MeasurementFrame {
+  ControllerMeasurement m;
+  ReferenceSample ref;
+};
+constexpr std::size_t kMeasurementBytes = 8 + 4 * 5 + 4 * 7 + 1 + 4 * 2;
+void encode_measurement(const MeasurementFrame& f, std::uint8_t* out);  // kMeasurementBytes
+bool decode_measurement(const std::uint8_t* in, std::size_t n, MeasurementFrame& f);
+
+// What a 'C' frame carries.
+struct CommandFrame {
+  std::uint8_t status = 0;  // Status as its value
+  float right_n_m = 0.0f, left_n_m = 0.0f;
+  std::uint8_t saturated = 0;
+  float x_e_m = 0.0f, y_e_m = 0.0f, theta_e_rad = 0.0f;
+  float theta_hat[4] = {}, tau_m_hat[4] = {};
+  std::uint32_t update_ticks = 0;     // the device's timer ticks in update()
+  std::uint32_t allocated_bytes = 0;  // since set-up
+};
+constexpr std::size_t kCommandBytes = 1 + 8 + 1 + 12 + 32 + 8;
+void encode_command(const CommandFrame& c, std::uint8_t* out);  // kCommandBytes
+bool decode_command(const std::uint8_t* in, std::size_t n, CommandFrame& c);
+// the command frame of one update's output (counters 0)
+CommandFrame command_of(Status s, const ControllerOutput& out);
+
+// The parameters and initial estimates as binary64 values: up to kMaxParamValues, returns the
+// count (the layout is versioned by its first value, kParamsVersion).
+constexpr int kMaxParamValues = 200;
+constexpr int kParamsVersion = 1;
+int encode_params(const ControllerParams& p, const ControllerState& initial, double* out);
+
+// The device's side: the parameters back, in the device's scalar (each value rounded once
+// from binary64). The controllers are constructed (and their parameters checked) by
+// make_controller_params; false when the layout is not this version's or a value is out of
+// its type's range (then `why` says which).
+struct ParamsSpec {
+  int velocity_law = 0;  // 0 paper, 1 Kanayama, 2 polar, 3 hand-over
+  int primary_law = 0;   // the hand-over's primary: 0 paper, 1 Kanayama
+  PaperControllerParams paper;
+  KanayamaControllerParams kanayama;
+  PolarControllerParams polar;
+  real handover_start_s = 0.0, handover_blend_s = 1.0;
+  AdaptiveTorqueParams torque;
+  RobotParams geometry;
+  real wheel_torque_limit_n_m = 0.0;
+  bool freeze_adaptation_when_saturated = true;
+  real torque_resolution_n_m = 0.0;
+  EstimatorUpdate estimator_update = EstimatorUpdate::kExactHold;
+  real rate_hz = 100.0;
+  real regressor_velocity_time_constant_s = 0.0;
+  Vec4 theta_hat0 = Vec4::Zero(), tau_m_hat0 = Vec4::Zero();
+};
+bool decode_params(const double* v, int n, ParamsSpec& spec, const char*& why);
+// The controllers of a spec (their constructors check the parameters: InvalidInput, or
+// without exceptions an ErrorCapture's message and an invalid AdaptiveTorqueController).
+ControllerParams make_controller_params(const ParamsSpec& spec);
+ControllerState initial_state_of(const ParamsSpec& spec);
+
+}  // namespace nhtrack::wire

@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# The controller on a microcontroller (ctest mcu_*; docs/deploy.md):
+#   mcu_test.sh build SRC OUT          the firmware for mps2-an386 (float, double) and mps2-an500
+#                                      (float), with no heap and no unwinding in their link maps
+#   mcu_test.sh pil BOARD SCALAR SRC OUT BIN   processor in the loop: the emulated board runs the
+#                                      controller, the host the plant; the host's float
+#                                      controller runs alongside as the twin
+#   mcu_test.sh float SRC OUT BIN      the float controller (natively) against the double one,
+#                                      closed loop, 10 min at 100 Hz and at 1 kHz, and
+#                                      field_circle for 1 h
+# BIN is the build directory (nhtrack_pil_host, nhtrack_device_float). Every bound checked here
+# is stated in docs/deploy.md with the numbers measured.
+set -euo pipefail
+mode=$1
+py=/usr/bin/python3
+
+# check JSON VALUE OP BOUND...: fails with the quantity, its value and the bound
+check() {
+  "$py" - "$@" <<'EOF'
+import json, sys
+j = json.load(open(sys.argv[1]))
+args = sys.argv[2:]
+bad = []
+for i in range(0, len(args), 3):
+    key, op, bound = args[i], args[i + 1], float(args[i + 2])
+    v = j[key]
+    ok = v <= bound if op == "<=" else v >= bound if op == ">=" else v == bound
+    print(f"{sys.argv[1]}: {key} = {v} ({op} {bound}: {'ok' if ok else 'FAILED'})")
+    if not ok:
+        bad.append(key)
+sys.exit(1 if bad else 0)
+EOF
+}
+
+qemu_cmd() {  # BOARD ELF
+  echo "qemu-system-arm -M mps2-$1 -display none -monitor none -serial stdio" \
+    "-semihosting-config enable=on,target=native -icount shift=0 -kernel $2"
+}
+
+case $mode in
+  build)
+    src=$2 out=$3
+    command -v qemu-system-arm > /dev/null || { echo "mcu_test: qemu-system-arm not found (scripts/setup.sh installs it)" >&2; exit 1; }
+    mkdir -p "$out"
+    for b in "an386 float" "an500 float" "an386 double"; do
+      # shellcheck disable=SC2086
+      bash "$src/mcu/build.sh" $b "$out"
+    done
+    ;;
+  pil)
+    board=$2 scalar=$3 src=$4 out=$5 bin=$6
+    elf=$out/firmware-$board-$scalar.elf
+    [ -f "$elf" ] || { echo "mcu_test: $elf missing (the mcu_firmware test builds it)" >&2; exit 1; }
+    json=$out/pil-$board-$scalar.json
+    if [ "$scalar" = float ]; then
+      # 60 s of the circle at 100 Hz, the twin being the host's float controller
+      "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 --set duration_s=60 \
+        --device "$(qemu_cmd "$board" "$elf")" --twin "$bin/mcu/nhtrack_device_float" --json "$json" > /dev/null
+      check "$json" device_exit_status == 0 twin_exit_status == 0 allocated_bytes_after_setup_max == 0 \
+        final_position_error_m "<=" 0.01 max_position_error_last_10_s_m "<=" 0.01 \
+        twin_max_torque_difference_n_m "<=" 1e-4 max_torque_difference_vs_double_n_m "<=" 1e-3 \
+        max_position_difference_vs_double_closed_loop_m "<=" 1e-4 \
+        instructions_per_update_mean ">=" 500 instructions_per_update_mean "<=" 20000
+    else
+      # binary64 in software: 10 s of the same circle, for the cost per update
+      "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 --set duration_s=10 \
+        --device "$(qemu_cmd "$board" "$elf")" --json "$json" > /dev/null
+      check "$json" device_exit_status == 0 allocated_bytes_after_setup_max == 0 \
+        max_torque_difference_vs_double_n_m "<=" 1e-4 instructions_per_update_mean ">=" 5000
+    fi
+    ;;
+  float)
+    src=$2 out=$3 bin=$4
+    mkdir -p "$out"
+    dev=$bin/mcu/nhtrack_device_float
+    for rate in 100 1000; do
+      json=$out/float-circle-$rate-hz.json
+      "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=$rate --set duration_s=600 \
+        --device "$dev" --json "$json" > /dev/null
+      check "$json" device_exit_status == 0 max_position_difference_vs_double_closed_loop_m "<=" 1e-3 \
+        max_heading_difference_vs_double_closed_loop_rad "<=" 1e-3 max_position_error_last_10_s_m "<=" 0.01 \
+        max_relative_estimate_difference_vs_double "<=" 0.05
+    done
+    json=$out/float-field-circle-1h.json
+    "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set duration_s=3600 \
+      --device "$dev" --json "$json" > /dev/null
+    check "$json" device_exit_status == 0 max_position_error_last_10_s_m "<=" 0.05
+    ;;
+  *)
+    echo "mcu_test: mode: $mode: must be build, pil or float" >&2
+    exit 2
+    ;;
+esac
