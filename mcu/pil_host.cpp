@@ -4,7 +4,7 @@
 // line (nhtrack/control/wire.hpp), in lockstep.
 //
 //   nhtrack_pil_host --scenario NAME_OR_FILE [--set KEY=VALUE]... --device CMD [--twin CMD]
-//                    [--json FILE]
+//                    [--json FILE] [--param-value INDEX=VALUE]
 //
 // CMD is a shell command whose standard input and output are the device's line. Alongside, in
 // this process:
@@ -16,6 +16,8 @@
 //    board's, compared bit for bit.
 // It prints one JSON object (and writes it to --json): the tracking error of the device's run,
 // the differences, and the device's timer ticks per update with the board's calibration.
+// --param-value replaces one of the encoded parameter values before they are sent (a test of
+// the device's own checks: it must refuse what the host would, with the same message).
 // Exit 0 when the run ended; 1 when the device failed, broke a frame or answered late; 2 on bad
 // input (the scenario, or parameters the device refused, with its message).
 #include <poll.h>
@@ -159,7 +161,7 @@ double position_error(const Pose& q, const ReferenceSample& r) { return std::hyp
 
 int usage(const char* why) {
   std::fprintf(stderr, "nhtrack_pil_host: %s\nusage: nhtrack_pil_host --scenario NAME_OR_FILE [--set KEY=VALUE]... "
-               "--device CMD [--twin CMD] [--json FILE]\n", why);
+               "--device CMD [--twin CMD] [--json FILE] [--param-value INDEX=VALUE]\n", why);
   return 2;
 }
 
@@ -168,6 +170,7 @@ int usage(const char* why) {
 int main(int argc, char** argv) {
   std::string scenario, device_cmd, twin_cmd, json_path;
   std::vector<Override> sets;
+  std::vector<std::pair<int, double>> param_values;
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -178,6 +181,22 @@ int main(int argc, char** argv) {
       else if (a == "--device") device_cmd = v;
       else if (a == "--twin") twin_cmd = v;
       else if (a == "--json") json_path = v;
+      else if (a == "--param-value") {
+        const auto eq = v.find('=');
+        std::size_t used = 0;
+        int index = -1;
+        double value = 0.0;
+        try {
+          index = std::stoi(v.substr(0, eq), &used);
+          value = std::stod(v.substr(eq + 1));
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (eq == std::string::npos || used != eq || index < 0 || index >= wire::kMaxParamValues)
+          return usage(("--param-value: " + v + ": must be INDEX=VALUE with 0 <= INDEX < " +
+                        std::to_string(wire::kMaxParamValues)).c_str());
+        param_values.emplace_back(index, value);
+      }
       else return usage(("unknown option " + a).c_str());
     }
     if (scenario.empty() || device_cmd.empty()) return usage("--scenario and --device are required");
@@ -195,6 +214,11 @@ int main(int argc, char** argv) {
     std::vector<double> values(wire::kMaxParamValues);
     const int n = wire::encode_params(ctl.params(), ctl.state(), values.data());
     if (n < 0) throw DeviceError("params: more than kMaxParamValues values");
+    for (const auto& [index, value] : param_values) {
+      if (index >= n) return usage(("--param-value: index " + std::to_string(index) + ": beyond the " +
+                                    std::to_string(n) + " values").c_str());
+      values[static_cast<std::size_t>(index)] = value;
+    }
     Device dev("device", device_cmd);
     std::unique_ptr<Device> twin;
     if (!twin_cmd.empty()) twin = std::make_unique<Device>("twin", twin_cmd);
@@ -215,6 +239,9 @@ int main(int argc, char** argv) {
     double max_tau_vs_double = 0.0, max_tau_vs_twin = 0.0, max_pose_vs_double = 0.0;
     double max_heading_vs_double = 0.0, sum_sq_err = 0.0, final_err = 0.0, max_err_last = 0.0;
     double max_theta_hat_rel_vs_double = 0.0;
+    // after the first minute (or half the run): the settled error of each loop
+    const double warm_s = std::min(60.0, 0.5 * sc.duration_s);
+    double max_err_settled = 0.0, max_err_settled_b = 0.0, final_err_b = 0.0;
     std::uint64_t ticks_sum = 0;
     std::uint32_t ticks_max = 0, alloc_max = 0;
     int device_status_bad = 0;
@@ -253,11 +280,14 @@ int main(int argc, char** argv) {
       sum_sq_err += e * e;
       final_err = e;
       if (t >= t_end - 10.0) max_err_last = std::max(max_err_last, e);
+      if (t >= warm_s) max_err_settled = std::max(max_err_settled, e);
       // the closed loop of the double controller, for the difference of the two runs
       const Measurement& mb = plant_b.measurement();
       if (ctl_b.update({plant_b.time_s(), mb.pose, mb.x2}, out_b) != Status::kOk)
         throw DeviceError("host: the double controller (closed loop) refused a measurement at t = " + format_number(t) + " s");
       const Pose qa = plant.true_pose(), qb = plant_b.true_pose();
+      final_err_b = position_error(qb, out_b.ref);
+      if (plant_b.time_s() >= warm_s) max_err_settled_b = std::max(max_err_settled_b, final_err_b);
       max_pose_vs_double = std::max(max_pose_vs_double, std::hypot(qa.x - qb.x, qa.y - qb.y));
       max_heading_vs_double = std::max(max_heading_vs_double, std::abs(qa.theta - qb.theta));
       if (plant.step_index() == plant.steps_total()) break;
@@ -279,6 +309,10 @@ int main(int argc, char** argv) {
     j["final_position_error_m"] = final_err;
     j["max_position_error_last_10_s_m"] = max_err_last;
     j["rms_position_error_m"] = std::sqrt(sum_sq_err / static_cast<double>(steps));
+    j["settled_after_s"] = warm_s;
+    j["max_position_error_settled_m"] = max_err_settled;
+    j["double_closed_loop"] = {{"final_position_error_m", final_err_b},
+                               {"max_position_error_settled_m", max_err_settled_b}};
     j["max_torque_difference_vs_double_n_m"] = max_tau_vs_double;
     j["max_relative_estimate_difference_vs_double"] = max_theta_hat_rel_vs_double;
     j["max_position_difference_vs_double_closed_loop_m"] = max_pose_vs_double;

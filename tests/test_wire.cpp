@@ -1,0 +1,194 @@
+// The controller's wire format (nhtrack/control/wire.hpp): the CRC against its published
+// check value, frames through the decoder (garbage before, a flipped bit), the measurement and
+// command payloads, and the parameters: a controller rebuilt from encode_params/decode_params
+// commands the same torques, to the last bit, as the one it was encoded from.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <vector>
+
+#include "nhtrack/control/wire.hpp"
+#include "nhtrack/sim/plant.hpp"
+#include "test_util.hpp"
+
+using namespace nhtrack;
+
+namespace {
+
+std::vector<std::uint8_t> frame(std::uint8_t type, const std::vector<std::uint8_t>& payload) {
+  std::vector<std::uint8_t> out(payload.size() + wire::kFrameOverhead);
+  out.resize(wire::encode_frame(type, payload.data(), payload.size(), out.data()));
+  return out;
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+}  // namespace
+
+// CRC-16/CCITT-FALSE's check value (the CRC of the ASCII digits 1 to 9) is 0x29B1, as the
+// catalogue of parametrised CRCs lists it
+TEST(Wire, CrcMatchesItsPublishedCheckValue) {
+  const char* digits = "123456789";
+  EXPECT_EQ(wire::crc16(reinterpret_cast<const std::uint8_t*>(digits), 9), 0x29B1);
+  EXPECT_EQ(wire::crc16(nullptr, 0), 0xFFFF);
+}
+
+TEST(Wire, FramesPassTheDecoderAndABrokenOneIsCaught) {
+  const std::vector<std::uint8_t> payload = {1, 2, 3, 0xA5, 0x5A, 255};
+  std::vector<std::uint8_t> bytes = {0x00, 0xA5, 0x17, 0x5A};  // garbage, a false start
+  const auto f = frame(wire::kCommand, payload);
+  ASSERT_EQ(f.size(), payload.size() + 7);
+  EXPECT_EQ(f[0], 0xA5);
+  EXPECT_EQ(f[1], 0x5A);
+  EXPECT_EQ(f[2], 'C');
+  EXPECT_EQ(f[3], payload.size());
+  EXPECT_EQ(f[4], 0);
+  bytes.insert(bytes.end(), f.begin(), f.end());
+  wire::FrameDecoder d;
+  int frames = 0;
+  for (std::uint8_t b : bytes) {
+    const auto r = d.feed(b);
+    ASSERT_NE(r, wire::FrameDecoder::kBadCrc);
+    if (r == wire::FrameDecoder::kFrame) {
+      ++frames;
+      EXPECT_EQ(d.type(), wire::kCommand);
+      ASSERT_EQ(d.size(), payload.size());
+      EXPECT_EQ(std::vector<std::uint8_t>(d.payload(), d.payload() + d.size()), payload);
+    }
+  }
+  EXPECT_EQ(frames, 1);
+  // every single-bit flip in the type, length, payload or CRC is detected (or, in the length,
+  // leaves the frame incomplete)
+  for (std::size_t i = 2; i < f.size(); ++i)
+    for (int bit = 0; bit < 8; ++bit) {
+      auto g = f;
+      g[i] ^= static_cast<std::uint8_t>(1 << bit);
+      wire::FrameDecoder e;
+      bool accepted = false;
+      for (std::uint8_t b : g) accepted |= e.feed(b) == wire::FrameDecoder::kFrame;
+      EXPECT_FALSE(accepted) << "byte " << i << " bit " << bit;
+    }
+  // an empty payload, and one too long
+  wire::FrameDecoder e;
+  wire::FrameDecoder::Result last = wire::FrameDecoder::kNeedMore;
+  for (std::uint8_t b : frame(wire::kEnd, {})) last = e.feed(b);
+  EXPECT_EQ(last, wire::FrameDecoder::kFrame);
+  EXPECT_EQ(e.size(), 0u);
+  std::uint8_t big[wire::kMaxPayload + 1 + wire::kFrameOverhead];
+  EXPECT_EQ(wire::encode_frame(wire::kParams, big, wire::kMaxPayload + 1, big), 0u);
+  const std::uint8_t too_long[] = {0xA5, 0x5A, 'P', 0x01, 0x08};  // n = 2049
+  wire::FrameDecoder h;
+  for (std::uint8_t b : too_long) last = h.feed(b);
+  EXPECT_EQ(last, wire::FrameDecoder::kTooLong);
+}
+
+TEST(Wire, MeasurementAndCommandRoundTrip) {
+  wire::MeasurementFrame m;
+  m.m.t_s = 3600.000123456789;  // binary64 on the wire: a float would lose the microseconds
+  m.m.pose = {1.25, -2.5, 7.0};
+  m.m.velocity = {0.5, -0.125};
+  m.ref = {1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, true, 0.6, 0.8};
+  std::uint8_t buf[wire::kMeasurementBytes];
+  wire::encode_measurement(m, buf);
+  wire::MeasurementFrame back;
+  ASSERT_TRUE(wire::decode_measurement(buf, sizeof buf, back));
+  EXPECT_TRUE(same_bits(back.m.t_s, m.m.t_s));
+  EXPECT_EQ(back.m.pose.y, -2.5);
+  EXPECT_EQ(back.m.velocity.w, -0.125);
+  EXPECT_EQ(back.ref.w_dot, 7.0);
+  EXPECT_TRUE(back.ref.has_trig);
+  EXPECT_EQ(back.ref.cos_theta, static_cast<double>(0.8f));  // binary32 on the wire
+  EXPECT_FALSE(wire::decode_measurement(buf, sizeof buf - 1, back));
+
+  wire::CommandFrame c;
+  c.status = 3;
+  c.right_n_m = -1.5f;
+  c.left_n_m = 2.25f;
+  c.saturated = 1;
+  c.theta_hat[1] = 5.0f;
+  c.update_ticks = 123456;
+  c.allocated_bytes = 7;
+  std::uint8_t cb[wire::kCommandBytes];
+  wire::encode_command(c, cb);
+  wire::CommandFrame d;
+  ASSERT_TRUE(wire::decode_command(cb, sizeof cb, d));
+  EXPECT_EQ(d.status, 3);
+  EXPECT_EQ(d.right_n_m, -1.5f);
+  EXPECT_EQ(d.left_n_m, 2.25f);
+  EXPECT_EQ(d.saturated, 1);
+  EXPECT_EQ(d.theta_hat[1], 5.0f);
+  EXPECT_EQ(d.update_ticks, 123456u);
+  EXPECT_EQ(d.allocated_bytes, 7u);
+}
+
+// The parameters of every velocity law and of the field options survive the wire: the
+// rebuilt controller commands the same torques, bit for bit, over a closed loop.
+TEST(Wire, RebuiltControllerCommandsTheSameTorques) {
+  for (const char* name : {"circle", "field_circle", "park_slot", "parallel", "garage"}) {
+    SCOPED_TRACE(name);
+    Scenario sc = test::builtin(name);
+    if (sc.control.rate_hz == 0.0) sc.control.rate_hz = 100.0;
+    sc.duration_s = std::min(sc.duration_s, 20.0);
+    SampledPlant plant(sc);
+    Controller ctl(sc, plant.torque_limit_n_m());
+    std::vector<double> v(wire::kMaxParamValues);
+    const int n = wire::encode_params(ctl.params(), ctl.state(), v.data());
+    ASSERT_GT(n, 0);
+    wire::ParamsSpec spec;
+    const char* why = nullptr;
+    ASSERT_TRUE(wire::decode_params(v.data(), n, spec, why)) << why;
+    Controller copy(wire::make_controller_params(spec), wire::initial_state_of(spec));
+    ControllerOutput a, b;
+    std::string err;
+    while (true) {
+      const Measurement& m = plant.measurement();
+      const ControllerMeasurement cm{plant.time_s(), m.pose, m.x2};
+      ASSERT_EQ(ctl.update(cm, a), Status::kOk);
+      ASSERT_EQ(copy.update(cm, a.ref, b), Status::kOk);
+      ASSERT_TRUE(same_bits(a.wheels.right_n_m, b.wheels.right_n_m) &&
+                  same_bits(a.wheels.left_n_m, b.wheels.left_n_m))
+          << "t = " << plant.time_s() << " s: " << a.wheels.right_n_m << " against " << b.wheels.right_n_m;
+      if (plant.step_index() == plant.steps_total()) break;
+      ASSERT_EQ(plant.step(a.wheels, err), Status::kOk) << err;
+    }
+  }
+}
+
+TEST(Wire, BrokenParameterFramesAreRefusedWithAReason) {
+  Scenario sc = test::builtin("circle");
+  sc.control.rate_hz = 100.0;
+  Controller ctl(sc);
+  std::vector<double> v(wire::kMaxParamValues);
+  const int n = wire::encode_params(ctl.params(), ctl.state(), v.data());
+  wire::ParamsSpec spec;
+  const char* why = nullptr;
+  EXPECT_FALSE(wire::decode_params(v.data(), n - 1, spec, why));
+  EXPECT_STREQ(why, "params: the frame ends early");
+  v[n] = 0.0;
+  EXPECT_FALSE(wire::decode_params(v.data(), n + 1, spec, why));
+  EXPECT_STREQ(why, "params: the frame is longer than this version's layout");
+  auto w = v;
+  w[0] = wire::kParamsVersion + 1;
+  EXPECT_FALSE(wire::decode_params(w.data(), n, spec, why));
+  EXPECT_STREQ(why, "params: not this version's layout");
+  w = v;
+  w[1] = 7;  // the velocity law
+  EXPECT_FALSE(wire::decode_params(w.data(), n, spec, why));
+  EXPECT_STREQ(why, "params: unknown velocity law");
+  w = v;
+  w[1] = 0.5;
+  EXPECT_FALSE(wire::decode_params(w.data(), n, spec, why));
+  EXPECT_STREQ(why, "params: a count or choice is not an integer");
+  // a value the controller's checks refuse: decoded, then refused by its constructor with the
+  // host's own message
+  w = v;
+  w[3] = -4.0;  // the paper law's k0_per_s
+  ASSERT_TRUE(wire::decode_params(w.data(), n, spec, why)) << why;
+  EXPECT_EQ(spec.paper.k0_per_s, -4.0);
+  try {
+    Controller bad(wire::make_controller_params(spec), wire::initial_state_of(spec));
+    FAIL() << "accepted k0 < 0";
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(), "velocity_controller.k0_per_s: -4: must be finite and > 0");
+  }
+}
