@@ -30,6 +30,7 @@ add_executable(nhtrack_tests
   test_internal_model.cpp
   test_reference_limits.cpp
   test_corridor.cpp
+  test_corridor_search.cpp
   test_collision.cpp
   test_obstacle_plan.cpp
   test_shuffle.cpp

@@ -143,6 +143,41 @@ ReferenceSample sample_primitive(const Primitive& p, double tau) {
       p);
 }
 
+void primitive_position(const Primitive& p, double tau, double& x_m, double& y_m) {
+  // the expressions of sample_primitive and parallel_eval, in the same order
+  if (const auto* l = std::get_if<LinePrimitive>(&p)) {
+    double s, c;
+    sincos_of(l->heading_rad, s, c);
+    const double d = l->speed_m_per_s * tau;
+    x_m = l->x0_m + d * c;
+    y_m = l->y0_m + d * s;
+  } else if (const auto* a = std::get_if<ArcPrimitive>(&p)) {
+    const double w = (a->ccw ? 1.0 : -1.0) * a->speed_m_per_s / a->radius_m;
+    const double th = a->theta0_rad + w * tau;
+    const double sgn = a->ccw ? 1.0 : -1.0;
+    double s, c;
+    sincos_of(th, s, c);
+    x_m = a->center_x_m + sgn * a->radius_m * s;
+    y_m = a->center_y_m - sgn * a->radius_m * c;
+  } else if (const auto* t = std::get_if<TurnPrimitive>(&p)) {
+    x_m = t->x0_m;
+    y_m = t->y0_m;
+  } else if (const auto* h = std::get_if<HoldPrimitive>(&p)) {
+    x_m = h->x_m;
+    y_m = h->y_m;
+  } else if (const auto* pp = std::get_if<ParallelPrimitive>(&p)) {
+    const double phi = pp->c_rad_per_s * tau + kPi / 4.0;
+    double sp, cp;
+    sincos_of(phi, sp, cp);
+    x_m = 2.0 * pp->a_m * cp;
+    y_m = pp->b_m * (2.0 * sp * cp);
+  } else {
+    const ReferenceSample r = sample_primitive(p, tau);
+    x_m = r.x;
+    y_m = r.y;
+  }
+}
+
 void validate_primitive(const Primitive& p, const std::string& prefix) {
   auto fin = [&](const char* name, double v) {
     require(std::isfinite(v), prefix + "." + name, v, "must be finite");

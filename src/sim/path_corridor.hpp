@@ -10,10 +10,31 @@
 // Accuracy: a chord of the curve of length L <= v_max h deviates from the arc by at most its
 // sagitta kappa L^2 / 8; with a manoeuvre's v_max = 0.4 m/s and kappa <= 1 /m (turning radius
 // 1 m) at h = 1 ms this is 2e-8 m, and the polyline distance d_poly satisfies
-// d - kappa (v_max h)^2 / 8 <= d_poly <= d. Each query is exact for the polyline: segments are
-// grouped in blocks of 32 with a bounding box; a block is skipped when the distance to its box
-// is not below the best distance so far (branch and bound), which starts from the segment that
-// was nearest at the previous query.
+// d - kappa (v_max h)^2 / 8 <= d_poly <= d. Each query is exact for the polyline.
+//
+// Search (issue 32), O(1) amortised per output sample. The segments are grouped in blocks of
+// 32. Block j lies within r_j of its chord C_j (the segment from its first vertex to its last;
+// r_j is the largest distance of its vertices from C_j, and the r_j-neighbourhood of a segment
+// is convex, so it holds the block's segments too): its segments are at least
+// b_j(p) = max(0, dist(p, C_j) - r_j) from p. On a smooth path r_j is the sagitta of 32 ms of
+// it (2.5e-5 m for kappa = 0.2 /m at 1 m/s); at a cusp it is larger, and still a bound.
+// Each block keeps a lower bound l_j = b_j(q_j) - (D - D_j), where q_j is the query point at
+// which b_j was last computed and D is the distance travelled by the query point over all
+// queries so far (D_j its value then): b_j(p) >= b_j(q_j) - |p - q_j| >= l_j by the triangle
+// inequality. The blocks sit in a min-heap on key_j = b_j(q_j) + D_j, so that l_j = key_j - D.
+// A query starts from the segment nearest at the previous query (the upper bound d*), then
+// takes blocks off the heap while key_j < d* + D + eps (eps = 1e-9 m, far above the rounding
+// of D and of b_j): it recomputes b_j, scans the block's segments when b_j < d* + eps (d*
+// falls as it goes), and puts the block back with its new key. A block left on the heap has
+// l_j >= d* + eps, so none of its segments is nearer: the result is the polyline's minimum
+// however far the robot jumps. A block at distance R comes off the heap again only once the
+// robot has travelled R - d*: with the robot moving a few mm per output sample, a query
+// touches the blocks near the nearest point and those whose bound is within a step of d*.
+// Only the maximum of d(t) is kept, so add() first takes an upper bound u >= d(t): the
+// distance to the segment found by descending from the last nearest one along the path
+// (at most 256 segments each way). When u <= the maximum so far, d(t) cannot raise it and the
+// search is skipped; the maximum is the same number as with every d(t) computed.
+// Building the polyline takes one primitive_position (one sincos for `parallel`) per vertex.
 //
 // Swing: the largest heading excursion after the stop, max over output-grid points
 // t >= t_rest of |wrap(theta(t) - theta_goal)| [rad], theta_goal = theta_r(t_rest).
@@ -22,6 +43,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -37,27 +59,30 @@ class PathCorridor {
     goal_theta_ = ref.sample(rest_s_).theta;
     const double n_real = std::ceil(rest_s_ / 1e-3 - 1e-9);
     const long n = std::clamp(static_cast<long>(n_real), 1L, 200'000L);
-    xs_.reserve(static_cast<std::size_t>(n) + 1);
-    ys_.reserve(static_cast<std::size_t>(n) + 1);
+    xs_.resize(static_cast<std::size_t>(n) + 1);
+    ys_.resize(static_cast<std::size_t>(n) + 1);
+    // ref.sample(s) at s_k, with the pieces walked in order (the piece that starts at s_k is
+    // the one used, as in Reference::piece_at)
+    std::size_t piece = 0;
     for (long k = 0; k <= n; ++k) {
       const double s = k == n ? rest_s_ : rest_s_ * static_cast<double>(k) / static_cast<double>(n);
-      const ReferenceSample r = ref.sample(s);
-      xs_.push_back(r.x);
-      ys_.push_back(r.y);
+      while (piece + 1 < ref.num_pieces() && ref.piece_start(piece + 1) <= s) ++piece;
+      const auto i = static_cast<std::size_t>(k);
+      primitive_position(ref.pieces()[piece].shape, s - ref.piece_start(piece), xs_[i], ys_[i]);
     }
-    // bounding boxes of blocks of kBlock segments (segment i joins points i and i + 1)
+    // the capsules of blocks of kBlock segments (segment i joins points i and i + 1)
     const std::size_t segs = xs_.size() - 1;
     for (std::size_t b = 0; b < segs; b += kBlock) {
       const std::size_t e = std::min(segs, b + kBlock);
-      Box box{xs_[b], xs_[b], ys_[b], ys_[b]};
-      for (std::size_t i = b; i <= e; ++i) {
-        box.x0 = std::min(box.x0, xs_[i]);
-        box.x1 = std::max(box.x1, xs_[i]);
-        box.y0 = std::min(box.y0, ys_[i]);
-        box.y1 = std::max(box.y1, ys_[i]);
-      }
-      boxes_.push_back(box);
+      double r2 = 0.0;
+      for (std::size_t i = b + 1; i < e; ++i)
+        r2 = std::max(r2, point_segment_d2(xs_[b], ys_[b], xs_[e], ys_[e], xs_[i], ys_[i]));
+      blocks_.push_back({b, e, std::sqrt(r2)});
     }
+    heap_.reserve(blocks_.size());
+    popped_.reserve(blocks_.size());  // no allocation while the run steps
+    for (std::size_t b = 0; b < blocks_.size(); ++b)  // key -inf: looked at by the first query
+      heap_.push_back({-std::numeric_limits<double>::infinity(), static_cast<std::uint32_t>(b)});
     max_path_m_ = 0.0;
     max_swing_rad_ = 0.0;
   }
@@ -67,7 +92,9 @@ class PathCorridor {
   // an output-grid point of the true pose (x, y, theta) at time t
   void add(double t, double x, double y, double theta) {
     if (!stops()) return;
-    if (t <= rest_s_ + 1e-12) max_path_m_ = std::max(max_path_m_, distance(x, y));
+    // d(t) <= near_bound(x, y): the exact search only when that can raise the maximum
+    if (t <= rest_s_ + 1e-12 && !(near_bound(x, y) <= max_path_m_))
+      max_path_m_ = std::max(max_path_m_, distance(x, y));
     if (t >= rest_s_ - 1e-12)
       max_swing_rad_ = std::max(max_swing_rad_, std::abs(wrap_angle(theta - goal_theta_)));
   }
@@ -75,50 +102,104 @@ class PathCorridor {
   double max_path_distance_m() const { return max_path_m_; }
   double max_heading_excursion_rad() const { return max_swing_rad_; }
 
-  // distance from (x, y) to the polyline
+  // distance from (x, y) to the polyline [m]
   double distance(double x, double y) {
+    if (has_last_) travel_m_ += std::hypot(x - last_x_, y - last_y_);
+    has_last_ = true;
+    last_x_ = x;
+    last_y_ = y;
     double best2 = segment_d2(last_seg_, x, y);
+    double best = std::sqrt(best2);
     std::size_t best_i = last_seg_;
-    for (std::size_t b = 0; b < boxes_.size(); ++b) {
-      const Box& bx = boxes_[b];
-      const double dx = std::max({bx.x0 - x, 0.0, x - bx.x1});
-      const double dy = std::max({bx.y0 - y, 0.0, y - bx.y1});
-      if (dx * dx + dy * dy >= best2) continue;
-      const std::size_t e = std::min(xs_.size() - 1, (b + 1) * kBlock);
-      for (std::size_t i = b * kBlock; i < e; ++i) {
-        const double d2 = segment_d2(i, x, y);
-        if (d2 < best2) {
-          best2 = d2;
-          best_i = i;
+    popped_.clear();
+    while (!heap_.empty() && heap_.front().key < best + travel_m_ + kSlack_m) {
+      std::pop_heap(heap_.begin(), heap_.end(), Later{});
+      const Entry e = heap_.back();
+      heap_.pop_back();
+      const Block& bl = blocks_[e.block];
+      const double bound_m = std::max(
+          0.0, std::sqrt(point_segment_d2(xs_[bl.first], ys_[bl.first], xs_[bl.last], ys_[bl.last],
+                                          x, y)) - bl.radius_m);
+      if (bound_m < best + kSlack_m) {
+        for (std::size_t i = bl.first; i < bl.last; ++i) {
+          const double d2 = segment_d2(i, x, y);
+          if (d2 < best2) {
+            best2 = d2;
+            best_i = i;
+          }
         }
+        best = std::sqrt(best2);
       }
+      popped_.push_back({bound_m + travel_m_, e.block});
+    }
+    for (const Entry& e : popped_) {
+      heap_.push_back(e);
+      std::push_heap(heap_.begin(), heap_.end(), Later{});
     }
     last_seg_ = best_i;
-    return std::sqrt(best2);
+    return best;
   }
 
  private:
   static constexpr std::size_t kBlock = 32;
-  struct Box {
-    double x0, x1, y0, y1;
+  static constexpr std::size_t kWindow = 256;  // segments: 0.256 s of path
+  static constexpr double kSlack_m = 1e-9;  // eps above
+  // segments first..last-1: within radius_m of the chord from vertex first to vertex last
+  struct Block {
+    std::size_t first, last;
+    double radius_m;
+  };
+  struct Entry {
+    double key;  // l_j + D [m] when l_j was computed
+    std::uint32_t block;
+  };
+  struct Later {  // min-heap on key
+    bool operator()(const Entry& a, const Entry& b) const { return a.key > b.key; }
   };
 
-  // squared distance from (x, y) to segment i
-  double segment_d2(std::size_t i, double x, double y) const {
-    const double ax = xs_[i], ay = ys_[i];
-    const double ux = xs_[i + 1] - ax, uy = ys_[i + 1] - ay;
+  // an upper bound on distance(x, y) [m]: the distance to the segment reached by descending
+  // from the last nearest one to a neighbour while that is nearer, at most kWindow steps each
+  // way (it follows a robot that moves along the path; it becomes the new last nearest one)
+  double near_bound(double x, double y) {
+    double best2 = segment_d2(last_seg_, x, y);
+    for (std::size_t k = 0; k < kWindow && last_seg_ + 2 < xs_.size(); ++k) {
+      const double d2 = segment_d2(last_seg_ + 1, x, y);
+      if (!(d2 < best2)) break;
+      best2 = d2;
+      ++last_seg_;
+    }
+    for (std::size_t k = 0; k < kWindow && last_seg_ > 0; ++k) {
+      const double d2 = segment_d2(last_seg_ - 1, x, y);
+      if (!(d2 < best2)) break;
+      best2 = d2;
+      --last_seg_;
+    }
+    return std::sqrt(best2);
+  }
+
+  // squared distance from (x, y) to the segment from (ax, ay) to (bx, by) [m^2]
+  static double point_segment_d2(double ax, double ay, double bx, double by, double x, double y) {
+    const double ux = bx - ax, uy = by - ay;
     const double len2 = ux * ux + uy * uy;
     double u = len2 > 0.0 ? ((x - ax) * ux + (y - ay) * uy) / len2 : 0.0;
     u = std::clamp(u, 0.0, 1.0);
     const double ex = x - ax - u * ux, ey = y - ay - u * uy;
     return ex * ex + ey * ey;
   }
+  // squared distance from (x, y) to segment i
+  double segment_d2(std::size_t i, double x, double y) const {
+    return point_segment_d2(xs_[i], ys_[i], xs_[i + 1], ys_[i + 1], x, y);
+  }
 
   double rest_s_;
   double goal_theta_ = 0.0;
   std::vector<double> xs_, ys_;
-  std::vector<Box> boxes_;
+  std::vector<Block> blocks_;
+  std::vector<Entry> heap_, popped_;
   std::size_t last_seg_ = 0;
+  double travel_m_ = 0.0;  // D
+  bool has_last_ = false;
+  double last_x_ = 0.0, last_y_ = 0.0;
   double max_path_m_ = std::numeric_limits<double>::quiet_NaN();
   double max_swing_rad_ = std::numeric_limits<double>::quiet_NaN();
 };

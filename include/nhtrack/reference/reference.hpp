@@ -127,6 +127,10 @@ const char* primitive_name(const Primitive& p);
 double primitive_span_s(const Primitive& p);
 // Evaluates a primitive at local time tau [s].
 ReferenceSample sample_primitive(const Primitive& p, double tau);
+// The position (x, y) [m] of sample_primitive(p, tau), bit for bit, without the heading, rates
+// and derivatives where they cost more (line, arc, turn, hold, parallel: parallel takes one
+// sincos instead of its dual-number evaluation with atan, sqrt and divisions).
+void primitive_position(const Primitive& p, double tau, double& x_m, double& y_m);
 // Throws InvalidInput (fields under `prefix`) if a parameter is non-finite or out of range.
 void validate_primitive(const Primitive& p, const std::string& prefix);
 
