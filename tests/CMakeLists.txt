@@ -129,6 +129,18 @@ if(TARGET nhtrack_cli)
   set_tests_properties(sweep_slurm_array_on_a_local_slurm PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
 
+# the speed guard (issue 32): instruction counts of five whole runs under callgrind against
+# bench/instruction_budgets.tsv (fails above 1.2 x a budget; exit 77, skipped, without
+# valgrind unless NHTRACK_REQUIRE_TOOLS=1). The budgets are for the Release flags, with MuJoCo,
+# not sanitized. It counts two cases at once (PROCESSORS 2); `ctest -LE speed_guard` leaves it out.
+if(TARGET nhtrack_cli AND NHTRACK_WITH_MUJOCO AND NOT NHTRACK_SANITIZE
+   AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_test(NAME speed_guard
+    COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/speed_guard.sh $<TARGET_FILE:nhtrack_cli>)
+  set_tests_properties(speed_guard PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 PROCESSORS 2
+    LABELS "speed_guard;valgrind")
+endif()
+
 add_test(NAME install_find_package
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_find_package PROPERTIES TIMEOUT 900)
