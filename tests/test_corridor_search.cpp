@@ -149,6 +149,36 @@ TEST(CorridorSearch, ArcDistanceFromInsideAndOutsideWithinTheStatedBound) {
   }
 }
 
+TEST(CorridorPath, SharedOnlyBetweenReferencesWithTheSamePieces) {
+  const Reference a = Reference::parallel_parking(5, 4, 0.1);
+  const Reference b = Reference::parallel_parking(5, 4.5, 0.1);
+  const auto pa = detail::corridor_path(a, a.rest_time_s());
+  const Reference a2 = Reference::parallel_parking(5, 4, 0.1);  // equal, built anew
+  EXPECT_EQ(detail::corridor_path(a2, a2.rest_time_s()), pa);
+  const auto pb = detail::corridor_path(b, b.rest_time_s());
+  EXPECT_NE(pb, pa);
+  EXPECT_EQ(pb->xs, polyline(b).x);  // its own vertices, bit for bit
+  EXPECT_EQ(pb->ys, polyline(b).y);
+  EXPECT_EQ(pa->ys, polyline(a).y);
+  // every parameter of the value kinds takes part; the shared kinds compare their object
+  const std::vector<std::pair<Primitive, Primitive>> differ = {
+      {LinePrimitive{0, 0, 0, 1}, LinePrimitive{0, 0, 0, 1.5}},
+      {LinePrimitive{0, 0, 0, 1}, LinePrimitive{0, 0, 0.1, 1}},
+      {LinePrimitive{0, 0, 0, 1}, LinePrimitive{0, 1e-300, 0, 1}},
+      {ArcPrimitive{0, 0, 1, 1, true, 0}, ArcPrimitive{0, 0, 1, 1, false, 0}},
+      {ArcPrimitive{0, 0, 1, 1, true, 0}, ArcPrimitive{0, 0, 2, 1, true, 0}},
+      {ArcPrimitive{0, 0, 1, 1, true, 0}, ArcPrimitive{0, 0, 1, 1, true, -0.0}},
+      {TurnPrimitive{0, 0, 0, 1}, TurnPrimitive{1, 0, 0, 1}},
+      {HoldPrimitive{0, 0, 0}, HoldPrimitive{0, 0, 1}},
+      {HoldPrimitive{0, 0, 0}, LinePrimitive{0, 0, 0, 0}},
+      {ParallelPrimitive{5, 4, 0.1}, ParallelPrimitive{5, 4, 0.2}},
+      {sampled_eight().pieces()[0].shape, sampled_eight().pieces()[0].shape}};
+  for (const auto& [x, y] : differ) {
+    EXPECT_FALSE(detail::same_shape(x, y)) << primitive_name(x) << " / " << primitive_name(y);
+    EXPECT_TRUE(detail::same_shape(x, x)) << primitive_name(x);
+  }
+}
+
 TEST(PrimitivePosition, IsSamplePrimitivesPositionBitForBit) {
   std::vector<Primitive> prims = {LinePrimitive{1.0, -2.0, 0.7, -0.4},
                                   ArcPrimitive{0.5, 0.25, 2.0, 0.3, false, 1.1},

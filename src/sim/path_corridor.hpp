@@ -34,7 +34,8 @@
 // distance to the segment found by descending from the last nearest one along the path
 // (at most 256 segments each way). When u <= the maximum so far, d(t) cannot raise it and the
 // search is skipped; the maximum is the same number as with every d(t) computed.
-// Building the polyline takes one primitive_position (one sincos for `parallel`) per vertex.
+// Building the polyline takes one primitive_position (one sincos for `parallel`) per vertex;
+// it is built once per reference and shared by the runs that follow it (corridor_path.hpp).
 //
 // Swing: the largest heading excursion after the stop, max over output-grid points
 // t >= t_rest of |wrap(theta(t) - theta_goal)| [rad], theta_goal = theta_r(t_rest).
@@ -48,6 +49,7 @@
 #include <vector>
 
 #include "nhtrack/core/types.hpp"
+#include "corridor_path.hpp"
 #include "nhtrack/reference/reference.hpp"
 
 namespace nhtrack::detail {
@@ -57,31 +59,10 @@ class PathCorridor {
   explicit PathCorridor(const Reference& ref) : rest_s_(ref.rest_time_s()) {
     if (!std::isfinite(rest_s_)) return;
     goal_theta_ = ref.sample(rest_s_).theta;
-    const double n_real = std::ceil(rest_s_ / 1e-3 - 1e-9);
-    const long n = std::clamp(static_cast<long>(n_real), 1L, 200'000L);
-    xs_.resize(static_cast<std::size_t>(n) + 1);
-    ys_.resize(static_cast<std::size_t>(n) + 1);
-    // ref.sample(s) at s_k, with the pieces walked in order (the piece that starts at s_k is
-    // the one used, as in Reference::piece_at)
-    std::size_t piece = 0;
-    for (long k = 0; k <= n; ++k) {
-      const double s = k == n ? rest_s_ : rest_s_ * static_cast<double>(k) / static_cast<double>(n);
-      while (piece + 1 < ref.num_pieces() && ref.piece_start(piece + 1) <= s) ++piece;
-      const auto i = static_cast<std::size_t>(k);
-      primitive_position(ref.pieces()[piece].shape, s - ref.piece_start(piece), xs_[i], ys_[i]);
-    }
-    // the capsules of blocks of kBlock segments (segment i joins points i and i + 1)
-    const std::size_t segs = xs_.size() - 1;
-    for (std::size_t b = 0; b < segs; b += kBlock) {
-      const std::size_t e = std::min(segs, b + kBlock);
-      double r2 = 0.0;
-      for (std::size_t i = b + 1; i < e; ++i)
-        r2 = std::max(r2, point_segment_d2(xs_[b], ys_[b], xs_[e], ys_[e], xs_[i], ys_[i]));
-      blocks_.push_back({b, e, std::sqrt(r2)});
-    }
-    heap_.reserve(blocks_.size());
-    popped_.reserve(blocks_.size());  // no allocation while the run steps
-    for (std::size_t b = 0; b < blocks_.size(); ++b)  // key -inf: looked at by the first query
+    path_ = corridor_path(ref, rest_s_);
+    heap_.reserve(path_->blocks.size());
+    popped_.reserve(path_->blocks.size());  // no allocation while the run steps
+    for (std::size_t b = 0; b < path_->blocks.size(); ++b)  // key -inf: looked at by the first query
       heap_.push_back({-std::numeric_limits<double>::infinity(), static_cast<std::uint32_t>(b)});
     max_path_m_ = 0.0;
     max_swing_rad_ = 0.0;
@@ -116,10 +97,12 @@ class PathCorridor {
       std::pop_heap(heap_.begin(), heap_.end(), Later{});
       const Entry e = heap_.back();
       heap_.pop_back();
-      const Block& bl = blocks_[e.block];
+      const CorridorPath::Block& bl = path_->blocks[e.block];
+      const std::vector<double>&xs = path_->xs, &ys = path_->ys;
       const double bound_m = std::max(
-          0.0, std::sqrt(point_segment_d2(xs_[bl.first], ys_[bl.first], xs_[bl.last], ys_[bl.last],
-                                          x, y)) - bl.radius_m);
+          0.0, std::sqrt(CorridorPath::point_segment_d2(xs[bl.first], ys[bl.first], xs[bl.last],
+                                                        ys[bl.last], x, y)) -
+                   bl.radius_m);
       if (bound_m < best + kSlack_m) {
         for (std::size_t i = bl.first; i < bl.last; ++i) {
           const double d2 = segment_d2(i, x, y);
@@ -141,14 +124,8 @@ class PathCorridor {
   }
 
  private:
-  static constexpr std::size_t kBlock = 32;
   static constexpr std::size_t kWindow = 256;  // segments: 0.256 s of path
   static constexpr double kSlack_m = 1e-9;  // eps above
-  // segments first..last-1: within radius_m of the chord from vertex first to vertex last
-  struct Block {
-    std::size_t first, last;
-    double radius_m;
-  };
   struct Entry {
     double key;  // l_j + D [m] when l_j was computed
     std::uint32_t block;
@@ -162,7 +139,7 @@ class PathCorridor {
   // way (it follows a robot that moves along the path; it becomes the new last nearest one)
   double near_bound(double x, double y) {
     double best2 = segment_d2(last_seg_, x, y);
-    for (std::size_t k = 0; k < kWindow && last_seg_ + 2 < xs_.size(); ++k) {
+    for (std::size_t k = 0; k < kWindow && last_seg_ + 2 < path_->xs.size(); ++k) {
       const double d2 = segment_d2(last_seg_ + 1, x, y);
       if (!(d2 < best2)) break;
       best2 = d2;
@@ -177,24 +154,15 @@ class PathCorridor {
     return std::sqrt(best2);
   }
 
-  // squared distance from (x, y) to the segment from (ax, ay) to (bx, by) [m^2]
-  static double point_segment_d2(double ax, double ay, double bx, double by, double x, double y) {
-    const double ux = bx - ax, uy = by - ay;
-    const double len2 = ux * ux + uy * uy;
-    double u = len2 > 0.0 ? ((x - ax) * ux + (y - ay) * uy) / len2 : 0.0;
-    u = std::clamp(u, 0.0, 1.0);
-    const double ex = x - ax - u * ux, ey = y - ay - u * uy;
-    return ex * ex + ey * ey;
-  }
   // squared distance from (x, y) to segment i
   double segment_d2(std::size_t i, double x, double y) const {
-    return point_segment_d2(xs_[i], ys_[i], xs_[i + 1], ys_[i + 1], x, y);
+    const std::vector<double>&xs = path_->xs, &ys = path_->ys;
+    return CorridorPath::point_segment_d2(xs[i], ys[i], xs[i + 1], ys[i + 1], x, y);
   }
 
   double rest_s_;
   double goal_theta_ = 0.0;
-  std::vector<double> xs_, ys_;
-  std::vector<Block> blocks_;
+  std::shared_ptr<const CorridorPath> path_;  // the polyline (corridor_path.hpp)
   std::vector<Entry> heap_, popped_;
   std::size_t last_seg_ = 0;
   double travel_m_ = 0.0;  // D
