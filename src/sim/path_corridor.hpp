@@ -9,8 +9,11 @@
 //   N = ceil(t_rest / 1 ms), at most 200 000 (h = 1 ms for a rest time up to 200 s).
 // Accuracy: a chord of the curve of length L <= v_max h deviates from the arc by at most its
 // sagitta kappa L^2 / 8; with a manoeuvre's v_max = 0.4 m/s and kappa <= 1 /m (turning radius
-// 1 m) at h = 1 ms this is 2e-8 m, and the polyline distance d_poly satisfies
-// d - kappa (v_max h)^2 / 8 <= d_poly <= d. Each query is exact for the polyline.
+// 1 m) at h = 1 ms this is 2e-8 m. The polyline and the curve are within that of each other
+// (Hausdorff distance), so the polyline distance d_poly satisfies
+// |d_poly - d| <= kappa (v_max h)^2 / 8. (Not d_poly <= d, as this said before issue 32: from
+// the convex side of an arc the chords are farther than the arc, d_poly > d.) Each query is
+// exact for the polyline.
 //
 // Search (issue 32), O(1) amortised per output sample. The segments are grouped in blocks of
 // 32. Block j lies within r_j of its chord C_j (the segment from its first vertex to its last;
