@@ -7,7 +7,7 @@
 #                                      controller runs alongside as the twin
 #   mcu_test.sh float SRC OUT BIN      the float controller (natively) against the double one,
 #                                      closed loop, 10 min at 100 Hz and at 1 kHz, and
-#                                      field_circle for 1 h
+#                                      field_circle for 1 h at 100 Hz
 # BIN is the build directory (nhtrack_pil_host, nhtrack_device_float). Every bound checked here
 # is stated in docs/deploy.md with the numbers measured.
 set -euo pipefail
@@ -61,6 +61,19 @@ case $mode in
         twin_max_torque_difference_n_m "<=" 1e-4 max_torque_difference_vs_double_n_m "<=" 1e-3 \
         max_position_difference_vs_double_closed_loop_m "<=" 1e-4 \
         instructions_per_update_mean ">=" 500 instructions_per_update_mean "<=" 20000
+      # a parameter the board's own checks refuse (the paper law's k0_per_s, value 3 of the
+      # frame), with the message a host build throws (tests/test_wire.cpp)
+      set +e
+      msg=$("$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 \
+        --device "$(qemu_cmd "$board" "$elf")" --param-value 3=-4 2>&1 > /dev/null)
+      rc=$?
+      set -e
+      want="nhtrack_pil_host: the device refused the parameters: velocity_controller.k0_per_s: -4: must be finite and > 0"
+      if [ $rc -ne 2 ] || [ "$msg" != "$want" ]; then
+        echo "mcu_test: the board's refusal: exit $rc, message [$msg], expected exit 2 and [$want]" >&2
+        exit 1
+      fi
+      echo "the board refused k0_per_s = -4: $msg"
     else
       # binary64 in software: 10 s of the same circle, for the cost per update
       "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 --set duration_s=10 \
@@ -82,9 +95,9 @@ case $mode in
         max_relative_estimate_difference_vs_double "<=" 0.05
     done
     json=$out/float-field-circle-1h.json
-    "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set duration_s=3600 \
+    "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set duration_s=3600 --set control.rate_hz=100 \
       --device "$dev" --json "$json" > /dev/null
-    check "$json" device_exit_status == 0 max_position_error_last_10_s_m "<=" 0.05
+    check "$json" device_exit_status == 0 max_position_error_settled_m "<=" 0.01
     ;;
   *)
     echo "mcu_test: mode: $mode: must be build, pil or float" >&2
