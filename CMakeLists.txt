@@ -117,6 +117,8 @@ set(NHTRACK_SOURCES_SETUP
   src/io/builtin_scenarios.cpp
   src/io/scenario_load.cpp
   src/io/controller_c.cpp
+  src/sim/identify.cpp
+  src/sim/identify_io.cpp
 )
 if(NHTRACK_WITH_MUJOCO)
   list(APPEND NHTRACK_SOURCES_SIM src/sim/mujoco_plant.cpp)
@@ -153,7 +155,7 @@ if(NHTRACK_BUILD_CLI)
     cli/cmd_reference.cpp
     cli/cmd_sweep.cpp cli/figures.cpp
     cli/replay_data.cpp cli/replay_html.cpp cli/replay_template.cpp
-    cli/cmd_animate.cpp cli/replay_cairo.cpp cli/sweep_report.cpp)
+    cli/cmd_animate.cpp cli/replay_cairo.cpp cli/sweep_report.cpp cli/cmd_identify.cpp)
   set_target_properties(nhtrack_cli PROPERTIES OUTPUT_NAME nhtrack)
   get_target_property(_cli_sources nhtrack_cli SOURCES)
   nhtrack_unity_group(nhtrack_cli cli COLD ${_cli_sources})

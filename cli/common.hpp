@@ -90,4 +90,12 @@ struct SweepArgs {
 int cmd_sweep(const SweepArgs& a);
 int cmd_merge(const std::vector<std::string>& dirs, const std::string& out);
 
+// nhtrack identify (cmd_identify.cpp)
+struct IdentifyArgs {
+  std::string input;  // a run directory (its trace.csv) or a CSV file
+  std::vector<std::string> sets;
+  std::string out;    // default: the CSV's directory
+};
+int cmd_identify(const IdentifyArgs& a);
+
 }  // namespace nhtrack::cli

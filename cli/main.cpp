@@ -30,6 +30,7 @@ const Subcommand kSubcommands[] = {
     {"sweep", "run many variants of a scenario on all cores; write runs.csv, sweep.json and report.html"},
     {"merge", "combine sweep shards into the result of the unsharded sweep"},
     {"animate", "render a finished run to a video (MP4 or GIF) with ffmpeg"},
+    {"identify", "fit mass, yaw inertia and wheel friction to a log; write identified.json and identified.yaml"},
     {"replay", "write the replay page of a finished run directory (e.g. one's own loop's, nhtrack.write_run)"},
 };
 
@@ -160,6 +161,13 @@ int main(int argc, char** argv) {
   replay->add_option("run_dir", replay_dir, "a finished run's directory (trace.csv, summary.json)")->required();
   replay->add_option("--out", replay_out, "the page (default RUN_DIR/replay.html)");
 
+  IdentifyArgs ia;
+  auto* identify = app.add_subcommand("identify", describe("identify"));
+  identify->add_option("input", ia.input, "a run directory (its trace.csv) or a log CSV")->required();
+  identify->add_option("--set", ia.sets,
+                       "robot.wheel_radius_m, robot.half_track_m or identify.* =VALUE; repeatable");
+  identify->add_option("--out", ia.out, "output directory")->default_str("the log's directory");
+
   // unknown subcommand: suggest the nearest one
   if (argc > 1 && argv[1][0] != '-') {
     std::vector<std::string> names;
@@ -216,6 +224,7 @@ int main(int argc, char** argv) {
     if (*sweep) return cmd_sweep(sa);
     if (*merge) return cmd_merge(merge_dirs, merge_out);
     if (*animate) return cmd_animate(aa);
+    if (*identify) return cmd_identify(ia);
     if (*replay) return cmd_replay(replay_dir, replay_out);
   } catch (const InvalidInput& e) {
     std::cerr << e.what() << "\n";
