@@ -44,6 +44,12 @@ target_compile_definitions(nhtrack_tests PRIVATE ${NHTRACK_TEST_DEFS})
 target_compile_options(nhtrack_tests PRIVATE ${NHTRACK_WARNINGS})
 gtest_discover_tests(nhtrack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# nhtrack identify's fit against closed forms (its own executable: it builds in seconds)
+add_executable(nhtrack_identify_tests test_identify.cpp)
+target_link_libraries(nhtrack_identify_tests PRIVATE nhtrack::nhtrack GTest::gtest_main)
+target_compile_options(nhtrack_identify_tests PRIVATE ${NHTRACK_WARNINGS})
+gtest_discover_tests(nhtrack_identify_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
 # the C API (include/nhtrack/controller.h) from a C program
 enable_language(C)
 add_executable(nhtrack_c_api_test c_api_test.c)

@@ -247,12 +247,12 @@ IdentifyResult identify(const IdentifyLog& log, const IdentifyOptions& opt) {
   // the samples after the filters' start-up
   const double t_start = t[0] + 20.0 * tau;
   std::size_t k0 = 0;
-  while (k0 < n && t[k0] < t_start) ++k0;
+  while (k0 < n && t[k0] < t_start - 1e-9 * tau) ++k0;
   const long m = static_cast<long>(n - k0);
   constexpr long kMinSamples = 100;
   if (m < kMinSamples)
     throw InvalidInput("t_s", format_number(t[n - 1] - t[0]) + " s",
-                       "too short: after the filters' start-up of " + format_number(20.0 * tau) +
+                       "too short: after the filters' start-up of " + round_sig(20.0 * tau, 6) +
                            " s (20 filter time constants, identify.filter_time_constant_s) " +
                            std::to_string(std::max(0L, m)) + " samples remain; at least " +
                            std::to_string(kMinSamples) + " are needed",
