@@ -44,9 +44,9 @@ expect 2 "malformed.yaml:6:1: (document): (end of file): malformed YAML: end of 
 v=$("$bin" --version 2>&1); rc=$?
 [ "$rc" = 0 ] && [ "$v" = "nhtrack $(sed -n 's/^project(nhtrack VERSION \([0-9.]*\).*/\1/p' "$src/CMakeLists.txt")" ] ||
   fail "--version: exit $rc, printed '$v'"
-expect 2 "scenario: nope.yaml: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, park_slot, park_bay, dock, field_circle, field_park)" -- "$bin" validate nope.yaml
-expect 2 "scenario: nope.yaml: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, park_slot, park_bay, dock, field_circle, field_park)" -- "$bin" run nope.yaml
-expect 2 "scenario: circel: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, park_slot, park_bay, dock, field_circle, field_park); did you mean 'circle'?" -- "$bin" run circel
+expect 2 "scenario: nope.yaml: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, park_slot, park_bay, dock, field_circle, field_park, excite)" -- "$bin" validate nope.yaml
+expect 2 "scenario: nope.yaml: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, park_slot, park_bay, dock, field_circle, field_park, excite)" -- "$bin" run nope.yaml
+expect 2 "scenario: circel: is neither an existing file nor a built-in scenario (line, garage, parallel, circle, regulation, figure_eight, waypoints_loop, park_parallel, park_garage, park_slot, park_bay, dock, field_circle, field_park, excite); did you mean 'circle'?" -- "$bin" run circel
 expect 2 "--set robot.mass_kg=-3: robot.mass_kg: -3: must be finite and > 0" -- "$bin" run circle --set robot.mass_kg=-3 --out o1
 expect 2 "--set: robotmass: must have the form KEY=VALUE (e.g. robot.mass_kg=12)" -- "$bin" show circle --set robotmass
 [ -e o1 ] && fail "a bad run created its output directory"

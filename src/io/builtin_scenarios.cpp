@@ -10,7 +10,7 @@ namespace fs = std::filesystem;
 
 std::vector<std::string> builtin_scenario_names() {
   return {"line", "garage", "parallel", "circle", "regulation", "figure_eight", "waypoints_loop",
-          "park_parallel", "park_garage", "park_slot", "park_bay", "dock", "field_circle", "field_park"};
+          "park_parallel", "park_garage", "park_slot", "park_bay", "dock", "field_circle", "field_park", "excite"};
 }
 
 std::string builtin_scenario_dir() {
