@@ -106,6 +106,10 @@ if(TARGET nhtrack_cli)
   add_test(NAME show_round_trips_through_a_yaml_1_1_reader
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/yaml_roundtrip_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(show_round_trips_through_a_yaml_1_1_reader PROPERTIES TIMEOUT 300)
+  # excite on robots unlike the paper's, then identify; an unexciting log; bad logs
+  add_test(NAME identify_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/identify_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(identify_cli PROPERTIES TIMEOUT 300)
   add_test(NAME reference_limits_cli
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reference_limits_cli_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(reference_limits_cli PROPERTIES TIMEOUT 120

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "nhtrack/control/adaptive_torque.hpp"
 #include "nhtrack/core/error.hpp"
 #include "nhtrack/sim/identify.hpp"
 
@@ -185,16 +186,21 @@ std::string identified_yaml(const IdentifyResult& r) {
      << " N m s (1 sd)\n"
      << "# from " << r.samples_used << " samples, t = " << num(r.t_first_s) << " to "
      << num(r.t_last_s) << " s; merge into the scenario's torque_controller, or as overrides:\n"
-     << "#   --set torque_controller.nominal_mass_kg=" << num(p[0].value)
+     << "#   --set torque_controller.bandwidth_rad_per_s=4"
+     << " --set torque_controller.nominal_mass_kg=" << num(p[0].value)
      << " --set torque_controller.nominal_yaw_inertia_kg_m2=" << num(p[1].value)
      << " --set torque_controller.wheel_friction.enabled=true"
      << " --set 'torque_controller.theta_hat0=[" << num(p[0].value) << ", " << num(p[1].value)
      << ", " << num(p[2].value) << ", " << num(p[3].value) << "]'\n"
+     << "# the nominals set K_p = bandwidth diag(M, I) (they are used only with a bandwidth;\n"
+     << "# 4 rad/s as the parking built-ins; it replaces a kp, which must then go)\n"
      << "torque_controller:\n"
+     << "  bandwidth_rad_per_s: 4\n"
      << "  nominal_mass_kg: " << num(p[0].value) << "\n"
      << "  nominal_yaw_inertia_kg_m2: " << num(p[1].value) << "\n"
+     // the controller's own smoothing (of the commanded wheel speed), not the fit's
      << "  wheel_friction: {enabled: true, sign_smoothing_rad_per_s: "
-     << num(r.options.sign_smoothing_rad_per_s) << "}\n"
+     << num(WheelFrictionModel{}.sign_smoothing_rad_per_s) << "}\n"
      << "  theta_hat0: [" << num(p[0].value) << ", " << num(p[1].value) << ", " << num(p[2].value)
      << ", " << num(p[3].value) << "]\n";
   return os.str();
