@@ -12,7 +12,7 @@ linear in the time left, as at a cusp, so that the heading stays defined there).
 Each sign change of v (a cusp of the path) gets a row of its own with v = 0, found by
 bisection, so that the samples reader splits the path there (docs/scenarios.md, samples).
 The pose x' = v cos(theta), y' = v sin(theta), theta' = w is integrated by classical RK4
-at 1 ms (error below 1e-9 m) and written every 0.02 s, 0 to 120 s.
+at 1 ms and written every 0.02 s, 0 to 120 s.
 
 Usage: /usr/bin/python3 scripts/make_excite.py [OUT.csv] [--speed-scale K] [--turn-scale K]
        [--frequency-scale K]

@@ -16,7 +16,23 @@ for row in "${IDENTIFY_ROBOTS[@]}"; do
   excite_and_identify "$bin" "$dir" "$@"
   specs+=("$1:$2:$3")
 done
-echo "### Each robot (\`bash scripts/make_identify.sh\`)"
+echo "### The runs of excite"
+echo
+echo "| robot | torque limit [N m] | peak wheel torque [N m] | saturated | RMS position error [m] |"
+echo "|---|---|---|---|---|"
+for row in "${IDENTIFY_ROBOTS[@]}"; do
+  set -- $row
+  /usr/bin/python3 - "$dir/$1/summary.json" "$1" "$6" <<'PY'
+import json, math, sys
+s = json.load(open(sys.argv[1]))
+p = s["peak_abs_wheel_torque"]
+e = s["rms_error"]
+print("| %s | %s | %.3g | %.3g %% | %.3g |" % (sys.argv[2], sys.argv[3], max(p["right"], p["left"]),
+      100 * s["saturated_fraction"], math.hypot(e["x_e"], e["y_e"])))
+PY
+done
+echo
+echo "### Each robot"
 echo
 /usr/bin/python3 "$src/scripts/identify_table.py" "$dir" "${specs[@]}"
 echo
@@ -29,7 +45,8 @@ opts=(
   "no latency and lag|"
   "no latency and lag, rows near stiction kept|--set identify.stiction_speed_rad_per_s=0"
   "latency and lag, rows near stiction kept|${IDENTIFY_MOTOR[*]} --set identify.stiction_speed_rad_per_s=0"
-  "latency and lag, sign smoothing 0.1 rad/s (the controller's default)|${IDENTIFY_MOTOR[*]} --set identify.sign_smoothing_rad_per_s=0.1"
+  "latency and lag, sign smoothing 0.01 rad/s (not the controller's 0.1)|${IDENTIFY_MOTOR[*]} --set identify.sign_smoothing_rad_per_s=0.01"
+  "latency and lag, sign smoothing 0.01 rad/s, rows near stiction kept|${IDENTIFY_MOTOR[*]} --set identify.sign_smoothing_rad_per_s=0.01 --set identify.stiction_speed_rad_per_s=0"
 )
 for o in "${opts[@]}"; do
   label=${o%%|*}
@@ -39,7 +56,7 @@ for o in "${opts[@]}"; do
 import json, sys
 j = json.load(open(sys.argv[1]))
 truth = {"mass_kg": 10, "yaw_inertia_kg_m2": 5, "coulomb_friction_n_m": 0.1, "viscous_friction_n_m_s": 0.02}
-cells = ["%.5g ± %.2g (%+.2f %%)" % (j[k]["value"], j[k]["sd"], 100 * (j[k]["value"] - t) / t) for k, t in truth.items()]
+cells = ["%.6g ± %.2g (%+.3f %%)" % (j[k]["value"], j[k]["sd"], 100 * (j[k]["value"] - t) / t) for k, t in truth.items()]
 print("| %s | %s |" % (sys.argv[2], " | ".join(cells)))
 PY
 done

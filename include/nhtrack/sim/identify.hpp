@@ -61,9 +61,8 @@ struct IdentifyOptions {
   double wheel_radius_m = 0.0;          // r > 0 [m] (required)
   double half_track_m = 0.0;            // R > 0 [m] (required)
   double filter_time_constant_s = 0.0;  // tau_f [s]; 0 = auto, max(10 h, 0.1 s), h the median step
-  // omega_s [rad/s]; smaller than WheelFrictionModel's default 0.1: the plant's Coulomb friction
-  // is a true sign (with stiction), and a wide smoothing biases M (docs/identify.md)
-  double sign_smoothing_rad_per_s = 0.01;
+  // omega_s [rad/s], WheelFrictionModel's default (docs/identify.md measures 0.01 too)
+  double sign_smoothing_rad_per_s = 0.1;
   // The torque at the wheel from the logged one (docs/identify.md):
   //   held: the logged value is held until the next row (a command under a zero-order hold; nhtrack's
   //   trace.csv); else it is the torque at that instant, interpolated by the cubic;
