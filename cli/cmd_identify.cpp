@@ -1,7 +1,9 @@
 // nhtrack identify RUN_DIR_OR_CSV [--set KEY=VALUE]... [--out DIR]: a thin layer over
 // nhtrack/sim/identify.hpp. The geometry comes from the run directory's summary.json (plant.*)
 // unless --set gives it; the outputs are written together or not at all (AtomicFileSet).
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
