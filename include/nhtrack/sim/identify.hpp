@@ -13,7 +13,8 @@
 // solved for each wheel's torque [N m],
 //   tau_j = (r/2) M dv/dt + s_j (r / (2R)) I dw/dt + c tanh(omega_j/omega_s) + d omega_j
 //         = phi_j^T Theta,   Theta = (M [kg], I [kg m^2], c [N m], d [N m s]),
-//   phi_j = ((r/2) dv/dt [m^2/s^2 / m = N m / kg], s_j (r/(2R)) dw/dt, tanh(omega_j/omega_s), omega_j),
+//   phi_j = ((r/2) dv/dt [m^2/s^2 = N m/kg], s_j (r/(2R)) dw/dt [1/s^2 = N m/(kg m^2)],
+//            tanh(omega_j/omega_s) [1], omega_j [rad/s]),
 // with dv/dt = r (domega_R/dt + domega_L/dt) / 2 and dw/dt = r (domega_R/dt - domega_L/dt) / (2R).
 //
 // Filter. Every signal is passed through the same stable low-pass
