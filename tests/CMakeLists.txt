@@ -46,6 +46,12 @@ target_compile_definitions(nhtrack_tests PRIVATE ${NHTRACK_TEST_DEFS})
 target_compile_options(nhtrack_tests PRIVATE ${NHTRACK_WARNINGS})
 gtest_discover_tests(nhtrack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# nhtrack identify's fit against closed forms (its own executable: it builds in seconds)
+add_executable(nhtrack_identify_tests test_identify.cpp)
+target_link_libraries(nhtrack_identify_tests PRIVATE nhtrack::nhtrack GTest::gtest_main)
+target_compile_options(nhtrack_identify_tests PRIVATE ${NHTRACK_WARNINGS})
+gtest_discover_tests(nhtrack_identify_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
 # the C API (include/nhtrack/controller.h) from a C program
 enable_language(C)
 add_executable(nhtrack_c_api_test c_api_test.c)
@@ -102,6 +108,10 @@ if(TARGET nhtrack_cli)
   add_test(NAME show_round_trips_through_a_yaml_1_1_reader
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/yaml_roundtrip_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(show_round_trips_through_a_yaml_1_1_reader PROPERTIES TIMEOUT 300)
+  # excite on robots unlike the paper's, then identify; an unexciting log; bad logs
+  add_test(NAME identify_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/identify_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(identify_cli PROPERTIES TIMEOUT 300)
   add_test(NAME reference_limits_cli
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reference_limits_cli_test.sh $<TARGET_FILE:nhtrack_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(reference_limits_cli PROPERTIES TIMEOUT 120
