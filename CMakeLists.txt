@@ -242,7 +242,11 @@ endif()
 
 if(NHTRACK_BUILD_TESTS)
   add_subdirectory(tests)
-  add_subdirectory(mcu)
+  # the processor-in-the-loop and single-precision tests run in Release (their wire format and
+  # controller code run under the sanitizers in the gtests: test_wire.cpp)
+  if(NOT NHTRACK_SANITIZE)
+    add_subdirectory(mcu)
+  endif()
 endif()
 
 if(NHTRACK_BUILD_BENCHMARKS)

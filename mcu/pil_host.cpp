@@ -21,6 +21,7 @@
 // Exit 0 when the run ended; 1 when the device failed, broke a frame or answered late; 2 on bad
 // input (the scenario, or parameters the device refused, with its message).
 #include <poll.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -57,6 +58,7 @@ class Device {
     pid_ = fork();
     if (pid_ < 0) throw DeviceError(name + ": fork failed");
     if (pid_ == 0) {
+      setpgid(0, 0);  // its own process group: killed whole (sh and the emulator) if it hangs
       dup2(in[0], 0);
       dup2(out[1], 1);
       close(in[0]), close(in[1]), close(out[0]), close(out[1]);
@@ -68,12 +70,23 @@ class Device {
     to_ = in[1];
     from_ = out[0];
   }
+  // a device still running (an error ended the run) is told to stop ('E'), and killed if it
+  // has not within 5 s: an emulated board does not notice its line closing
   ~Device() {
+    if (pid_ > 0 && to_ >= 0) {
+      std::uint8_t end[wire::kFrameOverhead];
+      const std::size_t len = wire::encode_frame(wire::kEnd, nullptr, 0, end);
+      [[maybe_unused]] const ssize_t w = write(to_, end, len);
+    }
     if (to_ >= 0) close(to_);
     if (from_ >= 0) close(from_);
     if (pid_ > 0) {
       int st = 0;
-      waitpid(pid_, &st, 0);
+      for (int i = 0; i < 50 && waitpid(pid_, &st, WNOHANG) == 0; ++i) usleep(100000);
+      if (waitpid(pid_, &st, WNOHANG) == 0) {
+        kill(-pid_, SIGKILL);
+        waitpid(pid_, &st, 0);
+      }
     }
   }
   // the device's exit status after 'E' (waits for it)
@@ -168,6 +181,7 @@ int usage(const char* why) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  signal(SIGPIPE, SIG_IGN);  // a device that died is a DeviceError (write fails), not a silent end
   std::string scenario, device_cmd, twin_cmd, json_path;
   std::vector<Override> sets;
   std::vector<std::pair<int, double>> param_values;
