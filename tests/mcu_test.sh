@@ -75,8 +75,8 @@ case $mode in
       fi
       echo "the board refused k0_per_s = -4: $msg"
     else
-      # binary64 in software: 10 s of the same circle, for the cost per update
-      "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 --set duration_s=10 \
+      # binary64 in software: the same 60 s, for the cost per update against the float board's
+      "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 --set duration_s=60 \
         --device "$(qemu_cmd "$board" "$elf")" --json "$json" > /dev/null
       check "$json" device_exit_status == 0 allocated_bytes_after_setup_max == 0 \
         max_torque_difference_vs_double_n_m "<=" 1e-4 instructions_per_update_mean ">=" 5000
