@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The controller on a microcontroller (ctest mcu_*; docs/deploy.md):
 #   mcu_test.sh build SRC OUT          the firmware for mps2-an386 (float, double) and mps2-an500
-#                                      (float), with no heap and no unwinding in their link maps
+#                                      (float), with no heap and no unwinding in their link maps,
+#                                      and no indirect call below Controller::update
 #   mcu_test.sh pil BOARD SCALAR SRC OUT BIN   processor in the loop: the emulated board runs the
 #                                      controller, the host the plant; the host's float
 #                                      controller runs alongside as the twin
@@ -45,7 +46,15 @@ case $mode in
     for b in "an386 float" "an500 float" "an386 double"; do
       # shellcheck disable=SC2086
       bash "$src/mcu/build.sh" $b "$out"
+      set -- $b
+      # no indirect call (virtual, or through a function pointer) anywhere below update
+      "$py" "$src/mcu/check_calls.py" "$out/firmware-$1-$2.elf"
     done
+    # the check sees one where there is one: the board's loop calls its port's function pointers
+    if "$py" "$src/mcu/check_calls.py" "$out/firmware-an386-float.elf" "nhtrack::device::run(nhtrack::device::Port const&)" > /dev/null; then
+      echo "mcu_test: check_calls.py found no indirect call in the board's loop, which has some" >&2
+      exit 1
+    fi
     ;;
   pil)
     board=$2 scalar=$3 src=$4 out=$5 bin=$6

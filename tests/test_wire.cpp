@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
 #include "nhtrack/control/wire.hpp"
@@ -192,3 +193,15 @@ TEST(Wire, BrokenParameterFramesAreRefusedWithAReason) {
     EXPECT_STREQ(e.what(), "velocity_controller.k0_per_s: -4: must be finite and > 0");
   }
 }
+
+// No virtual call in Controller::update: nothing it holds or calls through is polymorphic (the
+// firmware's disassembly is checked for indirect calls too: mcu/check_calls.py, ctest
+// mcu_firmware_builds_without_heap_or_unwinding)
+static_assert(!std::is_polymorphic_v<Controller>);
+static_assert(!std::is_polymorphic_v<AdaptiveTorqueController>);
+static_assert(!std::is_polymorphic_v<PaperVelocityController>);
+static_assert(!std::is_polymorphic_v<KanayamaVelocityController>);
+static_assert(!std::is_polymorphic_v<PolarVelocityController>);
+static_assert(!std::is_polymorphic_v<HandoverVelocityController>);
+static_assert(!std::is_polymorphic_v<detail::HoldMap>);
+static_assert(!std::is_polymorphic_v<Reference>);
