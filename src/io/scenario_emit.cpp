@@ -100,6 +100,7 @@ std::string scenario_to_yaml(const Scenario& sc) {
      << (sc.control.rate_hz > 0.0 ? format_number(sc.control.rate_hz) : std::string("continuous"));
   emit_num(em, "latency_s", sc.control.latency_s);
   em << YAML::Key << "estimator_update" << YAML::Value << to_string(sc.control.estimator_update);
+  em << YAML::Key << "plant_integrator" << YAML::Value << to_string(sc.control.plant_integrator);
   em << YAML::EndMap;
   em << YAML::Key << "actuator_limits" << YAML::Value << YAML::BeginMap;
   em << YAML::Key << "wheel_torque_n_m" << YAML::Value

@@ -198,8 +198,12 @@ const std::vector<std::string> kTopKeys = {
     "sensing",       "actuator",           "obstacles"};
 
 void read_control(Reader& r, const YAML::Node& n, const std::string& f, ControlOptions& c) {
-  r.map(n, f, {"rate_hz", "latency_s", "estimator_update"}, [&](const std::string& k, const YAML::Node& v, const std::string& path) {
-    if (k == "estimator_update") {
+  r.map(n, f, {"rate_hz", "latency_s", "estimator_update", "plant_integrator"}, [&](const std::string& k, const YAML::Node& v, const std::string& path) {
+    if (k == "plant_integrator") {
+      c.plant_integrator = r.choice(v, path, {"auto", "integrator"}) == "auto"
+                               ? PlantIntegrator::kAuto
+                               : PlantIntegrator::kIntegrator;
+    } else if (k == "estimator_update") {
       c.estimator_update = r.choice(v, path, {"euler", "exact_hold"}) == "euler"
                                ? EstimatorUpdate::kEuler
                                : EstimatorUpdate::kExactHold;

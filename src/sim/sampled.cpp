@@ -155,6 +155,11 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
   s.integrator.name = std::string(sc.plant.kind == PlantKind::kMujoco ? "mujoco" : to_string(method));
   if constexpr (std::is_same_v<Plant, IdealPlant>) {
     if (plant.mode() == IdealPlant::Mode::kCoulomb) s.integrator.name = "coulomb_time_stepping";
+    // control.plant_integrator auto: the held periods by Gauss-Legendre, any others by `method`
+    if (plant.held_periods() > 0)
+      s.integrator.name = plant.integrator_periods() > 0
+                              ? "gauss_legendre4_held+" + s.integrator.name
+                              : std::string("gauss_legendre4_held");
   }
   if (s.integrator.name == "coulomb_time_stepping") {
     s.integrator.step_s = sc.actuator.friction_step_s;

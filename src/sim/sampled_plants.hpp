@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,138 @@
 #endif
 
 namespace nhtrack::detail {
+
+// control.plant_integrator auto: the exact mode's held period [t0, t0 + h], tau_bar constant,
+// by one step of the s = 4 stage Gauss-Legendre collocation method (order 2s = 8). The model
+// is triangular: v' = (tau_1 + d_1(t))/M - alpha v and w' likewise (alpha = b_v/M, beta =
+// b_w/I) are linear and depend on t alone through the disturbance; theta' = w; x', y' depend
+// on v and theta, and nothing depends on x, y. So the implicit stage equations are solved
+// exactly, with no iteration:
+//   V = (I + alpha h A)^-1 (v0 1 + h A g_v),   g_v,j = (tau_1 + d_1(t0 + c_j h))/M   (W alike),
+//   Theta = theta0 + h A W,
+//   v1 = v0 + h b.(g_v - alpha V),   theta1 = theta0 + h b.W,   x1 = x0 + h b.(V cos Theta),
+// which is the Gauss-Legendre step of the whole 5-state system, to rounding: 4 disturbance
+// evaluations and 4 sincos per period, against dop853's 12 to 14 right-hand sides.
+// The local error of the step is estimated a priori (not a bound) by the Gauss quadrature error
+// constant c_s = (s!)^4 / ((2s+1) ((2s)!)^3) times h^(2s+1) times the 2s-th derivative,
+// estimated as amplitude times rate^(2s) for each part of the solution: the state's own rates
+// (|w| over the period, alpha, beta) with the velocities and accelerations, and each term of
+// the disturbance with its own rate (omega; sqrt(2) for e^-t sin t; 2|t| + 4 for e^-t^2, whose
+// 8th derivative is H_8(t) e^-t^2).
+class HeldGaussLegendre {
+ public:
+  static constexpr int kStages = 4;
+  HeldGaussLegendre() {
+    using L = long double;
+    using ML = Eigen::Matrix<L, kStages, kStages>;
+    using VL = Eigen::Matrix<L, kStages, 1>;
+    const L r = std::sqrt(L(6) / L(5)) * L(2) / L(7);
+    const L xb = std::sqrt(L(3) / L(7) + r), xs = std::sqrt(L(3) / L(7) - r);
+    const VL c(L(0.5) * (1 - xb), L(0.5) * (1 - xs), L(0.5) * (1 + xs), L(0.5) * (1 + xb));
+    ML vand;  // row k: c_j^k
+    for (int k = 0; k < kStages; ++k)
+      for (int j = 0; j < kStages; ++j) vand(k, j) = std::pow(c(j), k);
+    const Eigen::PartialPivLU<ML> lu(vand);
+    VL rhs;
+    for (int k = 0; k < kStages; ++k) rhs(k) = L(1) / L(k + 1);
+    const VL b = lu.solve(rhs);  // sum_j b_j c_j^k = 1/(k+1)
+    for (int i = 0; i < kStages; ++i) {
+      for (int k = 0; k < kStages; ++k) rhs(k) = std::pow(c(i), k + 1) / L(k + 1);
+      const VL a = lu.solve(rhs);  // sum_j a_ij c_j^k = c_i^(k+1)/(k+1)
+      for (int j = 0; j < kStages; ++j) a_(i, j) = static_cast<double>(a(j));
+      c_(i) = static_cast<double>(c(i));
+      b_(i) = static_cast<double>(b(i));
+    }
+  }
+  static constexpr double error_constant() {
+    // (4!)^4 / (9 (8!)^3)
+    return 331776.0 / (9.0 * 40320.0 * 40320.0 * 40320.0);
+  }
+  // The step's matrices for period h and damping rates alpha, beta [1/s]. Two sets are kept (a
+  // period cut by a latency switch alternates between two lengths); a set is reused while h is
+  // within the rounding of the times it is the difference of, 1e-12 h + 16 eps |t| (t1 - t0 of
+  // equal periods differs in its last bits). A reused set advances the state by its own h,
+  // the same for every such period, so the plant's time does not drift from the loop's: over N
+  // periods the two differ by N times the rounding of 1/rate (4e-13 s in 1 h at 1 kHz).
+  void prepare(double h, double t_abs, double alpha, double beta) {
+    const double slack = 1e-12 * h + 16.0 * std::numeric_limits<double>::epsilon() * std::abs(t_abs);
+    for (int k = 0; k < 2; ++k)
+      if (std::abs(h - set_[k].h) <= slack) {
+        cur_ = k;
+        return;
+      }
+    cur_ = next_;
+    next_ = 1 - next_;
+    Set& z = set_[cur_];
+    z.h = h;
+    for (int j = 0; j < kStages; ++j) {
+      z.sin_ch(j) = std::sin(c_(j) * h);
+      z.cos_ch(j) = std::cos(c_(j) * h);
+    }
+    const Mat4 ha = h * a_;
+    const Mat4 kv = (Mat4::Identity() + alpha * ha).inverse();
+    const Mat4 kw = (Mat4::Identity() + beta * ha).inverse();
+    z.pv = kv * ha;
+    z.pw = kw * ha;
+    z.qv = kv * Vec4::Ones();
+    z.qw = kw * Vec4::Ones();
+    z.ha = ha;
+    z.hb = h * b_;
+  }
+  double node(int i) const { return c_(i); }
+  // sin and cos of t0 + c_i h from those of t0 (angle sum)
+  void node_trig(int i, double sin_t0, double cos_t0, double& sin_t, double& cos_t) const {
+    const Set& z = set_[cur_];
+    sin_t = sin_t0 * z.cos_ch(i) + cos_t0 * z.sin_ch(i);
+    cos_t = cos_t0 * z.cos_ch(i) - sin_t0 * z.sin_ch(i);
+  }
+  // one step from (x, y, theta, v, w) with the forcing g_v, g_w [m/s^2, rad/s^2] at the nodes
+  void step(std::array<double, 5>& s, const Vec4& gv, const Vec4& gw, double alpha,
+            double beta) const {
+    const Set& z = set_[cur_];
+    const Vec4 v = z.qv * s[3] + z.pv * gv;
+    const Vec4 w = z.qw * s[4] + z.pw * gw;
+    const Vec4 dth = z.ha * w;  // Theta_j - theta0
+    double dx = 0.0, dy = 0.0;
+    if (dth.cwiseAbs().maxCoeff() <= 0.1) {
+      // sin Theta_j and cos Theta_j by the angle sum, with those of the small angle by their
+      // Taylor polynomials to degree 9 and 10 (remainders below 0.1^11 / 11! = 2.5e-19)
+      const double s0 = std::sin(s[2]), c0 = std::cos(s[2]);
+      for (int j = 0; j < kStages; ++j) {
+        const double d = dth(j), d2 = d * d;
+        const double sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))));
+        const double cd =
+            1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0))));
+        dx += z.hb(j) * v(j) * (c0 * cd - s0 * sd);
+        dy += z.hb(j) * v(j) * (s0 * cd + c0 * sd);
+      }
+    } else {
+      for (int j = 0; j < kStages; ++j) {
+        const double th = s[2] + dth(j);
+        dx += z.hb(j) * v(j) * std::cos(th);
+        dy += z.hb(j) * v(j) * std::sin(th);
+      }
+    }
+    s[0] += dx;
+    s[1] += dy;
+    s[2] += z.hb.dot(w);
+    s[3] += z.hb.dot(gv - alpha * v);
+    s[4] += z.hb.dot(gw - beta * w);
+  }
+
+ private:
+  using Mat4 = Eigen::Matrix<double, kStages, kStages>;
+  using Vec4 = Eigen::Matrix<double, kStages, 1>;
+  struct Set {
+    double h = -1.0;
+    Mat4 pv, pw, ha;
+    Vec4 qv, qw, hb, sin_ch, cos_ch;
+  };
+  Mat4 a_;
+  Vec4 b_, c_;
+  std::array<Set, 2> set_;
+  int cur_ = 0, next_ = 0;
+};
 
 class IdealPlant {
  public:
@@ -78,6 +211,9 @@ class IdealPlant {
     return p;
   }
   long rhs_evals() const { return rhs_evals_; }
+  // periods of the exact mode advanced by HeldGaussLegendre and by the integrator
+  long held_periods() const { return held_periods_; }
+  long integrator_periods() const { return integrator_periods_; }
   long steps() const { return steps_; }
   double max_tilt_rad() const { return 0.0; }  // the planar model cannot tip
 
@@ -87,7 +223,62 @@ class IdealPlant {
     err = r.message;
     return r.kind == IntervalOutcome::kDone ? Status::kOk : Status::kStepLimit;
   }
+  // control.plant_integrator auto: the Gauss-Legendre step's local-error estimate (see
+  // HeldGaussLegendre) for this period
+  double held_error_estimate(double t0, double t1, const Vec2& tau_bar) const {
+    const RobotParams& p = sc_.robot;
+    const double h = t1 - t0;
+    const double v = std::abs(x_[3]), w = std::abs(x_[4]);
+    double d1 = 0.0, d2 = 0.0, dist_part = 0.0;
+    auto pow8 = [](double z) {
+      const double z2 = z * z, z4 = z2 * z2;
+      return z4 * z4;
+    };
+    if (dist_.p.enabled) {
+      const DisturbanceParams& d = dist_.p;
+      const double tr = std::abs(d.transient_gain) * std::exp(-t0);
+      const double tg = std::abs(d.transient_gain) * std::exp(-t0 * t0);
+      const double tm = std::max(std::abs(t0), std::abs(t1));
+      d1 = std::abs(d.offset) + std::abs(d.amplitude) + tr;
+      d2 = std::abs(d.offset) + std::abs(d.amplitude) + tg;
+      const double per_mass = 1.0 / p.mass_kg + 1.0 / p.yaw_inertia_kg_m2;
+      dist_part = per_mass * (std::abs(d.amplitude) * pow8(std::abs(d.frequency_rad_per_s) * h) +
+                              tr * pow8(std::sqrt(2.0) * h)) +
+                  tg / p.yaw_inertia_kg_m2 * pow8((2.0 * tm + 4.0) * h);
+    }
+    const double a_v = (std::abs(tau_bar(0)) + d1 + p.friction_v_n_s_per_m * v) / p.mass_kg;
+    const double a_w = (std::abs(tau_bar(1)) + d2 + p.friction_w_n_m_s * w) / p.yaw_inertia_kg_m2;
+    const double rate = std::max({w + h * a_w, alpha_, beta_});
+    const double state_part = (v + w + h * (a_v + a_w) + a_v + a_w) * pow8(rate * h);
+    return HeldGaussLegendre::error_constant() * h * (state_part + dist_part);
+  }
+  bool use_held(double t0, double t1, const Vec2& tau_bar) const {
+    return held_ && held_error_estimate(t0, t1, tau_bar) <= held_tol_;
+  }
+  void advance_held(double t0, double t1, const Vec2& tau_bar) {
+    const RobotParams& p = sc_.robot;
+    const double h = t1 - t0;
+    gl_.prepare(h, t1, alpha_, beta_);
+    Eigen::Vector4d gv, gw;
+    const double sin_t0 = std::sin(t0), cos_t0 = std::cos(t0);
+    for (int j = 0; j < HeldGaussLegendre::kStages; ++j) {
+      double sin_t, cos_t;
+      gl_.node_trig(j, sin_t0, cos_t0, sin_t, cos_t);
+      const Vec2 d = dist_.tau_bar_d(t0 + gl_.node(j) * h, sin_t, cos_t);
+      gv(j) = (tau_bar(0) + d(0)) / p.mass_kg;
+      gw(j) = (tau_bar(1) + d(1)) / p.yaw_inertia_kg_m2;
+    }
+    gl_.step(x_, gv, gw, alpha_, beta_);
+    rhs_evals_ += HeldGaussLegendre::kStages;
+    ++steps_;
+    ++held_periods_;
+  }
   Status advance_exact(double t0, double t1, const Vec2& tau_bar, std::string& err) {
+    if (use_held(t0, t1, tau_bar)) {
+      advance_held(t0, t1, tau_bar);
+      return Status::kOk;
+    }
+    ++integrator_periods_;
     auto sys = [&](const std::array<double, 5>& s, std::array<double, 5>& ds, double t) {
       ++rhs_evals_;
       const Vec2 a = velocity_rate(sc_.robot, {s[3], s[4]}, tau_bar, dist_.tau_bar_d(t));
@@ -175,6 +366,13 @@ class IdealPlant {
   double theta0_ = 0.0;
   long rhs_evals_ = 0;
   long steps_ = 0;
+  // control.plant_integrator auto (HeldGaussLegendre) with an adaptive integrator
+  const bool held_ = sc_.control.plant_integrator == PlantIntegrator::kAuto && is_adaptive(integ_.kind);
+  const double held_tol_ = 1e-3 * std::min(integ_.rtol, integ_.atol);
+  const double alpha_ = sc_.robot.friction_v_n_s_per_m / sc_.robot.mass_kg;
+  const double beta_ = sc_.robot.friction_w_n_m_s / sc_.robot.yaw_inertia_kg_m2;
+  HeldGaussLegendre gl_;
+  long held_periods_ = 0, integrator_periods_ = 0;
   // the integrator's accepted steps against integrator.max_steps, projected to the run's end
   StepBudget budget_{integ_.max_steps, sc_.duration_s};
 };

@@ -54,6 +54,9 @@ const char* to_string(VelocityControllerKind k) {
 const char* to_string(FinalApproach f) { return f == FinalApproach::kNone ? "none" : "polar"; }
 const char* to_string(PlantMode m) { return m == PlantMode::kDynamic ? "dynamic" : "kinematic"; }
 const char* to_string(PlantKind k) { return k == PlantKind::kIdeal ? "ideal" : "mujoco"; }
+const char* to_string(PlantIntegrator p) {
+  return p == PlantIntegrator::kAuto ? "auto" : "integrator";
+}
 const char* to_string(IntegratorKind k) {
   switch (k) {
     case IntegratorKind::kDopri5:

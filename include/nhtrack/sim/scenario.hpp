@@ -154,6 +154,17 @@ struct PlantSpec {
 //               diverge in long runs (docs/robustness.md);
 //   exact_hold  (19) as Euler (exact: its rate is held), (20) exactly for its held forcing:
 //               tau_m_hat+ = e^{E h} tau_m_hat + int_0^h e^{E s} ds P^{-1} F^T e.
+// plant_integrator: how the ideal plant's reduced model (6) is advanced over a held period
+// (every actuator key at its default, no encoders; lag, wheel friction and MuJoCo are not
+// affected):
+//   auto        one step of the 4-stage Gauss-Legendre collocation method (order 8), solved
+//               exactly (sampled_plants.hpp, HeldGaussLegendre), on every period where its a
+//               priori local-error estimate is below 1e-3 min(integrator.rtol, atol); the
+//               integrator: section's method on the others (and on all with method rk4);
+//   integrator  the integrator: section's method on every period (dop853 by default; the
+//               only behaviour before issue 32).
+enum class PlantIntegrator { kAuto, kIntegrator };
+const char* to_string(PlantIntegrator p);  // auto, integrator
 
 struct ControlOptions {
   double rate_hz = 0.0;
@@ -161,6 +172,8 @@ struct ControlOptions {
   // exact_hold by default (issue 30): forward Euler of the internal model diverged at 100 Hz
   // within 400 s on the circle (test_long_run); euler below 1 kHz is warned (euler_estimator)
   EstimatorUpdate estimator_update = EstimatorUpdate::kExactHold;
+  // auto by default (issue 32): the held period at the cost of 4 right-hand sides
+  PlantIntegrator plant_integrator = PlantIntegrator::kAuto;
 };
 
 // Symmetric limit on each wheel torque, |tau_r|, |tau_l| <= limit [N m] (+inf = none). When a
