@@ -290,6 +290,7 @@ TEST(Simulator, AutoPicksTheMethodByReference) {
   }
   wp.control.rate_hz = 100.0;  // sampled-data: the plant's ODE does not contain the reference
   wp.duration_s = 2.0;
+  wp.control.plant_integrator = PlantIntegrator::kIntegrator;  // (auto: Gauss-Legendre held periods)
   EXPECT_EQ(simulate(wp, {false}).summary.integrator.name, "dop853");
 }
 
