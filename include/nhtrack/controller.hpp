@@ -10,7 +10,11 @@
 //       tau_m_hat  = Phi(h) tau_m_hat + Psi(h) (dtau_m_hat/dt - E tau_m_hat)   (exact_hold)
 //                  = tau_m_hat + h dtau_m_hat/dt                                (euler)
 //     Phi = e^{E h}, Psi = int_0^h e^{E s} ds (docs/derivation.md section 14): with the error
-//     held, (20) is linear in tau_m_hat, so the hold is exact for any h.
+//     held, (20) is linear in tau_m_hat, so the hold is exact for any h. The nominal
+//     period's Phi and Psi (computed once) are used when h is within 1e-9 of it: a period
+//     measured from sample times differs from the nominal one in its last bits, and the
+//     matrix exponential is most of an update's cost (341 M of 435 M instructions on 60 s of
+//     the circle at 1 kHz before issue 32).
 //     The regressor velocity's low-pass (robust.regressor_velocity_time_constant_s = T > 0):
 //       x2_f += a (x2_{k-1} - x2_f),  a = 1 - exp(-h / T),
 //     exact for a first-order filter with its input held over the period; the nominal
@@ -147,7 +151,8 @@ class Controller {
   ControllerState s_;
   bool valid_ = true;
   std::shared_ptr<const Reference> reference_;  // the scenario's (null when built from params)
-  detail::HoldMap hold_;
+  detail::HoldMap hold_;          // of the last period that was not the nominal one
+  detail::HoldMap hold_nominal_;  // of the nominal period (exact_hold)
   real nominal_period_s_ = 0.01;
   real nominal_alpha_ = 1.0;
 };

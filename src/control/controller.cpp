@@ -81,6 +81,8 @@ void Controller::construct(const ControllerState& initial) {
                        format_number(tau), "must be finite and >= 0"));
   nominal_period_s_ = 1.0 / p_.rate_hz;
   nominal_alpha_ = tau > 0.0 ? -std::expm1(-1.0 / (p_.rate_hz * tau)) : 1.0;
+  if (p_.estimator_update == EstimatorUpdate::kExactHold)
+    hold_nominal_.set(p_.torque.params().e, p_.torque.params().q(), nominal_period_s_);
   ErrorCapture check{ErrorCapture::Internal{}};
   check_state(initial, p_.torque.num_params(), p_.torque.params().q());
   if (check.failed()) return;
@@ -131,10 +133,15 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
       // a zero rate held (frozen adaptation, or no adaptation): tau_m_hat stays, exactly
       // (Phi tau + Psi (-E tau) equals tau only to rounding)
     } else if (p_.estimator_update == EstimatorUpdate::kExactHold) {
-      if (hold_.h != h) hold_.set(tp.e, tp.q(), h);
+      // the nominal period's map when h is within 1e-9 of it (a period measured from sample
+      // times differs from the nominal one in its last bits, and the exponential is most of an
+      // update's cost); otherwise this period's own
+      const bool nominal = std::abs(h - nominal_period_s_) <= 1e-9 * nominal_period_s_;
+      if (!nominal && hold_.h != h) hold_.set(tp.e, tp.q(), h);
+      const detail::HoldMap& map = nominal ? hold_nominal_ : hold_;
       // the held forcing b = P^-1 F^T e = rate - E tau_m_hat
       const Vec4 b = s_.tau_m_hat_dot - tp.e * s_.tau_m_hat;
-      s_.tau_m_hat = hold_.phi * s_.tau_m_hat + hold_.psi * b;
+      s_.tau_m_hat = map.phi * s_.tau_m_hat + map.psi * b;
     } else {
       s_.tau_m_hat += h * s_.tau_m_hat_dot;  // forward Euler
     }
