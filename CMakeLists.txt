@@ -60,6 +60,7 @@ set(NHTRACK_SOURCES_CONTROLLER
   src/control/velocity_controller.cpp
   src/control/adaptive_torque.cpp
   src/control/controller.cpp
+  src/control/estimator.cpp
 )
 set(NHTRACK_SOURCES_CONTROLLER_SETUP
   src/control/wire.cpp

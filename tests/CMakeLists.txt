@@ -62,7 +62,8 @@ add_library(nhtrack_controller_noexcept STATIC EXCLUDE_FROM_ALL
   ${PROJECT_SOURCE_DIR}/src/control/velocity_controller.cpp
   ${PROJECT_SOURCE_DIR}/src/control/adaptive_torque.cpp
   ${PROJECT_SOURCE_DIR}/src/control/adaptive_torque_params.cpp
-  ${PROJECT_SOURCE_DIR}/src/control/controller.cpp)
+  ${PROJECT_SOURCE_DIR}/src/control/controller.cpp
+  ${PROJECT_SOURCE_DIR}/src/control/estimator.cpp)
 target_include_directories(nhtrack_controller_noexcept PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(nhtrack_controller_noexcept PUBLIC Eigen3::Eigen)
 target_compile_options(nhtrack_controller_noexcept PUBLIC -fno-exceptions -fno-rtti PRIVATE ${NHTRACK_WARNINGS})

@@ -23,7 +23,15 @@
 //  3. The wheel torques (22) of tau_bar, clamped to +-L (L = limit [N m]; saturated if
 //     clamped), quantised to the actuator resolution (then clamped again); with
 //     freeze_adaptation_when_saturated, the rates are zero for this sample.
-// The first update (k = 0) skips step 1 and starts the filter at x2_0.
+//  With estimator.type composite or least_squares (control/estimator.hpp), step 1 also advances
+//  the prediction error's filters to x2_k (exact for the torque held and the velocity linear
+//  over the period; exp(-h / T_s) of the nominal period when h is within 1e-9 of it), and
+//  least_squares takes its step on P and Theta_hat there (after the clamp, clamped again);
+//  step 2 adds composite's prediction-error term to the rate of (19) after the freeze (it
+//  uses the torque applied, valid when saturated), projected again; least_squares holds a
+//  zero rate of Theta_hat. Step 3 keeps tau_bar + F tau_m_hat for the next period's filter.
+// The first update (k = 0) skips step 1 and starts the filter at x2_0 (the prediction
+// error's at x2_0, Y_0(x2_0) and a zero torque).
 //
 // update() allocates nothing, throws nothing and makes no virtual call (tests/test_no_alloc,
 // test_controller). A measurement that is not finite, or whose time does not increase, is
@@ -39,6 +47,7 @@
 #include <string>
 
 #include "nhtrack/control/adaptive_torque.hpp"
+#include "nhtrack/control/estimator.hpp"
 #include "nhtrack/control/hold_map.hpp"
 #include "nhtrack/control/velocity_controller.hpp"
 #include "nhtrack/core/error.hpp"
@@ -86,6 +95,9 @@ struct ControllerState {
   Vec4 theta_hat_dot = Vec4::Zero();  // rates of the last sample, as held (zero when frozen)
   Vec4 tau_m_hat_dot = Vec4::Zero();
   WheelTorques last_command;
+  // composite and least_squares (estimator.hpp): the filters of the prediction error and P
+  // (P = P0 when it is all zero at construction or set_state)
+  EstimatorState estimator;
 };
 
 struct ControllerOutput {
@@ -142,6 +154,7 @@ class Controller {
 
  private:
   void construct(const ControllerState& initial);
+  void start_gain();  // P = P0 when it is all zero (least squares)
 
   ControllerParams p_;
   ControllerState s_;
@@ -150,6 +163,8 @@ class Controller {
   detail::HoldMap hold_;
   real nominal_period_s_ = 0.01;
   real nominal_alpha_ = 1.0;
+  ResolvedEstimator est_;        // torque_controller.estimator with its defaults derived
+  real est_nominal_decay_ = 0.0;  // exp(-h / T_s) of the nominal period
 };
 
 // The parameters of a scenario's controller (what Controller(sc) uses): its velocity law (built

@@ -100,15 +100,17 @@ void AdaptiveTorqueController::rates(const Mat24& y, const Vec2& e, const Vec4& 
       theta_hat_dot.head(np_) -= sigma * (theta_hat.head(np_) - r.theta0.head(np_));
     }
   }
-  if (p_.projection) {
-    // no outward rate on (or beyond) a face of the box
-    for (int i = 0; i < 2; ++i) {
-      const real r = theta_hat_dot(i);
-      if ((theta_hat(i) >= hi_(i) && r > 0.0) || (theta_hat(i) <= lo_(i) && r < 0.0))
-        theta_hat_dot(i) = 0.0;
-    }
-  }
+  project_rate(theta_hat, theta_hat_dot);
   tau_m_hat_dot.noalias() = p_.e * tau_m_hat + p_inv_ft_ * e;
+}
+
+void AdaptiveTorqueController::project_rate(const Vec4& theta_hat, Vec4& theta_hat_dot) const {
+  if (!p_.projection) return;
+  // no outward rate on (or beyond) a face of the box
+  for (int i = 0; i < 2; ++i) {
+    const real r = theta_hat_dot(i);
+    if ((theta_hat(i) >= hi_(i) && r > 0.0) || (theta_hat(i) <= lo_(i) && r < 0.0)) theta_hat_dot(i) = 0.0;
+  }
 }
 
 void AdaptiveTorqueController::clamp_to_box(Vec4& theta_hat) const {

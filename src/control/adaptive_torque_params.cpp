@@ -83,12 +83,17 @@ void validate_bandwidth(const AdaptiveTorqueParams& p, const std::string& pf) {
                                "diag(nominal_mass_kg, nominal_yaw_inertia_kg_m2))"));
       if (!(std::isfinite(v) && v > 0.0))
         NHTRACK_THROW(InvalidInput(field, format_number(v), "must be finite and > 0"));
+    } else if (!std::isnan(v) && p.estimator.type != EstimatorType::kGradient) {
+      // the scale of composite's and least_squares' defaults (estimator.hpp)
+      if (!(std::isfinite(v) && v > 0.0))
+        NHTRACK_THROW(InvalidInput(field, format_number(v), "must be finite and > 0"));
     } else if (!std::isnan(v)) {
       NHTRACK_THROW(InvalidInput(
           field, format_number(v),
           "is used only with " + pf +
               ".bandwidth_rad_per_s (K_p = bandwidth_rad_per_s * diag(nominal_mass_kg, "
-              "nominal_yaw_inertia_kg_m2)); set the bandwidth too or remove this key"));
+              "nominal_yaw_inertia_kg_m2)) or with estimator.type composite or least_squares; "
+              "set the bandwidth too or remove this key"));
     }
   }
 }

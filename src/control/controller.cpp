@@ -40,6 +40,10 @@ void check_state(const ControllerState& s, int np, int q) {
                                  "the rates beyond the controller's " + std::to_string(np) +
                                      " parameters and " + std::to_string(q) +
                                      " internal-model states must be 0"));
+  const EstimatorState& e = s.estimator;
+  if (!e.velocity_filtered.allFinite() || !e.torque_filtered.allFinite() || !e.friction_filtered.allFinite() ||
+      !e.torque_last.allFinite() || !e.gain.allFinite())
+    NHTRACK_THROW(InvalidInput("state.estimator", "(not finite)", "every filter state and gain must be finite"));
   if (!finite(s.theta_hat_dot) || !finite(s.tau_m_hat_dot) || !std::isfinite(s.t_last_s) ||
       !std::isfinite(s.x2_filtered.v) || !std::isfinite(s.x2_filtered.w) ||
       !std::isfinite(s.x2_last.v) || !std::isfinite(s.x2_last.w))
@@ -82,9 +86,19 @@ void Controller::construct(const ControllerState& initial) {
   nominal_period_s_ = 1.0 / p_.rate_hz;
   nominal_alpha_ = tau > 0.0 ? -std::expm1(-1.0 / (p_.rate_hz * tau)) : 1.0;
   ErrorCapture check{ErrorCapture::Internal{}};
+  resolve_estimator(p_.torque.params(), p_.rate_hz, p_.wheel_torque_limit_n_m, est_);
+  if (check.failed()) return;
+  if (est_.type != EstimatorType::kGradient)
+    est_nominal_decay_ = std::exp(-1.0 / (p_.rate_hz * est_.filter_time_constant_s));
   check_state(initial, p_.torque.num_params(), p_.torque.params().q());
   if (check.failed()) return;
   s_ = initial;
+  start_gain();
+}
+
+void Controller::start_gain() {
+  if (est_.type == EstimatorType::kLeastSquares && (s_.estimator.gain.array() == 0.0).all())
+    s_.estimator.gain = est_.p0_diagonal.asDiagonal();
 }
 
 Controller::Controller(ControllerParams params, const ControllerState& initial,
@@ -98,6 +112,7 @@ bool Controller::set_state(const ControllerState& s) {
   check_state(s, p_.torque.num_params(), p_.torque.params().q());
   if (check.failed()) return false;  // (without exceptions) the state is left as it was
   s_ = s;
+  start_gain();
   return true;
 }
 
@@ -145,8 +160,26 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
       s_.x2_filtered.v += a * (s_.x2_last.v - s_.x2_filtered.v);
       s_.x2_filtered.w += a * (s_.x2_last.w - s_.x2_filtered.w);
     }
+    if (est_.type != EstimatorType::kGradient && tp.adaptive) {
+      const real ts = est_.filter_time_constant_s;
+      const real d = std::abs(h - nominal_period_s_) <= 1e-9 * nominal_period_s_ ? est_nominal_decay_
+                                                                                : std::exp(-h / ts);
+      advance_filters(s_.estimator, s_.x2_last, friction_regressor(tp, s_.x2_last), m.velocity,
+                      friction_regressor(tp, m.velocity), h, ts, d);
+      if (est_.type == EstimatorType::kLeastSquares) {
+        const Mat24 w = filtered_regressor(s_.estimator, m.velocity, ts);
+        least_squares_step(est_, p_.torque.num_params(), w, s_.estimator.torque_filtered, h, s_.estimator.gain,
+                           s_.theta_hat);
+        p_.torque.clamp_to_box(s_.theta_hat);
+      }
+    }
   } else {
     s_.x2_filtered = m.velocity;
+    if (est_.type != EstimatorType::kGradient) {
+      s_.estimator.velocity_filtered = Vec2(m.velocity.v, m.velocity.w);
+      s_.estimator.friction_filtered = friction_regressor(tp, m.velocity);
+      s_.estimator.torque_filtered.setZero();
+    }
   }
   // 2. the velocity law and the torque law
   out.ref = r;
@@ -166,6 +199,17 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
     out.torque.theta_hat_dot.setZero();
     out.torque.tau_m_hat_dot.setZero();
   }
+  if (est_.type != EstimatorType::kGradient && tp.adaptive) {
+    if (est_.type == EstimatorType::kComposite) {
+      const Mat24 w = filtered_regressor(s_.estimator, m.velocity, est_.filter_time_constant_s);
+      const Vec2 eps = w * s_.theta_hat - s_.estimator.torque_filtered;
+      out.torque.theta_hat_dot += composite_rate(est_, p_.torque.gamma_inv(), w, eps);
+      p_.torque.project_rate(s_.theta_hat, out.torque.theta_hat_dot);
+    } else {
+      out.torque.theta_hat_dot.setZero();  // least squares moves Theta_hat in step 1
+    }
+    s_.estimator.torque_last = out.tau_bar + tp.f * s_.tau_m_hat;
+  }
   s_.theta_hat_dot = out.torque.theta_hat_dot;
   s_.tau_m_hat_dot = out.torque.tau_m_hat_dot;
   s_.x2_last = m.velocity;
@@ -183,11 +227,15 @@ namespace {
 void put(std::string& out, const char* key, double v) {
   out.append(key).append(": ").append(format_number(v)).append("\n");
 }
-void put4(std::string& out, const char* key, const Vec4& v) {
+template <class M>
+void put_list(std::string& out, const char* key, const M& v) {
   out.append(key).append(": [");
-  for (int i = 0; i < 4; ++i) out.append(i ? ", " : "").append(format_number(v(i)));
+  int n = 0;
+  for (int i = 0; i < v.rows(); ++i)  // row by row
+    for (int j = 0; j < v.cols(); ++j) out.append(n++ ? ", " : "").append(format_number(v(i, j)));
   out.append("]\n");
 }
+void put4(std::string& out, const char* key, const Vec4& v) { put_list(out, key, v); }
 
 }  // namespace
 
@@ -205,6 +253,13 @@ std::string format_controller_state(const ControllerState& s) {
   put4(out, "tau_m_hat_dot", s.tau_m_hat_dot);
   put(out, "last_command_right_n_m", s.last_command.right_n_m);
   put(out, "last_command_left_n_m", s.last_command.left_n_m);
+  // composite and least_squares (optional when reading: all zero if absent)
+  const EstimatorState& e = s.estimator;
+  put_list(out, "estimator_velocity_filtered", e.velocity_filtered);
+  put_list(out, "estimator_torque_filtered", e.torque_filtered);
+  put_list(out, "estimator_friction_filtered", e.friction_filtered);
+  put_list(out, "estimator_torque_last", e.torque_last);
+  put_list(out, "estimator_gain", e.gain);
   return out;
 }
 
@@ -239,8 +294,12 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
                                "started",            "t_last_s",
                                "x2_last_v_m_per_s",  "x2_last_w_rad_per_s",
                                "theta_hat_dot",      "tau_m_hat_dot",
-                               "last_command_right_n_m", "last_command_left_n_m"};
-  constexpr int kKeys = 12;
+                               "last_command_right_n_m", "last_command_left_n_m",
+                               "estimator_velocity_filtered", "estimator_torque_filtered",
+                               "estimator_friction_filtered", "estimator_torque_last",
+                               "estimator_gain"};
+  constexpr int kKeys = 17;
+  constexpr int kRequired = 12;  // the estimator's keys may be absent (a state written before them)
   bool seen[kKeys] = {};
   int line_no = 0;
   std::size_t pos = 0;
@@ -271,10 +330,12 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
       s.started = val == "true";
       continue;
     }
-    if (k == 0 || k == 1 || k == 8 || k == 9) {
-      if (val.size() < 2 || val.front() != '[' || val.back() != ']')
-        NHTRACK_THROW(InvalidInput(field, val, "must be a list of 4 numbers", at));
-      Vec4 v = Vec4::Zero();
+    if (k == 0 || k == 1 || k == 8 || k == 9 || k >= kRequired) {
+      static const int sizes[] = {2, 2, 8, 2, 16};
+      const int len = k >= kRequired ? sizes[k - kRequired] : 4;
+      const std::string rule = "must be a list of " + std::to_string(len) + " finite numbers";
+      if (val.size() < 2 || val.front() != '[' || val.back() != ']') NHTRACK_THROW(InvalidInput(field, val, rule, at));
+      Eigen::Matrix<real, 16, 1> v = Eigen::Matrix<real, 16, 1>::Zero();
       std::string inner = val.substr(1, val.size() - 2);
       int n = 0;
       std::size_t p0 = 0;
@@ -282,14 +343,27 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
         const std::size_t c = inner.find(',', p0);
         const std::string item = trim_blanks(inner.substr(p0, c == std::string::npos ? std::string::npos : c - p0));
         double x = 0.0;
-        if (n >= 4 || !parse_double(item, x) || !std::isfinite(x))
-          NHTRACK_THROW(InvalidInput(field, val, "must be a list of 4 finite numbers", at));
+        if (n >= len || !parse_double(item, x) || !std::isfinite(x))
+          NHTRACK_THROW(InvalidInput(field, val, rule, at));
         v(n++) = static_cast<real>(x);
         if (c == std::string::npos) break;
         p0 = c + 1;
       }
-      if (n != 4) NHTRACK_THROW(InvalidInput(field, val, "must be a list of 4 finite numbers", at));
-      (k == 0 ? s.theta_hat : k == 1 ? s.tau_m_hat : k == 8 ? s.theta_hat_dot : s.tau_m_hat_dot) = v;
+      if (n != len) NHTRACK_THROW(InvalidInput(field, val, rule, at));
+      EstimatorState& e = s.estimator;
+      switch (k) {
+        case 12: e.velocity_filtered = v.head<2>(); break;
+        case 13: e.torque_filtered = v.head<2>(); break;
+        case 14:
+          for (int i = 0; i < 8; ++i) e.friction_filtered(i / 4, i % 4) = v(i);
+          break;
+        case 15: e.torque_last = v.head<2>(); break;
+        case 16:
+          for (int i = 0; i < 16; ++i) e.gain(i / 4, i % 4) = v(i);
+          break;
+        default:
+          (k == 0 ? s.theta_hat : k == 1 ? s.tau_m_hat : k == 8 ? s.theta_hat_dot : s.tau_m_hat_dot) = v.head<4>();
+      }
       continue;
     }
     double x = 0.0;
@@ -304,7 +378,7 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
       default: s.last_command.left_n_m = static_cast<real>(x); break;
     }
   }
-  for (int i = 0; i < kKeys; ++i)
+  for (int i = 0; i < kRequired; ++i)
     if (!seen[i]) NHTRACK_THROW(InvalidInput(std::string("state.") + keys[i], "(missing)", "is required", {file, 0, 0}));
   return s;
 }

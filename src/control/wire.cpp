@@ -269,6 +269,10 @@ void fields(A& a, ParamsSpec& s) {
   field(a, r.leakage), field(a, r.sigma_per_s), field(a, r.e_modification_per_m);
   field(a, r.theta0), field(a, r.dead_zone_m_per_s), field(a, r.excitation_threshold);
   field(a, r.regressor_velocity_time_constant_s);
+  EstimatorParams& es = t.estimator;  // version 2
+  field(a, es.type), field(a, es.filter_time_constant_s), field(a, es.prediction_gain_s_per_kg);
+  field(a, es.prediction_gain_yaw_s_per_kg_m2);
+  field(a, es.forgetting_rate_per_s), field(a, es.initial_information_s), field(a, es.max_gain_ratio);
   field(a, t.wheel_radius_m), field(a, t.half_track_m);
   RobotParams& g = s.geometry;
   field(a, g.mass_kg), field(a, g.yaw_inertia_kg_m2), field(a, g.wheel_radius_m);
@@ -331,6 +335,8 @@ bool decode_params(const double* v, int n, ParamsSpec& spec, const char*& why) {
   if (!r.why && (spec.velocity_law < 0 || spec.velocity_law > 3 || spec.primary_law < 0 ||
                  spec.primary_law > 1))
     r.why = "params: unknown velocity law";
+  if (!r.why && (static_cast<int>(spec.torque.estimator.type) < 0 || static_cast<int>(spec.torque.estimator.type) > 2))
+    r.why = "params: unknown estimator type";
   if (!r.why && (spec.torque.internal_model_size < 1 || spec.torque.internal_model_size > 4))
     r.why = "params: the internal model must have 1 to 4 states";
   why = r.why;

@@ -59,7 +59,20 @@ std::string scenario_to_yaml(const Scenario& sc) {
   emit_reference(em, sc.reference);
 
   emit_velocity_controller(em, sc.velocity_controller);
-  emit_torque_controller(em, sc.torque_controller);
+  {
+    // the estimator's derived defaults, when the scenario gives what they need
+    ResolvedEstimator est;
+    bool resolved = false;
+    if (sc.torque_controller.estimator.type != EstimatorType::kGradient) {
+      try {
+        resolve_estimator(sc.torque_controller.with_geometry(sc.robot.wheel_radius_m, sc.robot.half_track_m),
+                          sc.control.rate_hz, sc.actuator_limits.wheel_torque_n_m, est);
+        resolved = true;
+      } catch (const InvalidInput&) {
+      }
+    }
+    emit_torque_controller(em, sc.torque_controller, resolved ? &est : nullptr);
+  }
 
   const DisturbanceParams& d = sc.disturbance;
   em << YAML::Key << "disturbance" << YAML::Value << YAML::BeginMap;

@@ -156,6 +156,37 @@ void read_robust(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
         });
 }
 
+void read_estimator(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveTorqueParams& p) {
+  EstimatorParams& e = p.estimator;
+  r.map(n, f,
+        {"type", "filter_time_constant_s", "prediction_gain_s_per_kg", "prediction_gain_yaw_s_per_kg_m2",
+         "forgetting_rate_per_s",
+         "initial_information_s", "max_gain_ratio"},
+        [&](const std::string& k, const YAML::Node& v, const std::string& path) {
+          if (k == "type") {
+            const std::string c = r.choice(v, path, {"gradient", "composite", "least_squares"});
+            e.type = c == "gradient"    ? EstimatorType::kGradient
+                     : c == "composite" ? EstimatorType::kComposite
+                                        : EstimatorType::kLeastSquares;
+            return;
+          }
+          const double x = r.number(v, path);
+          if (k == "filter_time_constant_s" || k == "initial_information_s") {
+            if (!(std::isfinite(x) && x > 0.0)) r.fail(v, path, node_text(v), "must be finite and > 0 [s]");
+          } else if (k == "max_gain_ratio") {
+            if (!(std::isfinite(x) && x >= 1.0)) r.fail(v, path, node_text(v), "must be finite and >= 1");
+          } else if (!(std::isfinite(x) && x >= 0.0)) {
+            r.fail(v, path, node_text(v), "must be finite and >= 0");
+          }
+          if (k == "filter_time_constant_s") e.filter_time_constant_s = x;
+          else if (k == "prediction_gain_s_per_kg") e.prediction_gain_s_per_kg = x;
+          else if (k == "prediction_gain_yaw_s_per_kg_m2") e.prediction_gain_yaw_s_per_kg_m2 = x;
+          else if (k == "forgetting_rate_per_s") e.forgetting_rate_per_s = x;
+          else if (k == "initial_information_s") e.initial_information_s = x;
+          else e.max_gain_ratio = x;
+        });
+}
+
 }  // namespace
 
 void read_velocity_controller(Reader& r, const YAML::Node& n, const std::string& f,
@@ -210,7 +241,7 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
   static const std::vector<std::string> kTorqueKeys = {
       "adaptive", "model_friction", "kp",         "bandwidth_rad_per_s", "nominal_mass_kg",
       "nominal_yaw_inertia_kg_m2", "gamma", "p", "e", "f", "theta_hat0", "tau_m_hat0",
-      "projection", "wheel_friction", "robust"};
+      "projection", "wheel_friction", "robust", "estimator"};
   // a misspelt key is named before any check that reads the keys it may have meant
   r.unknown_keys(n, f, kTorqueKeys);
   if (n.IsMap() && n["kp"] && n["bandwidth_rad_per_s"])
@@ -259,9 +290,11 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
           } else if (k == "kp") {
             // explicit gains replace a bandwidth given in an earlier layer
             p.kp = r.square(v, path, 2);
+            // the nominals of an earlier layer's bandwidth go with it (they may stay, as the
+            // estimator's scale, where no bandwidth set them)
+            if (p.bandwidth_rad_per_s > 0.0)
+              p.nominal_mass_kg = p.nominal_yaw_inertia_kg_m2 = std::numeric_limits<double>::quiet_NaN();
             p.bandwidth_rad_per_s = 0.0;
-            p.nominal_mass_kg = p.nominal_yaw_inertia_kg_m2 =
-                std::numeric_limits<double>::quiet_NaN();
           } else if (k == "bandwidth_rad_per_s")
             p.bandwidth_rad_per_s = positive_number(r, v, path);
           else if (k == "nominal_mass_kg")
@@ -274,6 +307,8 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
             read_wheel_friction(r, v, path, p);
           else if (k == "robust")
             read_robust(r, v, path, p);
+          else if (k == "estimator")
+            read_estimator(r, v, path, p);
           else if (k == "gamma") {
             p.gamma = Mat4::Identity();
             p.gamma.topLeftCorner(np, np) = r.square(v, path, np);
@@ -350,7 +385,8 @@ void emit_velocity_controller(YAML::Emitter& em, const VelocityControllerSpec& v
   em << YAML::EndMap;
 }
 
-void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc) {
+void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc,
+                            const ResolvedEstimator* estimator) {
   const int np = tc.num_params();
   em << YAML::Key << "torque_controller" << YAML::Value << YAML::BeginMap;
   em << YAML::Key << "adaptive" << YAML::Value << tc.adaptive;
@@ -361,6 +397,10 @@ void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc) {
     emit_num(em, "nominal_yaw_inertia_kg_m2", tc.nominal_yaw_inertia_kg_m2);
   } else {
     emit_matrix(em, "kp", tc.kp);
+    // the estimator's scale (composite, least_squares) without a bandwidth
+    if (!std::isnan(tc.nominal_mass_kg)) emit_num(em, "nominal_mass_kg", tc.nominal_mass_kg);
+    if (!std::isnan(tc.nominal_yaw_inertia_kg_m2))
+      emit_num(em, "nominal_yaw_inertia_kg_m2", tc.nominal_yaw_inertia_kg_m2);
   }
   emit_matrix(em, "gamma", Eigen::MatrixXd(tc.gamma.topLeftCorner(np, np)));
   const int q = tc.q();
@@ -396,6 +436,28 @@ void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc) {
     emit_num(em, "regressor_velocity_time_constant_s", a.regressor_velocity_time_constant_s);
     em << YAML::EndMap;
   }
+  // the estimator with the defaults derived (when they could be: else as given)
+  const EstimatorParams& e = tc.estimator;
+  em << YAML::Key << "estimator" << YAML::Value << YAML::BeginMap;
+  em << YAML::Key << "type" << YAML::Value << to_string(e.type);
+  if (e.type != EstimatorType::kGradient) {
+    const bool r = estimator != nullptr;
+    auto num = [&](const char* key, real given, real derived) {
+      if (r) emit_num(em, key, derived);
+      else if (!std::isnan(given)) emit_num(em, key, given);
+    };
+    num("filter_time_constant_s", e.filter_time_constant_s, r ? estimator->filter_time_constant_s : 0.0);
+    if (e.type == EstimatorType::kComposite) {
+      num("prediction_gain_s_per_kg", e.prediction_gain_s_per_kg, r ? estimator->prediction_gain(0) : 0.0);
+      num("prediction_gain_yaw_s_per_kg_m2", e.prediction_gain_yaw_s_per_kg_m2,
+          r ? estimator->prediction_gain(1) : 0.0);
+    } else {
+      num("forgetting_rate_per_s", e.forgetting_rate_per_s, r ? estimator->forgetting_rate_per_s : 0.0);
+      num("initial_information_s", e.initial_information_s, r ? estimator->initial_information_s : 0.0);
+      num("max_gain_ratio", e.max_gain_ratio, r ? estimator->max_gain_ratio : 0.0);
+    }
+  }
+  em << YAML::EndMap;
   em << YAML::EndMap;
 }
 

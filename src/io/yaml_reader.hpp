@@ -3,6 +3,8 @@
 // where each value came from and reports every problem as InvalidInput with FILE:LINE:COL.
 #pragma once
 
+#include "nhtrack/control/estimator.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -203,7 +205,9 @@ void read_velocity_controller(Reader& r, const YAML::Node& n, const std::string&
                               VelocityControllerSpec& s);
 void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveTorqueParams& p);
 void emit_velocity_controller(YAML::Emitter& em, const VelocityControllerSpec& vc);
-void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc);
+// estimator: the estimator's values with their defaults derived (null: as given)
+void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc,
+                            const ResolvedEstimator* estimator = nullptr);
 
 void read_sensing(Reader& r, const YAML::Node& n, const std::string& f, SensingSpec& s);
 void read_actuator(Reader& r, const YAML::Node& n, const std::string& f, ActuatorSpec& a);

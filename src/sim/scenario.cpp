@@ -1,3 +1,4 @@
+#include "nhtrack/control/estimator.hpp"
 #include "nhtrack/sim/scenario.hpp"
 
 #include "nhtrack/sim/collision.hpp"
@@ -337,6 +338,14 @@ void Scenario::validate() const {
     throw InvalidInput("torque_controller.robust.regressor_velocity_time_constant_s",
                        format_number(torque_controller.robust.regressor_velocity_time_constant_s),
                        "needs the sampled-data loop: set control.rate_hz (10 to 10000 Hz)");
+  if (torque_controller.estimator.type != EstimatorType::kGradient) {
+    if (rate == 0.0)
+      throw InvalidInput("torque_controller.estimator.type", to_string(torque_controller.estimator.type),
+                         "needs the sampled-data loop: set control.rate_hz (10 to 10000 Hz)");
+    ResolvedEstimator est;
+    resolve_estimator(torque_controller.with_geometry(robot.wheel_radius_m, robot.half_track_m), rate,
+                      actuator_limits.wheel_torque_n_m, est);
+  }
   if (rate == 0.0 && !ideal_sensing_and_actuation()) {
     // name the key that asked for the sampled-data loop
     std::string field, value;

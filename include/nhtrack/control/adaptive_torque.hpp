@@ -126,6 +126,21 @@ struct RobustAdaptation {
   }
 };
 
+// torque_controller.estimator (include/nhtrack/control/estimator.hpp, docs/derivation.md section 19)
+enum class EstimatorType { kGradient, kComposite, kLeastSquares };
+const char* to_string(EstimatorType t);  // gradient, composite, least_squares
+
+// As given (NaN = derive the default).
+struct EstimatorParams {
+  EstimatorType type = EstimatorType::kGradient;
+  real filter_time_constant_s = std::numeric_limits<real>::quiet_NaN();
+  real prediction_gain_s_per_kg = std::numeric_limits<real>::quiet_NaN();         // kappa_v
+  real prediction_gain_yaw_s_per_kg_m2 = std::numeric_limits<real>::quiet_NaN();  // kappa_w
+  real forgetting_rate_per_s = std::numeric_limits<real>::quiet_NaN();
+  real initial_information_s = std::numeric_limits<real>::quiet_NaN();
+  real max_gain_ratio = std::numeric_limits<real>::quiet_NaN();
+};
+
 struct AdaptiveTorqueParams {
   bool adaptive = true;
   bool model_friction = false;  // p = 4 if true, else p = 2
@@ -150,6 +165,7 @@ struct AdaptiveTorqueParams {
 
   WheelFrictionModel wheel_friction;
   RobustAdaptation robust;
+  EstimatorParams estimator;  // gradient (19) by default
   // the geometry the controller assumes (the scenario's robot.wheel_radius_m, half_track_m),
   // set by with_geometry; needed by wheel_friction, the dead zone and e_modification
   real wheel_radius_m = std::numeric_limits<real>::quiet_NaN();
@@ -203,6 +219,10 @@ class AdaptiveTorqueController {
   // With projection: clamps M_hat and I_hat into their boxes (for a discrete update such as
   // a sampled-data Euler step). Without projection: leaves theta_hat unchanged.
   void clamp_to_box(Vec4& theta_hat) const;
+  // With projection: zeroes an outward rate of M_hat or I_hat on (or beyond) a face of the box.
+  void project_rate(const Vec4& theta_hat, Vec4& theta_hat_dot) const;
+  // Gamma^{-1} of the p x p block (zero elsewhere).
+  const Mat4& gamma_inv() const { return gamma_inv_; }
 
   const Mat2& kp() const { return kp_; }  // K_p in use
   // false when a parameter check failed in a build without exceptions (ErrorCapture has the

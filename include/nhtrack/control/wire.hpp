@@ -102,7 +102,7 @@ CommandFrame command_of(Status s, const ControllerOutput& out);
 // The parameters and initial estimates as binary64 values: up to kMaxParamValues, returns the
 // count (the layout is versioned by its first value, kParamsVersion).
 constexpr int kMaxParamValues = 200;
-constexpr int kParamsVersion = 1;
+constexpr int kParamsVersion = 2;  // 2: torque_controller.estimator (7 values after robust)
 int encode_params(const ControllerParams& p, const ControllerState& initial, double* out);
 
 // The device's side: the parameters back, in the device's scalar (each value rounded once

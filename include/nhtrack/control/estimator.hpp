@@ -1,0 +1,91 @@
+// The estimator of Theta = (M, I, friction...) (torque_controller.estimator; docs/derivation.md
+// section 19). With the sampled-data loop (nhtrack::Controller) only.
+//
+//   gradient       the paper's (19): dTheta_hat/dt = -Gamma^{-1} Y^T e (with the robust
+//                  options and the projection of adaptive_torque.hpp). The default.
+//   composite      Slotine and Li (1989): the gradient term plus a prediction-error term,
+//                    dTheta_hat/dt = -Gamma^{-1} (Y^T e + W^T K eps),  eps = W Theta_hat - tau_f,
+//                  K = diag(kappa_v, kappa_w) weighs the force and the yaw-torque error
+//   least_squares  Ioannou and Sun (1996) sections 4.3.6, 4.3.7: least squares with a
+//                  bounded-gain forgetting, on the prediction error alone,
+//                    dTheta_hat/dt = -P W^T N eps,
+//                    dP/dt = beta P - P W^T N W P    while tr(P P0^{-1}) <= p rho, else -P W^T N W P
+//
+// The filtered model. The plant is Mbar dx2/dt + G(x2) = tau_bar + tau_bar_d, i.e.
+// Y_a(dx2/dt) Theta + Y_0(x2) Theta = tau_bar + F tau_m + tau_l, with Y_a the acceleration
+// columns and Y_0 the friction columns of the MEASURED motion. Through 1/(T s + 1) on both
+// sides (T = filter_time_constant_s):
+//   W = Y_a((x2 - x2_f)/T) + (Y_0(x2))_f,     tau_f = (tau_bar + F tau_m_hat)_f,
+// since s/(T s + 1) x2 = (x2 - x2_f)/T: no derivative of a measured signal is taken. W Theta =
+// tau_f up to the filtered load and the filters' initial transient. tau_bar is the torque the
+// wheels were commanded (after the limit and the quantisation), held over the period; x2 and
+// Y_0(x2) are interpolated linearly between samples. Both holds are exact for the first-order
+// filter. N = diag(1, 1/R^2) weighs the yaw torque as a force at the wheel (R the half track),
+// so that eps^T N eps is in N^2.
+//
+// Units and defaults (derived from what the controller knows: the nominal mass and inertia,
+// or theta_hat0 when they are not given, the wheel torque limit L, the geometry, the rate):
+//   T_s    filter_time_constant_s   [s]     20 / rate_hz
+//   kappa_v  prediction_gain_s_per_kg        [s/kg]       1 / (T_s Gamma^{-1}_MM a0^2)
+//   kappa_w  prediction_gain_yaw_s_per_kg_m2 [s/(kg m^2)] 1 / (T_s Gamma^{-1}_II alpha0^2)
+//          a0 = 2 L / (r M_nom), alpha0 = 2 L R / (r I_nom), the accelerations at full torque:
+//          at full-torque excitation the prediction term converges with the time constant T_s
+//   tau0   initial_information_s    [s]     T_s: P0 = diag(1 / (tau0 |W0_i|_N^2)), the prior
+//          weighs like tau0 seconds of full-torque data
+//   beta   forgetting_rate_per_s    [1/s]   0.01
+//   rho    max_gain_ratio           [1]     1: forgetting stops where tr(P P0^{-1}) = p rho
+// Without a finite torque limit, a0 = 1 m/s^2 and alpha0 = 1 rad/s^2. The scale of the
+// friction columns: 1 m/s, 1 rad/s and a smooth sign of 1.
+#pragma once
+
+#include <limits>
+
+#include "nhtrack/control/adaptive_torque.hpp"
+#include "nhtrack/core/types.hpp"
+
+namespace nhtrack {
+
+// The values in use (every default derived).
+struct ResolvedEstimator {
+  EstimatorType type = EstimatorType::kGradient;
+  real filter_time_constant_s = 0.0;
+  Vec2 prediction_gain = Vec2::Zero();  // (kappa_v [s/kg], kappa_w [s/(kg m^2)])
+  real forgetting_rate_per_s = 0.0;
+  real initial_information_s = 0.0;
+  real max_gain_ratio = 1.0;
+  Vec4 p0_diagonal = Vec4::Zero();  // P0 (zero beyond p)
+  Vec2 weight = Vec2::Ones();        // N = diag(1, 1/R^2)
+};
+
+// The defaults derived (see above); InvalidInput "PREFIX.estimator.KEY: VALUE: rule" for a
+// value given out of range or a scale that cannot be derived (no nominal and theta_hat0's M or
+// I not > 0). p holds the geometry (with_geometry).
+void resolve_estimator(const AdaptiveTorqueParams& p, real rate_hz, real wheel_torque_limit_n_m,
+                       ResolvedEstimator& out, const char* prefix = "torque_controller");
+
+// The estimator's state (in ControllerState).
+struct EstimatorState {
+  Vec2 velocity_filtered = Vec2::Zero();  // x2_f (v [m/s], w [rad/s])
+  Vec2 torque_filtered = Vec2::Zero();    // tau_f (force [N], yaw torque [N m])
+  Mat24 friction_filtered = Mat24::Zero();  // (Y_0(x2))_f
+  Vec2 torque_last = Vec2::Zero();        // tau_bar + F tau_m_hat of the last sample, held
+  Mat4 gain = Mat4::Zero();               // P (least squares; zero beyond p)
+};
+
+// Y_0(x2): the friction columns of the measured motion (zero acceleration columns).
+Mat24 friction_regressor(const AdaptiveTorqueParams& p, const Velocity& x2);
+// W of the filter states and the current velocity.
+Mat24 filtered_regressor(const EstimatorState& s, const Velocity& x2, real time_constant_s);
+// Advances the filters over h [s] to the sample (x2_k, Y_0(x2_k)); decay = exp(-h / T).
+void advance_filters(EstimatorState& s, const Velocity& x2_last, const Mat24& y0_last,
+                     const Velocity& x2, const Mat24& y0, real h, real time_constant_s, real decay);
+// The composite term -Gamma^{-1} W^T K eps (gamma_inv: the inverse of Gamma's p x p block,
+// zero elsewhere).
+Vec4 composite_rate(const ResolvedEstimator& r, const Mat4& gamma_inv, const Mat24& w, const Vec2& eps);
+// One least-squares step over h [s] with W and tau_f held (exact for beta = 0: P^{-1} gains
+// h W^T N W and Theta_hat is the weighted least-squares solution), the forgetting bounded so
+// that tr(P P0^{-1}) <= p rho. np = the number of parameters.
+void least_squares_step(const ResolvedEstimator& r, int np, const Mat24& w, const Vec2& tau_f, real h,
+                        Mat4& p, Vec4& theta_hat);
+
+}  // namespace nhtrack
