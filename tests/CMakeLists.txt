@@ -38,6 +38,7 @@ add_executable(nhtrack_tests
   test_messages.cpp
   test_controller.cpp
   test_wire.cpp
+  test_estimator.cpp
 )
 target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json
   ${NHTRACK_OMPL_LIBRARY})
