@@ -110,9 +110,11 @@ TEST(NoAlloc, ControllerUpdateAndRhsAllocateNothing) {
 // and a jittered period (the hold map recomputed)
 TEST(NoAlloc, ControllerObjectUpdateAllocatesNothing) {
   for (const char* name : {"field_circle", "field_park"}) {
-    for (EstimatorUpdate u : {EstimatorUpdate::kExactHold, EstimatorUpdate::kEuler}) {
+    for (EstimatorUpdate u : {EstimatorUpdate::kExactHold, EstimatorUpdate::kEuler})
+    for (EstimatorType et : {EstimatorType::kGradient, EstimatorType::kComposite, EstimatorType::kLeastSquares}) {
       Scenario sc = test::builtin(name);
       sc.control.estimator_update = u;
+      sc.torque_controller.estimator.type = et;  // composite, least_squares: the filters and P too
       sc.actuator_limits.wheel_torque_n_m = 0.8;
       sc.actuator.torque_resolution_n_m = 0.001;
       Controller ctl(sc);
@@ -128,7 +130,7 @@ TEST(NoAlloc, ControllerObjectUpdateAllocatesNothing) {
         EXPECT_EQ(ctl.update({m.t_s + 0.001, m.pose, m.velocity}, r, out), Status::kOk);
         m.t_s += 0.001;
       }
-      EXPECT_EQ(g_news - before, 0) << name << " " << to_string(u);
+      EXPECT_EQ(g_news - before, 0) << name << " " << to_string(u) << " " << to_string(et);
       EXPECT_TRUE(std::isfinite(out.wheels.right_n_m));
     }
   }
