@@ -266,7 +266,19 @@ TEST(Controller, StateFileErrorsAreLocated) {
   EXPECT_EQ(err("theta_hat: [1, 2, 3]\n"), "s.state:1:12: state.theta_hat: [1, 2, 3]: must be a list of 4 finite numbers");
   EXPECT_EQ(err("theta_hatt: [1, 2, 3, 4]\n"), "s.state:1:1: state.theta_hatt: theta_hatt: unknown key");
   EXPECT_EQ(err("t_last_s: nan\n"), "s.state:1:11: state.t_last_s: nan: must be a finite number");
-  EXPECT_EQ(err(good + "started: true\n"), "s.state:14:1: state.started: started: duplicate key");
+  // 19 lines: the comment, 12 keys and the estimator's 5
+  EXPECT_EQ(err(good + "started: true\n"), "s.state:19:1: state.started: started: duplicate key");
+  // a state written before the estimator's keys is still read (its filters and gain zero)
+  {
+    std::string old_form;
+    for (std::size_t pos = 0; pos < good.size();) {
+      const std::size_t nl = good.find('\n', pos);
+      const std::string line = good.substr(pos, nl - pos + 1);
+      if (line.rfind("estimator_", 0) != 0) old_form += line;
+      pos = nl + 1;
+    }
+    EXPECT_EQ(err(old_form), "(accepted)");
+  }
   EXPECT_EQ(err("started: yes\n"), "s.state:1:10: state.started: yes: must be true or false");
   EXPECT_EQ(err("# nothing\n"), "s.state: state.theta_hat: (missing): is required");
   // entries beyond p must be 0, and so must their rates

@@ -489,7 +489,8 @@ TEST(ParkingYaml, BandwidthIsExclusiveWithKpAndNeedsBothNominals) {
   EXPECT_EQ(error_of(kBase + "torque_controller: {nominal_mass_kg: 10}\n"),
             "s.yaml:5:38: torque_controller.nominal_mass_kg: 10: is used only with "
             "torque_controller.bandwidth_rad_per_s (K_p = bandwidth_rad_per_s * "
-            "diag(nominal_mass_kg, nominal_yaw_inertia_kg_m2)); set the bandwidth too or remove "
+            "diag(nominal_mass_kg, nominal_yaw_inertia_kg_m2)) or with estimator.type composite or "
+            "least_squares; set the bandwidth too or remove "
             "this key");
   EXPECT_EQ(error_of(kBase + "torque_controller: {bandwidth_rad_per_s: -3}\n"),
             "s.yaml:5:42: torque_controller.bandwidth_rad_per_s: -3: must be finite and > 0");
