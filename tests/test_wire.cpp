@@ -123,10 +123,17 @@ TEST(Wire, MeasurementAndCommandRoundTrip) {
 
 // The parameters of every velocity law and of the field options survive the wire: the
 // rebuilt controller commands the same torques, bit for bit, over a closed loop.
+// field_circle also with the composite and least-squares estimators (params version 2).
 TEST(Wire, RebuiltControllerCommandsTheSameTorques) {
-  for (const char* name : {"circle", "field_circle", "park_slot", "parallel", "garage"}) {
-    SCOPED_TRACE(name);
+  const std::pair<const char*, EstimatorType> cases[] = {
+      {"circle", EstimatorType::kGradient},         {"field_circle", EstimatorType::kGradient},
+      {"park_slot", EstimatorType::kGradient},      {"parallel", EstimatorType::kGradient},
+      {"garage", EstimatorType::kGradient},         {"field_circle", EstimatorType::kComposite},
+      {"field_circle", EstimatorType::kLeastSquares}};
+  for (const auto& [name, estimator] : cases) {
+    SCOPED_TRACE(std::string(name) + " " + to_string(estimator));
     Scenario sc = test::builtin(name);
+    sc.torque_controller.estimator.type = estimator;
     if (sc.control.rate_hz == 0.0) sc.control.rate_hz = 100.0;
     sc.duration_s = std::min(sc.duration_s, 20.0);
     SampledPlant plant(sc);

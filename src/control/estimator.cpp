@@ -1,6 +1,7 @@
 // The estimators of Theta (include/nhtrack/control/estimator.hpp; docs/derivation.md section 19).
 #include "nhtrack/control/estimator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -51,11 +52,11 @@ void resolve_estimator(const AdaptiveTorqueParams& p, real rate_hz, real limit_n
                                "needs the sampled-data loop: set control.rate_hz (10 to 10000 Hz)"));
   if (check.failed()) return;
   r.weight = Vec2(1.0, 1.0 / (rr * rr));
-  given_or(e.filter_time_constant_s, 20.0 / rate_hz, pf + "filter_time_constant_s", 0.0, true, r.filter_time_constant_s);
-  // |W0_i|_N^2 of each column at full torque (or at 1 m/s^2, 1 rad/s^2 without a limit)
+  given_or(e.filter_time_constant_s, std::max<real>(20.0 / rate_hz, 0.2), pf + "filter_time_constant_s", 0.0, true, r.filter_time_constant_s);
+  // |W0_i|_N^2 of each column at full torque (or at 10 m/s^2, 10 rad/s^2 without a limit)
   const bool limited = std::isfinite(limit_n_m) && limit_n_m > 0.0;
-  const real a0 = limited ? 2.0 * limit_n_m / (r_w * m_nom) : 1.0;
-  const real alpha0 = limited ? 2.0 * limit_n_m * rr / (r_w * i_nom) : 1.0;
+  const real a0 = limited ? 2.0 * limit_n_m / (r_w * m_nom) : 10.0;
+  const real alpha0 = limited ? 2.0 * limit_n_m * rr / (r_w * i_nom) : 10.0;
   const int np = p.num_params();
   Vec4 w0sq = Vec4::Zero();
   w0sq(0) = a0 * a0;

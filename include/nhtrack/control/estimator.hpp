@@ -25,7 +25,7 @@
 //
 // Units and defaults (derived from what the controller knows: the nominal mass and inertia,
 // or theta_hat0 when they are not given, the wheel torque limit L, the geometry, the rate):
-//   T_s    filter_time_constant_s   [s]     20 / rate_hz
+//   T_s    filter_time_constant_s   [s]     max(20 / rate_hz, 0.2 s)
 //   kappa_v  prediction_gain_s_per_kg        [s/kg]       1 / (T_s Gamma^{-1}_MM a0^2)
 //   kappa_w  prediction_gain_yaw_s_per_kg_m2 [s/(kg m^2)] 1 / (T_s Gamma^{-1}_II alpha0^2)
 //          a0 = 2 L / (r M_nom), alpha0 = 2 L R / (r I_nom), the accelerations at full torque:
@@ -34,7 +34,7 @@
 //          weighs like tau0 seconds of full-torque data
 //   beta   forgetting_rate_per_s    [1/s]   0.01
 //   rho    max_gain_ratio           [1]     1: forgetting stops where tr(P P0^{-1}) = p rho
-// Without a finite torque limit, a0 = 1 m/s^2 and alpha0 = 1 rad/s^2. The scale of the
+// Without a finite torque limit, a0 = 10 m/s^2 and alpha0 = 10 rad/s^2. The scale of the
 // friction columns: 1 m/s, 1 rad/s and a smooth sign of 1.
 #pragma once
 
