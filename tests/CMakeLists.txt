@@ -39,6 +39,7 @@ add_executable(nhtrack_tests
   test_controller.cpp
   test_wire.cpp
   test_held_period.cpp
+  test_estimator.cpp
 )
 target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json
   ${NHTRACK_OMPL_LIBRARY})
@@ -69,7 +70,8 @@ add_library(nhtrack_controller_noexcept STATIC EXCLUDE_FROM_ALL
   ${PROJECT_SOURCE_DIR}/src/control/velocity_controller.cpp
   ${PROJECT_SOURCE_DIR}/src/control/adaptive_torque.cpp
   ${PROJECT_SOURCE_DIR}/src/control/adaptive_torque_params.cpp
-  ${PROJECT_SOURCE_DIR}/src/control/controller.cpp)
+  ${PROJECT_SOURCE_DIR}/src/control/controller.cpp
+  ${PROJECT_SOURCE_DIR}/src/control/estimator.cpp)
 target_include_directories(nhtrack_controller_noexcept PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(nhtrack_controller_noexcept PUBLIC Eigen3::Eigen)
 target_compile_options(nhtrack_controller_noexcept PUBLIC -fno-exceptions -fno-rtti PRIVATE ${NHTRACK_WARNINGS})
