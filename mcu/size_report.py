@@ -10,7 +10,7 @@ import re
 import sys
 
 PARTS = [
-    ("controller update", r"/(controller|velocity_controller|adaptive_torque|robot)\.cpp\.o$"),
+    ("controller update", r"/(controller|velocity_controller|adaptive_torque|estimator|robot)\.cpp\.o$"),
     ("parameter checks and messages", r"/(adaptive_torque_params|error)\.cpp\.o$"),
     ("wire format and board loop", r"/(wire|device|board)\.cpp\.o$"),
     ("libstdc++ (to_chars, strings)", r"libstdc\+\+"),
