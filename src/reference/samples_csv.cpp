@@ -5,6 +5,7 @@
 #include <fstream>
 #include <set>
 
+#include "../core/csv_line.hpp"
 #include "nhtrack/core/error.hpp"
 #include "nhtrack/io/output.hpp"
 #include "nhtrack/io/scenario_io.hpp"
@@ -21,26 +22,9 @@ const std::array<std::string, 6> kRobotNames = {"t_s",       "x_m",       "y_m",
 const std::array<std::string, 6> kReferenceNames = {"t_s",         "x_r_m",       "y_r_m",
                                                     "theta_r_rad", "v_r_m_per_s", "w_r_rad_per_s"};
 
-struct Field {
-  std::string text;
-  int col = 1;  // 1-based column of its first non-blank character
-};
+using Field = detail::CsvField;
 
-std::vector<Field> split(const std::string& line) {
-  std::vector<Field> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    const std::size_t end = comma == std::string::npos ? line.size() : comma;
-    std::size_t a = start, b = end;
-    while (a < b && (line[a] == ' ' || line[a] == '\t')) ++a;
-    while (b > a && (line[b - 1] == ' ' || line[b - 1] == '\t')) --b;
-    out.push_back({line.substr(a, b - a), static_cast<int>((a < end ? a : start) + 1)});
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
+std::vector<Field> split(const std::string& line) { return detail::split_csv_line(line); }
 
 std::vector<std::string> names_of(const std::string& header) {
   std::vector<std::string> out;

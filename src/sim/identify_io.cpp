@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "../core/csv_line.hpp"
 #include "nhtrack/control/adaptive_torque.hpp"
 #include "nhtrack/core/error.hpp"
 #include "nhtrack/sim/identify.hpp"
@@ -14,26 +15,9 @@ namespace {
 
 constexpr std::size_t kMaxRows = 10000000;
 
-struct LogField {
-  std::string text;
-  int col = 1;  // 1-based column of its first non-blank character
-};
+using LogField = detail::CsvField;
 
-std::vector<LogField> split_log_line(const std::string& line) {
-  std::vector<LogField> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    const std::size_t end = comma == std::string::npos ? line.size() : comma;
-    std::size_t a = start, b = end;
-    while (a < b && (line[a] == ' ' || line[a] == '\t')) ++a;
-    while (b > a && (line[b - 1] == ' ' || line[b - 1] == '\t')) --b;
-    out.push_back({line.substr(a, b - a), static_cast<int>((a < end ? a : start) + 1)});
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
+std::vector<LogField> split_log_line(const std::string& line) { return detail::split_csv_line(line); }
 
 [[noreturn]] void log_fail_at(const std::string& path, int line, int col, const std::string& field,
                           const std::string& value, const std::string& rule) {
