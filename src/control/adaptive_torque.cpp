@@ -1,6 +1,7 @@
 // The adaptive computed-torque controller (18)-(20) (adaptive_torque.hpp); its parameters' checks
 // are in adaptive_torque_params.cpp.
 #include "nhtrack/control/adaptive_torque.hpp"
+#include "nhtrack/control/estimator.hpp"
 #include "nhtrack/core/error.hpp"
 
 #include <algorithm>
@@ -50,23 +51,11 @@ AdaptiveTorqueController::AdaptiveTorqueController(const AdaptiveTorqueParams& p
 }
 
 Mat24 AdaptiveTorqueController::regressor(const Velocity& x2, const VelocityCommand& cmd) const {
-  Mat24 y = Mat24::Zero();
+  // the friction columns as the estimators' (estimator.hpp): viscous at the measured velocity;
+  // the per-wheel Coulomb (smooth sign) and viscous columns at the commanded one
+  Mat24 y = friction_regressor(p_, p_.model_friction ? x2 : Velocity{cmd.v, cmd.w});
   y(0, 0) = cmd.v_dot;
   y(1, 1) = cmd.w_dot;
-  if (p_.model_friction) {
-    y(0, 2) = x2.v;
-    y(1, 3) = x2.w;
-  } else if (p_.wheel_friction.enabled) {
-    // per-wheel Coulomb (smooth sign of the commanded wheel speed) and viscous columns
-    const real r = p_.wheel_radius_m, rr = p_.half_track_m;
-    const real inv_ws = 1.0 / p_.wheel_friction.sign_smoothing_rad_per_s;
-    const real s_r = std::tanh((cmd.v + rr * cmd.w) / r * inv_ws);
-    const real s_l = std::tanh((cmd.v - rr * cmd.w) / r * inv_ws);
-    y(0, 2) = (s_r + s_l) / r;
-    y(1, 2) = rr * (s_r - s_l) / r;
-    y(0, 3) = 2.0 * cmd.v / (r * r);
-    y(1, 3) = 2.0 * rr * rr * cmd.w / (r * r);
-  }
   return y;
 }
 
