@@ -127,7 +127,11 @@ void detail::record_failure(const InvalidInput& e) {
   detail_record(g_capture, e);
 }
 
-std::string format_number(double x) {
+namespace {
+
+// the shortest text that reads back to x (to_chars), and nan, inf, -inf
+template <class T>
+std::string shortest(T x) {
   if (std::isnan(x)) return "nan";
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
   char buf[64];
@@ -135,14 +139,12 @@ std::string format_number(double x) {
   return std::string(buf, res.ptr);
 }
 
+}  // namespace
+
+std::string format_number(double x) { return shortest(x); }
+
 #if defined(NHTRACK_FLOAT)
-std::string format_number(float x) {
-  if (std::isnan(x)) return "nan";
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  char buf[64];
-  auto res = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, res.ptr);
-}
+std::string format_number(float x) { return shortest(x); }
 #endif
 
 const char* to_string(Status s) {
