@@ -97,7 +97,7 @@ int cmd_run(const RunArgs& a) {
   {
     std::ofstream f(csv_tmp, std::ios::binary);
     write_trace_csv(f, res.trace, np, res.summary.sensed, res.summary.wheel_friction,
-                    res.summary.internal_model_size);
+                    res.summary.internal_model_size, res.summary.identification.available);
     if (!f) throw InvalidInput("--out", out, "cannot write trace.csv");
   }
   // replay.html: read back from the staged files, as animate and compare read a run directory

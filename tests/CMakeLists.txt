@@ -40,6 +40,7 @@ add_executable(nhtrack_tests
   test_wire.cpp
   test_held_period.cpp
   test_estimator.cpp
+  test_identification.cpp
 )
 target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main nlohmann_json::nlohmann_json
   ${NHTRACK_OMPL_LIBRARY})

@@ -84,8 +84,10 @@ case $mode in
       fi
       echo "the board refused k0_per_s = -4: $msg"
     else
-      # binary64 in software: the same 60 s, for the cost per update against the float board's
-      "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 --set duration_s=60 \
+      # binary64 in software: the cost per update against the float board's, on the first 20 s of
+      # the same run (the cost does not depend on the run's length; the emulated line costs about
+      # 5 ms a period, so the 60 s run is kept for the float boards, which check the settled error)
+      "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 --set duration_s=20 \
         --device "$(qemu_cmd "$board" "$elf")" --json "$json" > /dev/null
       check "$json" device_exit_status == 0 allocated_bytes_after_setup_max == 0 \
         max_torque_difference_vs_double_n_m "<=" 1e-4 instructions_per_update_mean ">=" 5000

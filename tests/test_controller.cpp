@@ -266,8 +266,8 @@ TEST(Controller, StateFileErrorsAreLocated) {
   EXPECT_EQ(err("theta_hat: [1, 2, 3]\n"), "s.state:1:12: state.theta_hat: [1, 2, 3]: must be a list of 4 finite numbers");
   EXPECT_EQ(err("theta_hatt: [1, 2, 3, 4]\n"), "s.state:1:1: state.theta_hatt: theta_hatt: unknown key");
   EXPECT_EQ(err("t_last_s: nan\n"), "s.state:1:11: state.t_last_s: nan: must be a finite number");
-  // 19 lines: the comment, 12 keys and the estimator's 5
-  EXPECT_EQ(err(good + "started: true\n"), "s.state:19:1: state.started: started: duplicate key");
+  // 21 lines: the comment, 12 keys and the estimator's 7
+  EXPECT_EQ(err(good + "started: true\n"), "s.state:21:1: state.started: started: duplicate key");
   // a state written before the estimator's keys is still read (its filters and gain zero)
   {
     std::string old_form;

@@ -115,6 +115,7 @@ struct ControllerOutput {
   TorqueOutput torque;         // (18) before the limit; the rates as held (zero when frozen)
   Vec4 theta_hat = Vec4::Zero();  // the estimates this sample used
   Vec4 tau_m_hat = Vec4::Zero();
+  Identification identification;  // composite, least_squares: excitation, sd (estimator.hpp)
 };
 
 class Controller {
@@ -143,6 +144,8 @@ class Controller {
   Status update(const ControllerMeasurement& m, const ReferenceSample& r, ControllerOutput& out);
 
   const ControllerParams& params() const { return p_; }
+  // torque_controller.estimator with its defaults derived (estimator.hpp)
+  const ResolvedEstimator& estimator() const { return est_; }
   const ControllerState& state() const { return s_; }
   // Sets the estimates and filters (e.g. where the last run ended). The next update is then a
   // first one (k = 0) unless s.started. InvalidInput if an entry is not finite or an entry
@@ -169,6 +172,8 @@ class Controller {
   real nominal_period_s_ = 0.01;
   real nominal_alpha_ = 1.0;
   ResolvedEstimator est_;        // torque_controller.estimator with its defaults derived
+  Identification ident_;         // of the state's information (start_gain, update)
+  real est_nominal_window_decay_ = 0.0;  // exp(-1 / (rate T_w))
   real est_nominal_decay_ = 0.0;  // exp(-h / T_s) of the nominal period
 };
 

@@ -42,7 +42,8 @@ void check_state(const ControllerState& s, int np, int q) {
                                      " internal-model states must be 0"));
   const EstimatorState& e = s.estimator;
   if (!e.velocity_filtered.allFinite() || !e.torque_filtered.allFinite() || !e.friction_filtered.allFinite() ||
-      !e.torque_last.allFinite() || !e.gain.allFinite())
+      !e.torque_last.allFinite() || !e.gain.allFinite() || !e.information.allFinite() ||
+      !e.residual_information.allFinite())
     NHTRACK_THROW(InvalidInput("state.estimator", "(not finite)", "every filter state and gain must be finite"));
   if (!finite(s.theta_hat_dot) || !finite(s.tau_m_hat_dot) || !std::isfinite(s.t_last_s) ||
       !std::isfinite(s.x2_filtered.v) || !std::isfinite(s.x2_filtered.w) ||
@@ -90,8 +91,10 @@ void Controller::construct(const ControllerState& initial) {
   ErrorCapture check{ErrorCapture::Internal{}};
   resolve_estimator(p_.torque.params(), p_.rate_hz, p_.wheel_torque_limit_n_m, est_);
   if (check.failed()) return;
-  if (est_.type != EstimatorType::kGradient)
+  if (est_.type != EstimatorType::kGradient) {
     est_nominal_decay_ = std::exp(-1.0 / (p_.rate_hz * est_.filter_time_constant_s));
+    est_nominal_window_decay_ = std::exp(-1.0 / (p_.rate_hz * est_.identification_window_s));
+  }
   check_state(initial, p_.torque.num_params(), p_.torque.params().q());
   if (check.failed()) return;
   s_ = initial;
@@ -101,6 +104,9 @@ void Controller::construct(const ControllerState& initial) {
 void Controller::start_gain() {
   if (est_.type == EstimatorType::kLeastSquares && (s_.estimator.gain.array() == 0.0).all())
     s_.estimator.gain = est_.p0_diagonal.asDiagonal();
+  ident_ = Identification{};
+  if (est_.type != EstimatorType::kGradient && p_.torque.params().adaptive)
+    identify(est_, p_.torque.num_params(), s_.estimator, ident_);
 }
 
 Controller::Controller(ControllerParams params, const ControllerState& initial,
@@ -173,10 +179,18 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
                                                                                 : std::exp(-h / ts);
       advance_filters(s_.estimator, s_.x2_last, friction_regressor(tp, s_.x2_last), m.velocity,
                       friction_regressor(tp, m.velocity), h, ts, d);
+      // the window's information and the a-priori error, then what they say (estimator.hpp)
+      const Mat24 w = filtered_regressor(s_.estimator, m.velocity, ts);
+      const Vec2 eps = w * s_.theta_hat - s_.estimator.torque_filtered;
+      const real dw = std::abs(h - nominal_period_s_) <= 1e-9 * nominal_period_s_
+                          ? est_nominal_window_decay_
+                          : std::exp(-h / est_.identification_window_s);
+      const int np = p_.torque.num_params();
+      advance_information(est_, np, w, eps, dw, s_.estimator);
+      identify(est_, np, s_.estimator, ident_);
       if (est_.type == EstimatorType::kLeastSquares) {
-        const Mat24 w = filtered_regressor(s_.estimator, m.velocity, ts);
-        least_squares_step(est_, p_.torque.num_params(), w, s_.estimator.torque_filtered, h, s_.estimator.gain,
-                           s_.theta_hat);
+        least_squares_step(est_, np, w, s_.estimator.torque_filtered, h, s_.estimator.gain, s_.theta_hat,
+                           ident_.hold);
         p_.torque.clamp_to_box(s_.theta_hat);
       }
     }
@@ -211,12 +225,15 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
       const Mat24 w = filtered_regressor(s_.estimator, m.velocity, est_.filter_time_constant_s);
       const Vec2 eps = w * s_.theta_hat - s_.estimator.torque_filtered;
       out.torque.theta_hat_dot += composite_rate(est_, p_.torque.gamma_inv(), w, eps);
+      // hold_unexcited: the whole rate (the tracking-error term too) onto the excited directions
+      if (est_.hold_unexcited) out.torque.theta_hat_dot = (ident_.hold * out.torque.theta_hat_dot).eval();
       p_.torque.project_rate(s_.theta_hat, out.torque.theta_hat_dot);
     } else {
       out.torque.theta_hat_dot.setZero();  // least squares moves Theta_hat in step 1
     }
     s_.estimator.torque_last = out.tau_bar + tp.f * s_.tau_m_hat;
   }
+  out.identification = ident_;
   s_.theta_hat_dot = out.torque.theta_hat_dot;
   s_.tau_m_hat_dot = out.torque.tau_m_hat_dot;
   s_.x2_last = m.velocity;
@@ -267,6 +284,8 @@ std::string format_controller_state(const ControllerState& s) {
   put_list(out, "estimator_friction_filtered", e.friction_filtered);
   put_list(out, "estimator_torque_last", e.torque_last);
   put_list(out, "estimator_gain", e.gain);
+  put_list(out, "estimator_information", e.information);
+  put_list(out, "estimator_residual_information", e.residual_information);
   return out;
 }
 
@@ -304,8 +323,9 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
                                "last_command_right_n_m", "last_command_left_n_m",
                                "estimator_velocity_filtered", "estimator_torque_filtered",
                                "estimator_friction_filtered", "estimator_torque_last",
-                               "estimator_gain"};
-  constexpr int kKeys = 17;
+                               "estimator_gain", "estimator_information",
+                               "estimator_residual_information"};
+  constexpr int kKeys = 19;
   constexpr int kRequired = 12;  // the estimator's keys may be absent (a state written before them)
   bool seen[kKeys] = {};
   int line_no = 0;
@@ -338,7 +358,7 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
       continue;
     }
     if (k == 0 || k == 1 || k == 8 || k == 9 || k >= kRequired) {
-      static const int sizes[] = {2, 2, 8, 2, 16};
+      static const int sizes[] = {2, 2, 8, 2, 16, 16, 16};
       const int len = k >= kRequired ? sizes[k - kRequired] : 4;
       const std::string rule = "must be a list of " + std::to_string(len) + " finite numbers";
       if (val.size() < 2 || val.front() != '[' || val.back() != ']') NHTRACK_THROW(InvalidInput(field, val, rule, at));
@@ -367,6 +387,12 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
         case 15: e.torque_last = v.head<2>(); break;
         case 16:
           for (int i = 0; i < 16; ++i) e.gain(i / 4, i % 4) = v(i);
+          break;
+        case 17:
+          for (int i = 0; i < 16; ++i) e.information(i / 4, i % 4) = v(i);
+          break;
+        case 18:
+          for (int i = 0; i < 16; ++i) e.residual_information(i / 4, i % 4) = v(i);
           break;
         default:
           (k == 0 ? s.theta_hat : k == 1 ? s.tau_m_hat : k == 8 ? s.theta_hat_dot : s.tau_m_hat_dot) = v.head<4>();

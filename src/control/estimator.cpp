@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 #include "nhtrack/core/error.hpp"
@@ -79,6 +80,12 @@ void resolve_estimator(const AdaptiveTorqueParams& p, real rate_hz, real limit_n
   given_or(e.forgetting_rate_per_s, 0.01, pf + "forgetting_rate_per_s", 0.0, false, r.forgetting_rate_per_s);
   given_or(e.max_gain_ratio, 1.0, pf + "max_gain_ratio", 1.0, false, r.max_gain_ratio);
   for (int i = 0; i < np; ++i) r.p0_diagonal(i) = 1.0 / (r.initial_information_s * w0sq(i));
+  for (int i = 0; i < np; ++i) r.column_scale(i) = std::sqrt(w0sq(i));
+  given_or(e.identification_window_s, 10.0, pf + "identification_window_s", 0.0, true, r.identification_window_s);
+  given_or(e.min_excitation, 0.02, pf + "min_excitation", 0.0, true, r.min_excitation);
+  if (e.hold_unexcited != -1 && e.hold_unexcited != 0 && e.hold_unexcited != 1)
+    NHTRACK_THROW(InvalidInput(pf + "hold_unexcited", std::to_string(e.hold_unexcited), "must be true or false"));
+  r.hold_unexcited = e.hold_unexcited != 0;
 }
 
 Mat24 friction_regressor(const AdaptiveTorqueParams& p, const Velocity& x2) {
@@ -123,8 +130,78 @@ Vec4 composite_rate(const ResolvedEstimator& r, const Mat4& gamma_inv, const Mat
   return -(gamma_inv * (w.transpose() * k_eps));
 }
 
+void advance_information(const ResolvedEstimator& r, int np, const Mat24& w, const Vec2& eps, real decay,
+                         EstimatorState& s) {
+  const real h_eff = r.identification_window_s * (1.0 - decay);  // the held W's weight in J
+  const Eigen::Matrix<real, 4, 2> wtn = w.transpose() * r.weight.asDiagonal();
+  s.information = decay * s.information + h_eff * (wtn * w);
+  for (int i = np; i < kMaxParams; ++i) {
+    s.information.row(i).setZero();
+    s.information.col(i).setZero();
+  }
+  // G: W^T N diag(eps^2) N W with the window's weight squared (the variance of a weighted sum)
+  const Vec2 e2(eps(0) * eps(0), eps(1) * eps(1));
+  const real decay2 = decay * decay;
+  s.residual_information = decay2 * s.residual_information +
+                           0.5 * r.identification_window_s * (1.0 - decay2) * (wtn * e2.asDiagonal() * wtn.transpose());
+  for (int i = np; i < kMaxParams; ++i) {
+    s.residual_information.row(i).setZero();
+    s.residual_information.col(i).setZero();
+  }
+}
+
+void identify(const ResolvedEstimator& r, int np, const EstimatorState& s, Identification& out) {
+  out.available = true;
+  // Jc = S^-1 J S^-1 / T_w, the padding beyond p excited (it never moves)
+  Mat4 jc = Mat4::Zero();
+  for (int i = 0; i < kMaxParams; ++i)
+    for (int j = 0; j < kMaxParams; ++j)
+      jc(i, j) = i < np && j < np ? s.information(i, j) / (r.column_scale(i) * r.column_scale(j) *
+                                                            r.identification_window_s)
+                                  : (i == j ? 1e30 : 0.0);
+  const Eigen::SelfAdjointEigenSolver<Mat4> eig(jc);
+  const Vec4& lambda = eig.eigenvalues();  // ascending
+  const Mat4& v = eig.eigenvectors();
+  const real floor = r.min_excitation * r.min_excitation;
+  out.min_eigenvalue = std::max<real>(lambda(0), 0.0);
+  Mat4 ve_vet = Mat4::Zero();   // V_e V_e^T
+  Mat4 cov = Mat4::Zero();      // V_e diag(1/lambda_e) V_e^T
+  for (int k = 0; k < kMaxParams; ++k) {
+    if (!(lambda(k) >= floor)) continue;
+    const Vec4 vk = v.col(k);
+    ve_vet += vk * vk.transpose();
+    if (lambda(k) < 1e29) cov += vk * vk.transpose() / lambda(k);
+  }
+  out.excited = 0;
+  out.sd = Vec4::Constant(std::numeric_limits<real>::quiet_NaN());
+  // Gc = S^-1 G S^-1 / T_w; the sandwich C Gc C
+  Mat4 gc = Mat4::Zero();
+  for (int i = 0; i < np; ++i)
+    for (int j = 0; j < np; ++j)
+      gc(i, j) = s.residual_information(i, j) /
+                 (r.column_scale(i) * r.column_scale(j) * r.identification_window_s);
+  const Mat4 sandwich = cov * gc * cov;
+  const real scale = 2.0 * r.filter_time_constant_s / r.identification_window_s;
+  for (int i = 0; i < np; ++i) {
+    // the part of e_i in the excited directions: (V_e V_e^T)_ii of ||e_i||^2 = 1
+    if (ve_vet(i, i) >= 0.5) {
+      out.excited |= 1u << i;
+      out.sd(i) = std::sqrt(std::max<real>(scale * sandwich(i, i), 0.0)) / r.column_scale(i);
+    } else {
+      out.sd(i) = std::numeric_limits<real>::infinity();
+    }
+  }
+  if (r.hold_unexcited) {
+    // S^-1 (V_e V_e^T) S
+    for (int i = 0; i < kMaxParams; ++i)
+      for (int j = 0; j < kMaxParams; ++j) out.hold(i, j) = ve_vet(i, j) * r.column_scale(j) / r.column_scale(i);
+  } else {
+    out.hold.setIdentity();
+  }
+}
+
 void least_squares_step(const ResolvedEstimator& r, int np, const Mat24& w, const Vec2& tau_f, real h,
-                        Mat4& p, Vec4& theta_hat) {
+                        Mat4& p, Vec4& theta_hat, const Mat4& hold) {
   // bounded forgetting: P grows by exp(beta h) only up to tr(P P0^{-1}) = p rho
   if (r.forgetting_rate_per_s > 0.0) {
     real ratio = 0.0;
@@ -141,7 +218,7 @@ void least_squares_step(const ResolvedEstimator& r, int np, const Mat24& w, cons
   s(0, 0) += 1.0 / (h * r.weight(0));
   s(1, 1) += 1.0 / (h * r.weight(1));
   const Eigen::Matrix<real, 4, 2> k = p * w.transpose() * s.inverse();
-  theta_hat.noalias() -= k * eps;
+  theta_hat.noalias() -= hold * (k * eps);
   const Mat4 kwp = k * (w * p);
   p -= kwp;
   p = (0.5 * (p + p.transpose())).eval();

@@ -42,11 +42,17 @@ void trace_row_values(const TraceRow& r, int np, double* out, int q) {
 }
 
 void write_trace_csv(std::ostream& os, const Trace& rows, int np, bool with_believed,
-                     bool wheel_friction, int q) {
+                     bool wheel_friction, int q, bool with_sd) {
   std::string out = trace_csv_header(np, wheel_friction, q);
   if (with_believed) {
     out.pop_back();
     out += ",x_believed_m,y_believed_m,theta_believed_rad\n";
+  }
+  if (with_sd) {
+    out.pop_back();
+    out += ",sd_M_hat_kg,sd_I_hat_kg_m2";
+    if (np == 4) out += wheel_friction ? ",sd_c_hat_n_m,sd_d_hat_n_m_s" : ",sd_b_v_hat_n_s_per_m,sd_b_w_hat_n_m_s";
+    out += '\n';
   }
   constexpr std::size_t kChunk = 1 << 16;
   out.reserve(kChunk + 1024);
@@ -63,6 +69,12 @@ void write_trace_csv(std::ostream& os, const Trace& rows, int np, bool with_beli
       for (double b : {r.believed.x, r.believed.y, r.believed.theta}) {
         out += ',';
         out += format_number(b);
+      }
+    }
+    if (with_sd) {
+      for (int i = 0; i < np; ++i) {
+        out += ',';
+        out += format_number(r.theta_sd(i));
       }
     }
     out += '\n';
@@ -135,6 +147,23 @@ std::string summary_json(const Summary& s) {
   j["corridor"] = {{"max_path_distance_m", or_null(true, s.corridor_max_path_distance_m)}};
   j["swing"] = {{"max_heading_excursion_rad", or_null(true, s.swing_max_heading_excursion_rad)}};
   j["min_theta_hat"] = {s.min_theta_hat(0), s.min_theta_hat(1)};
+  // composite and least_squares only (null otherwise): sd null where not excited
+  if (s.identification.available) {
+    const Summary::Identification& id = s.identification;
+    json par = json::object();
+    for (int i = 0; i < s.num_params; ++i)
+      par[theta_name(s, i)] = {{"value", s.final_theta_hat(i)},
+                               {"sd", or_null(true, id.sd(i))},
+                               {"excited", (id.excited >> i & 1u) != 0},
+                               {"excited_fraction", id.excited_fraction(i)}};
+    j["identification"] = {{"window_s", id.window_s},
+                           {"min_excitation", id.min_excitation},
+                           {"hold_unexcited", id.hold_unexcited},
+                           {"information_min_eigenvalue", id.min_eigenvalue},
+                           {"parameters", par}};
+  } else {
+    j["identification"] = nullptr;
+  }
   j["long_run"] = {{"drift_window_start_s", s.drift_window_start_s},
                    {"estimate_drift_per_h", {{"M_hat_kg", s.estimate_drift_per_h(0)},
                                              {"I_hat_kg_m2", s.estimate_drift_per_h(1)}}},

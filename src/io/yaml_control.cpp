@@ -160,8 +160,8 @@ void read_estimator(Reader& r, const YAML::Node& n, const std::string& f, Adapti
   EstimatorParams& e = p.estimator;
   r.map(n, f,
         {"type", "filter_time_constant_s", "prediction_gain_s_per_kg", "prediction_gain_yaw_s_per_kg_m2",
-         "forgetting_rate_per_s",
-         "initial_information_s", "max_gain_ratio"},
+         "forgetting_rate_per_s", "initial_information_s", "max_gain_ratio", "identification_window_s",
+         "min_excitation", "hold_unexcited"},
         [&](const std::string& k, const YAML::Node& v, const std::string& path) {
           if (k == "type") {
             const std::string c = r.choice(v, path, {"gradient", "composite", "least_squares"});
@@ -170,8 +170,16 @@ void read_estimator(Reader& r, const YAML::Node& n, const std::string& f, Adapti
                                         : EstimatorType::kLeastSquares;
             return;
           }
+          if (k == "hold_unexcited") {
+            e.hold_unexcited = r.boolean(v, path) ? 1 : 0;
+            return;
+          }
           const double x = r.number(v, path);
-          if (k == "filter_time_constant_s" || k == "initial_information_s") {
+          if (k == "filter_time_constant_s" || k == "initial_information_s" || k == "identification_window_s") {
+            if (!(std::isfinite(x) && x > 0.0)) r.fail(v, path, node_text(v), "must be finite and > 0 [s]");
+          } else if (k == "min_excitation") {
+            if (!(std::isfinite(x) && x > 0.0)) r.fail(v, path, node_text(v), "must be finite and > 0");
+          } else if (k == "filter_time_constant_s" || k == "initial_information_s") {
             if (!(std::isfinite(x) && x > 0.0)) r.fail(v, path, node_text(v), "must be finite and > 0 [s]");
           } else if (k == "max_gain_ratio") {
             if (!(std::isfinite(x) && x >= 1.0)) r.fail(v, path, node_text(v), "must be finite and >= 1");
@@ -183,6 +191,8 @@ void read_estimator(Reader& r, const YAML::Node& n, const std::string& f, Adapti
           else if (k == "prediction_gain_yaw_s_per_kg_m2") e.prediction_gain_yaw_s_per_kg_m2 = x;
           else if (k == "forgetting_rate_per_s") e.forgetting_rate_per_s = x;
           else if (k == "initial_information_s") e.initial_information_s = x;
+          else if (k == "identification_window_s") e.identification_window_s = x;
+          else if (k == "min_excitation") e.min_excitation = x;
           else e.max_gain_ratio = x;
         });
 }
@@ -456,6 +466,10 @@ void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc,
       num("initial_information_s", e.initial_information_s, r ? estimator->initial_information_s : 0.0);
       num("max_gain_ratio", e.max_gain_ratio, r ? estimator->max_gain_ratio : 0.0);
     }
+    num("identification_window_s", e.identification_window_s, r ? estimator->identification_window_s : 0.0);
+    num("min_excitation", e.min_excitation, r ? estimator->min_excitation : 0.0);
+    if (r || e.hold_unexcited != -1)
+      em << YAML::Key << "hold_unexcited" << YAML::Value << (r ? estimator->hold_unexcited : e.hold_unexcited == 1);
   }
   em << YAML::EndMap;
   em << YAML::EndMap;

@@ -115,6 +115,23 @@ void judge_outcome(const Scenario& sc, Summary& s) {
                                 " Hz advances the internal model by forward Euler, which is not "
                                 "exact below 1 kHz (the circle at 100 Hz diverges within 400 s); "
                                 "exact_hold, the default, is exact at any rate"});
+  // not_excited: a parameter excited in less than half of the control samples
+  if (s.identification.available && s.status == Status::kOk) {
+    std::string names, fractions;
+    for (int i = 0; i < s.num_params; ++i)
+      if (s.identification.excited_fraction(i) < 0.5) {
+        names += (names.empty() ? "" : ", ") + std::string(theta_name(s, i));
+        fractions += (fractions.empty() ? "" : ", ") + num(100 * s.identification.excited_fraction(i)) + " %";
+      }
+    if (!names.empty())
+      s.warnings.push_back(
+          {"not_excited", "this reference does not excite " + names + " (excited in " + fractions +
+                              " of the control samples, under 50 %; torque_controller.estimator.min_excitation = " +
+                              num(s.identification.min_excitation) + "): " +
+                              (s.identification.hold_unexcited
+                                   ? "their estimates were held where the data says nothing"
+                                   : "their estimates are not determined by the data")});
+  }
   // drift: over the last W = min(drift_window_s, t_end / 2) of runs of at least
   // kMinDriftRun_s (the first half is the start-up transient, which is not drift); the
   // accumulator's slope is over the same window (SummaryAccumulator::drift_from_)

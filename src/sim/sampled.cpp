@@ -80,6 +80,9 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
   // what the motors do: quantisation in the controller, lag and friction in the plant,
   // latency below
   CommandDelay delay(sc.control.latency_s, rate);
+  // excited control samples of each parameter (composite, least_squares)
+  Vec4 excited_samples = Vec4::Zero();
+  long samples = 0;
   if (opt.record_trace)
     res.trace.reserve(static_cast<std::size_t>(sc.duration_s / std::max(dt_out, 1.0 / rate)) + 2);
   for (long k = 0; k <= n; ++k) {
@@ -124,12 +127,16 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
     }
     acc.add_peak(o);
     acc.add_sample(t, o);
+    ++samples;
+    for (int i = 0; i < 4; ++i)
+      if (out.identification.excited & (1u << i)) excited_samples(i) += 1.0;
     if (t >= next_grid - 1e-9 * dt_out || k == n) {
       acc.add_grid(t, o, st);
       if (!truth) acc.add_believed(t, out.believed_error);
       if (opt.record_trace) {
         res.trace.push_back(make_row(t, st, o));
         res.trace.back().believed = truth ? q : meas.pose;
+        res.trace.back().theta_sd = out.identification.sd;
       }
       while (next_grid <= t + 1e-9 * dt_out) next_grid = static_cast<double>(++grid_i) * dt_out;
     }
@@ -151,6 +158,18 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
   }
   const auto t_stop = std::chrono::steady_clock::now();
   acc.finish(s, last_state, t_last, last);
+  if (out.identification.available) {
+    const ResolvedEstimator& e = ctl.estimator();
+    Summary::Identification& id = s.identification;
+    id.available = true;
+    id.window_s = e.identification_window_s;
+    id.min_excitation = e.min_excitation;
+    id.hold_unexcited = e.hold_unexcited;
+    id.min_eigenvalue = out.identification.min_eigenvalue;
+    id.sd = out.identification.sd;
+    id.excited = out.identification.excited;
+    id.excited_fraction = excited_samples / static_cast<double>(std::max(samples, 1L));
+  }
   const IntegratorKind method = resolved_integrator(sc.integrator, false).kind;
   s.integrator.name = std::string(sc.plant.kind == PlantKind::kMujoco ? "mujoco" : to_string(method));
   if constexpr (std::is_same_v<Plant, IdealPlant>) {

@@ -139,6 +139,10 @@ struct EstimatorParams {
   real forgetting_rate_per_s = std::numeric_limits<real>::quiet_NaN();
   real initial_information_s = std::numeric_limits<real>::quiet_NaN();
   real max_gain_ratio = std::numeric_limits<real>::quiet_NaN();
+  // excitation and uncertainty (composite, least_squares; estimator.hpp)
+  real identification_window_s = std::numeric_limits<real>::quiet_NaN();
+  real min_excitation = std::numeric_limits<real>::quiet_NaN();
+  int hold_unexcited = -1;  // -1 = the default (true), 0 false, 1 true
 };
 
 struct AdaptiveTorqueParams {

@@ -36,6 +36,30 @@
 //   rho    max_gain_ratio           [1]     1: forgetting stops where tr(P P0^{-1}) = p rho
 // Without a finite torque limit, a0 = 10 m/s^2 and alpha0 = 10 rad/s^2. The scale of the
 // friction columns: 1 m/s, 1 rad/s and a smooth sign of 1.
+//
+// Excitation and uncertainty (docs/derivation.md section 20). With s_i = |W0_i|_N the column
+// scales above (S = diag(s)), the windowed information matrix and its residual-weighted form
+//   J(t) = integral of e^-(t - t')/T_w W^T N W dt'                   [N^2 s / Theta^2]
+//   G(t) = integral of e^-2(t - t')/T_w W^T N diag(eps^2) N W dt'    [N^4 s / Theta^2]
+// (eps the a-priori error) are advanced once per sample, W and eps held over the period. The
+// normalised means
+//   Jc = S^-1 J S^-1 / T_w = V diag(lambda) V^T,   Gc = S^-1 G S^-1 / T_w      [1], [N^2]
+// is 1 along a parameter excited as at full torque all the time. A direction is excited when
+// lambda_k >= e_min^2 (the RMS of W along it at least e_min of its full-torque value), and a
+// parameter when at least half of its unit vector lies in the excited directions. The
+// standard deviation of an excited parameter is that of the weighted least-squares estimate
+// from the window's data, Theta_w = J^-1 integral e^-(t - t')/T_w W^T N tau_f dt' (the sandwich
+// J^-1 (2 T_s G) J^-1, each channel with its own noise; G's weight is squared), the residual
+// being correlated over the filter's T_s (its autocorrelation integrates to 2 T_s times its
+// variance):
+//   sd_i = sqrt(2 T_s [C Gc C]_ii / T_w) / s_i,   C = V_e diag(1/lambda_e) V_e^T   [units of Theta_i]
+// (an upper bound while Theta_hat still moves: eps then holds W (Theta_hat - Theta) too); it is
+// +inf for a parameter not excited. hold_unexcited projects each change of Theta_hat onto the
+// excited directions, Delta Theta <- S^-1 V_e V_e^T S Delta Theta, so that the estimates hold
+// still where the data says nothing, with no leakage toward a guess.
+//   T_w    identification_window_s  [s]  10
+//   e_min  min_excitation           [1]  0.02
+//          hold_unexcited                true
 #pragma once
 
 #include <limits>
@@ -55,6 +79,10 @@ struct ResolvedEstimator {
   real max_gain_ratio = 1.0;
   Vec4 p0_diagonal = Vec4::Zero();  // P0 (zero beyond p)
   Vec2 weight = Vec2::Ones();        // N = diag(1, 1/R^2)
+  Vec4 column_scale = Vec4::Ones();  // s_i = |W0_i|_N (one beyond p)
+  real identification_window_s = 0.0;
+  real min_excitation = 0.0;
+  bool hold_unexcited = false;
 };
 
 // The defaults derived (see above); InvalidInput "PREFIX.estimator.KEY: VALUE: rule" for a
@@ -70,6 +98,17 @@ struct EstimatorState {
   Mat24 friction_filtered = Mat24::Zero();  // (Y_0(x2))_f
   Vec2 torque_last = Vec2::Zero();        // tau_bar + F tau_m_hat of the last sample, held
   Mat4 gain = Mat4::Zero();               // P (least squares; zero beyond p)
+  Mat4 information = Mat4::Zero();        // J, windowed (zero beyond p)
+  Mat4 residual_information = Mat4::Zero();  // G, windowed (zero beyond p)
+};
+
+// What the window's data says about Theta (composite, least_squares), every update.
+struct Identification {
+  bool available = false;     // false with the gradient estimator or no adaptation
+  real min_eigenvalue = 0.0;  // the smallest lambda of Jc [1]
+  Vec4 sd = Vec4::Constant(std::numeric_limits<real>::quiet_NaN());  // +inf: not excited
+  unsigned excited = 0;       // bit i: parameter i excited
+  Mat4 hold = Mat4::Identity();  // S^-1 V_e V_e^T S (identity without hold_unexcited)
 };
 
 // Y_0(x2): the friction columns of the measured motion (zero acceleration columns).
@@ -82,10 +121,15 @@ void advance_filters(EstimatorState& s, const Velocity& x2_last, const Mat24& y0
 // The composite term -Gamma^{-1} W^T K eps (gamma_inv: the inverse of Gamma's p x p block,
 // zero elsewhere).
 Vec4 composite_rate(const ResolvedEstimator& r, const Mat4& gamma_inv, const Mat24& w, const Vec2& eps);
+// J and rho advanced over h [s] with W and the a-priori error eps held; decay = exp(-h / T_w).
+void advance_information(const ResolvedEstimator& r, int np, const Mat24& w, const Vec2& eps, real decay,
+                         EstimatorState& s);
+// The excitation, the standard deviations and the hold projector of the state's J and rho.
+void identify(const ResolvedEstimator& r, int np, const EstimatorState& s, Identification& out);
 // One least-squares step over h [s] with W and tau_f held (exact for beta = 0: P^{-1} gains
 // h W^T N W and Theta_hat is the weighted least-squares solution), the forgetting bounded so
 // that tr(P P0^{-1}) <= p rho. np = the number of parameters.
 void least_squares_step(const ResolvedEstimator& r, int np, const Mat24& w, const Vec2& tau_f, real h,
-                        Mat4& p, Vec4& theta_hat);
+                        Mat4& p, Vec4& theta_hat, const Mat4& hold = Mat4::Identity());
 
 }  // namespace nhtrack

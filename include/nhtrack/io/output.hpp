@@ -24,8 +24,11 @@ std::string trace_csv(const Trace& rows, int num_params, bool with_believed = fa
                       bool with_wheel_friction = false, int internal_model_size = 3);
 // The same text written to os in chunks of about 64 kB (a long trace's text is never held
 // whole in memory). The caller checks os.
+// with_sd: after those, the estimates' standard deviations (TraceRow::theta_sd; inf where not
+// excited), sd_M_hat_kg, sd_I_hat_kg_m2 and the friction ones, for the composite and
+// least-squares estimators (Summary::identification.available)
 void write_trace_csv(std::ostream& os, const Trace& rows, int num_params, bool with_believed = false,
-                     bool with_wheel_friction = false, int internal_model_size = 3);
+                     bool with_wheel_friction = false, int internal_model_size = 3, bool with_sd = false);
 // The values of one trace.csv row, in the header's order (theta_e wrapped to (-pi, pi],
 // saturated as 1 or 0); out must hold trace_column_count(num_params, q) values.
 constexpr int trace_column_count(int num_params, int internal_model_size = 3) {

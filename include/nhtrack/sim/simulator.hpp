@@ -59,6 +59,9 @@ struct TraceRow {
   Vec2 tau_d = Vec2::Zero();
   bool saturated = false;  // a wheel torque was clamped at this instant
   Pose believed;           // the pose the controller read (= pose unless sensing is on)
+  // composite and least_squares: the estimates' standard deviations (+inf: not excited; NaN
+  // otherwise), written as trace.csv's sd_* columns (control/estimator.hpp)
+  Vec4 theta_sd = Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 struct ErrorTriple {
@@ -177,9 +180,32 @@ struct Summary {
   double duration_s_resolved = std::numeric_limits<double>::quiet_NaN();
   double corridor_max_path_distance_m = std::numeric_limits<double>::quiet_NaN();
   double swing_max_heading_excursion_rad = std::numeric_limits<double>::quiet_NaN();
+  // Excitation and uncertainty (torque_controller.estimator composite, least_squares; see
+  // control/estimator.hpp): at t_end, the smallest eigenvalue of the normalised windowed
+  // information matrix Jc [1] and each estimate's standard deviation (+inf: not excited), and
+  // over the run the fraction of the control samples in which each parameter was excited.
+  struct Identification {
+    bool available = false;
+    double window_s = 0.0;
+    double min_excitation = 0.0;
+    bool hold_unexcited = false;
+    double min_eigenvalue = 0.0;
+    Vec4 sd = Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
+    unsigned excited = 0;
+    Vec4 excited_fraction = Vec4::Zero();
+  } identification;
   Outcome outcome = Outcome::kConverged;
   std::vector<RunWarning> warnings;
 };
+
+// The name of Theta's entry i (0 <= i < s.num_params): mass_kg, yaw_inertia_kg_m2, then
+// coulomb_friction_n_m, viscous_friction_n_m_s (wheel friction) or friction_v_n_s_per_m,
+// friction_w_n_m_s (the paper's viscous terms).
+inline const char* theta_name(const Summary& s, int i) {
+  static const char* wheel[] = {"mass_kg", "yaw_inertia_kg_m2", "coulomb_friction_n_m", "viscous_friction_n_m_s"};
+  static const char* paper[] = {"mass_kg", "yaw_inertia_kg_m2", "friction_v_n_s_per_m", "friction_w_n_m_s"};
+  return (s.wheel_friction ? wheel : paper)[i];
+}
 
 // Sets s.outcome and s.warnings from the summary's numbers and the scenario's goal.
 void judge_outcome(const Scenario& sc, Summary& s);
