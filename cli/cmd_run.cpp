@@ -139,6 +139,8 @@ int cmd_run(const RunArgs& a) {
     fr.png_out = files.temp_path("figure.png");
     fr.svg_out = files.temp_path("figure.svg");
     fr.num_params = np;
+    if (s.identification.available)
+      fr.sd_mass_column = trace_column_count(np, s.internal_model_size) + (s.sensed ? 3 : 0) + 1;
     fr.true_mass_kg = s.plant.effective_mass_kg;
     fr.true_inertia_kg_m2 = s.plant.effective_yaw_inertia_kg_m2;
     fr.heading_stride = std::max(1, static_cast<int>(std::lround(2.0 / sc.output_dt_s)));

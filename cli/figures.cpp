@@ -169,8 +169,20 @@ std::string panels(const FigureRequest& r, const std::string& term) {
   // (d) estimates, with headroom so that the dashed true values clear the frame
   s << "set title '(d) estimated parameters'\nset ylabel 'M [kg], I [kg m^2]'\n"
     << "set offsets 0, 0, graph 0.12, graph 0.06\n";
-  s << "plot " << d << " using " << kT << ":" << kMhat << " with lines lw 2 title 'M̂ [kg]', "
-    << d << " using " << kT << ":" << kIhat << " with lines lw 2 title 'Î [kg m^2]', "
+  s << "plot ";
+  if (r.sd_mass_column > 0) {
+    // +-2 sd where the sd is finite (an unexcited parameter's is inf: no band)
+    auto band = [&](int value, int sd, const char* colour, const char* title) {
+      const std::string ok = "($" + std::to_string(sd) + " < 1e30 ? ";
+      s << d << " using " << kT << ":" << ok << "$" << value << " - 2*$" << sd << " : NaN):" << ok << "$" << value
+        << " + 2*$" << sd << " : NaN) with filledcurves fc rgb '" << colour << "' fs transparent solid 0.3 noborder title '"
+        << title << "', ";
+    };
+    band(kMhat, r.sd_mass_column, "#1f77b4", "M̂ ± 2 sd");
+    band(kIhat, r.sd_mass_column + 1, "#ff7f0e", "Î ± 2 sd");
+  }
+  s << d << " using " << kT << ":" << kMhat << " with lines lw 2 lc rgb '#1f77b4' title 'M̂ [kg]', "
+    << d << " using " << kT << ":" << kIhat << " with lines lw 2 lc rgb '#ff7f0e' title 'Î [kg m^2]', "
     << r.true_mass_kg << " with lines dt 2 lw 1 lc rgb 'black' title "
     << quote(r.true_label + " M = " + number(r.true_mass_kg) + " kg") << " noenhanced, "
     << r.true_inertia_kg_m2 << " with lines dt 3 lw 1 lc rgb 'black' title "

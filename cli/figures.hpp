@@ -16,6 +16,9 @@ struct FigureRequest {
   std::string png_out;
   std::string svg_out;
   int num_params = 2;
+  // the 1-based columns of sd_M_hat_kg and sd_I_hat_kg_m2 (0: none): panel (d) shades the
+  // estimates' +-2 sd band where it is finite (composite, least_squares)
+  int sd_mass_column = 0;
   double true_mass_kg = 0.0;
   double true_inertia_kg_m2 = 0.0;
   // optional second run overlaid in every panel (e.g. the ideal model beside MuJoCo)
