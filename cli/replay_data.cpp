@@ -40,6 +40,7 @@ ReplayTrack read_trace_csv(const std::string& path, const std::string& name) {
     const char* name;
     std::vector<double>* out;
     long index = -1;
+    bool inf_ok = false;  // a standard deviation: +inf = not excited
   };
   std::vector<Col> cols = {{"t_s", &tr.t_s},
                 {"x_m", &tr.x_m},
@@ -77,6 +78,16 @@ ReplayTrack read_trace_csv(const std::string& path, const std::string& name) {
       for (Col& k : believed)
         if (c == k.name) k.index = i;
     const int nb = (believed[0].index >= 0) + (believed[1].index >= 0) + (believed[2].index >= 0);
+    // the estimates' standard deviations: optional, both or none
+    Col sd[] = {{"sd_M_hat_kg", &tr.sd_m_hat_kg, -1, true}, {"sd_I_hat_kg_m2", &tr.sd_i_hat_kg_m2, -1, true}};
+    std::stringstream ss2(line);
+    for (long i = 0; std::getline(ss2, c, ','); ++i)
+      for (Col& k : sd)
+        if (c == k.name) k.index = i;
+    if ((sd[0].index >= 0) != (sd[1].index >= 0))
+      throw InvalidInput(sd[0].index < 0 ? sd[0].name : sd[1].name, "(missing)",
+                         "trace.csv has one of sd_M_hat_kg and sd_I_hat_kg_m2: it must have both", {name, 1, 1});
+    if (sd[0].index >= 0) cols.insert(cols.end(), std::begin(sd), std::end(sd));
     if (nb == 3) cols.insert(cols.end(), std::begin(believed), std::end(believed));
     else if (nb > 0)
       for (const Col& k : believed)
@@ -109,7 +120,9 @@ ReplayTrack read_trace_csv(const std::string& path, const std::string& name) {
         const std::string text(b, e);
         if (r.ec != std::errc() || r.ptr != e)
           throw InvalidInput(cols[static_cast<std::size_t>(j)].name, text.empty() ? "(empty)" : text, "must be a number", loc);
-        if (!std::isfinite(v)) throw InvalidInput(cols[static_cast<std::size_t>(j)].name, text, "must be finite", loc);
+        const Col& col = cols[static_cast<std::size_t>(j)];
+        if (col.inf_ok ? !(v >= 0.0) : !std::isfinite(v))
+          throw InvalidInput(col.name, text, col.inf_ok ? "must be >= 0 (inf: not excited)" : "must be finite", loc);
         cols[static_cast<std::size_t>(j)].out->push_back(v);
         ++found;
       }

@@ -28,6 +28,9 @@ struct ReplayTrack {
   std::vector<double> x_e_m, y_e_m, theta_e_rad;       // error (9)
   std::vector<double> tau_right_n_m, tau_left_n_m;     // wheel torques (22)
   std::vector<double> m_hat_kg, i_hat_kg_m2;           // estimates
+  // their standard deviations (optional columns sd_M_hat_kg, sd_I_hat_kg_m2, both or none;
+  // +inf where not excited), for the +-2 sd band
+  std::vector<double> sd_m_hat_kg, sd_i_hat_kg_m2;
   // the pose the controller read (empty when the trace has no believed columns)
   std::vector<double> x_believed_m, y_believed_m, theta_believed_rad;
   std::size_t size() const { return t_s.size(); }

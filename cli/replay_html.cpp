@@ -67,6 +67,15 @@ std::string track_json(const ReplayTrack& t, bool with_reference) {
     o += ',';
     put_array(o, k, *v, 5);
   }
+  if (!t.sd_m_hat_kg.empty()) {  // the estimates' sd, -1 where not excited (+inf in the trace)
+    for (const auto& [k, v] : {std::pair{"sM", &t.sd_m_hat_kg}, std::pair{"sI", &t.sd_i_hat_kg_m2}}) {
+      std::vector<double> w(*v);
+      for (double& x : w)
+        if (!std::isfinite(x)) x = -1.0;
+      o += ',';
+      put_array(o, k, w, 4);
+    }
+  }
   if (t.has_believed()) {  // the pose the controller read: the "believed" ghost
     o += ',';
     put_array(o, "xb", t.x_believed_m, 6);

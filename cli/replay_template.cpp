@@ -297,6 +297,24 @@ function panel(id, title, series, opt) {
   ticks(t0, t1, ts).forEach(function (t) { g.fillText(fmtv(t), P.x(t) - 6, v.h - 8); });
   g.fillText('t [s]', 4, v.h - 8);
   g.save(); g.beginPath(); g.rect(L, Tp, v.w - L - R, v.h - Tp - B); g.clip();
+  (opt.bands || []).forEach(function (s) {  // value +- 2 sd where sd >= 0 (-1: not excited)
+    const tr = s.b.tr, d = tr[s.key], sd = tr[s.sd];
+    g.fillStyle = s.colour; g.globalAlpha = 0.2;
+    let i = 0;
+    while (i < d.length) {
+      while (i < d.length && !(sd[i] >= 0)) ++i;
+      let j = i;
+      while (j < d.length && sd[j] >= 0) ++j;
+      if (j - i >= 2) {
+        g.beginPath(); g.moveTo(P.x(tr.t[i]), P.y(d[i] + 2 * sd[i]));
+        for (let k = i + 1; k < j; ++k) g.lineTo(P.x(tr.t[k]), P.y(d[k] + 2 * sd[k]));
+        for (let k = j - 1; k >= i; --k) g.lineTo(P.x(tr.t[k]), P.y(d[k] - 2 * sd[k]));
+        g.closePath(); g.fill();
+      }
+      i = j;
+    }
+    g.globalAlpha = 1;
+  });
   (opt.lines || []).forEach(function (l) {
     g.strokeStyle = l.colour; g.setLineDash([2, 3]); g.lineWidth = 1;
     g.beginPath(); g.moveTo(L, P.y(l.v)); g.lineTo(v.w - R, P.y(l.v)); g.stroke();
@@ -335,8 +353,11 @@ panels.push(panel('panel-torque', 'wheel torques [N m]: τ_r solid, τ_l dashed'
   {clip: clip, note: notes.join('; ')}));
 const trueLines = [];
 runs.forEach(function (r) { trueLines.push({v: r.M, colour: '#444'}, {v: r.I, colour: '#444'}); });
-panels.push(panel('panel-estimates', 'M̂ [kg] solid, Î [kg m²] dashed; dotted: plant', S('M').concat(bodies.map(function (b) {
-  return {b: b, key: 'I', colour: b.colour, dash: [6, 3]}; })), {lines: trueLines}));
+const bands = [];
+bodies.forEach(function (b) { if (b.tr.sM) bands.push({b: b, key: 'M', sd: 'sM', colour: b.colour}, {b: b, key: 'I', sd: 'sI', colour: b.colour}); });
+panels.push(panel('panel-estimates', (bands.length ? 'M̂ [kg] solid, Î [kg m²] dashed, ± 2 sd shaded' : 'M̂ [kg] solid, Î [kg m²] dashed; dotted: plant'),
+  S('M').concat(bodies.map(function (b) { return {b: b, key: 'I', colour: b.colour, dash: [6, 3]}; })),
+  {lines: trueLines, bands: bands}));
 function drawPanel(P, t) {
   const v = P.v, ctx = v.ctx; blit(v);
   const x = P.x(t);

@@ -146,6 +146,16 @@ if [ "$part" = browser ]; then
     $py "$stats" moved "$page.0.png" "$page.20.png" "$p0" "$p20" || fail "$page: screenshots at t = 0 and 20 s"
   done
   grep -q '"ideal":null' par/replay.html || fail "an ideal-plant replay has an ideal-model ghost"
+  # least squares: the estimates' sd (-1 where not excited) for the +-2 sd band; the paper's
+  # gradient estimator has none
+  "$bin" run "$src/tests/data/learn_18kg.yaml" --set torque_controller.estimator.type=least_squares \
+    --set duration_s=20 --out ls --no-figure > /dev/null || fail "least-squares run"
+  grep -q '"sM":\[-1,' ls/replay.html || fail "the least-squares replay lacks the sd (not excited at t = 0)"
+  grep -q '"sI":\[' ls/replay.html || fail "the least-squares replay lacks I_hat's sd"
+  grep -q '"sM":' par/replay.html && fail "a gradient run's replay has an sd band"
+  browse ls.dom ls.log --dump-dom "file://$work/ls/replay.html?t=15"
+  console_clean ls.log "least-squares replay.html"
+  grep -q 'data-ready="1"' ls.dom || fail "the least-squares replay did not finish rendering"
   # a MuJoCo run: the ideal model as a second ghost
   "$bin" run circle --plant mujoco --set duration_s=3 --out mj --no-figure > /dev/null 2>&1 || fail "mujoco run"
   grep -q '"ideal":{"t":\[0,' mj/replay.html || fail "the MuJoCo replay lacks the ideal model's track"
