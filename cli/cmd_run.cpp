@@ -217,7 +217,9 @@ int cmd_validate(const std::string& scenario) {
             << ", controller " << to_string(sc.velocity_controller.kind) << ", "
             << fmt(sc.duration_s, 6) << " s; goal within " << fmt(sc.goal.position_tolerance_m)
             << " m and " << fmt(sc.goal.heading_tolerance_rad) << " rad)\n";
-  return kExitOk;
+  const std::vector<RunWarning> w = scenario_warnings(sc);
+  for (const RunWarning& x : w) std::cerr << "nhtrack: warning " << x.code << ": " << x.message << "\n";
+  return w.empty() ? kExitOk : kExitWarning;
 }
 
 int cmd_list() {

@@ -268,3 +268,32 @@ TEST(Identification, BadSettingsAreRefusedByName) {
 
 }  // namespace
 }  // namespace nhtrack
+
+namespace nhtrack {
+namespace {
+
+// A nominal outside its own projection box (issue 31: field_circle's inertia box [2.5, 15]
+// kg m^2 kept a user's 0.9 out, and nothing warned): validate and every run warn, naming the
+// field, its value and the box.
+TEST(ScenarioWarnings, ANominalOutsideItsOwnBoxIsNamed) {
+  const std::vector<Override> o = {parse_override("torque_controller.estimator.type=least_squares"),
+                                   parse_override("torque_controller.nominal_mass_kg=18"),
+                                   parse_override("torque_controller.nominal_yaw_inertia_kg_m2=0.9")};
+  Scenario sc = load_scenario("field_circle", o);
+  std::vector<RunWarning> w = scenario_warnings(sc);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0].code, "nominal_outside_box");
+  EXPECT_EQ(w[0].message,
+            "torque_controller.nominal_yaw_inertia_kg_m2: 0.9 kg m^2 lies outside its own projection box "
+            "torque_controller.projection.yaw_inertia_kg_m2 [2.5, 15]: the estimate is kept in the box, so a "
+            "robot with this value could never be matched");
+  // robust.theta0 too (theta_hat0 outside its box is an error already); inside, nothing
+  const std::vector<Override> o2 = {parse_override("torque_controller.robust.theta0=[4, 6, 0, 0]")};
+  w = scenario_warnings(load_scenario("field_circle", o2));
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0].message.substr(0, 41), "torque_controller.robust.theta0[0]: 4 kg ");
+  EXPECT_TRUE(scenario_warnings(load_scenario("field_circle")).empty());
+}
+
+}  // namespace
+}  // namespace nhtrack

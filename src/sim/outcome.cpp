@@ -31,6 +31,37 @@ std::string num(double v, int prec = 3) {
 }
 }  // namespace
 
+std::vector<RunWarning> scenario_warnings(const Scenario& sc) {
+  std::vector<RunWarning> w;
+  const AdaptiveTorqueParams& tc = sc.torque_controller;
+  if (!tc.projection || !tc.adaptive) return w;
+  const char* names[2] = {"mass_kg", "yaw_inertia_kg_m2"};
+  const Vec2 boxes[2] = {tc.projection_mass_kg, tc.projection_yaw_inertia_kg_m2};
+  const char* units[2] = {"kg", "kg m^2"};
+  for (int i = 0; i < 2; ++i) {
+    const Vec2& b = boxes[i];
+    if (!b.allFinite()) continue;
+    struct Given {
+      std::string field;
+      double v;
+    };
+    // (theta_hat0 outside its box is refused by validation)
+    const Given given[2] = {
+        {i == 0 ? "torque_controller.nominal_mass_kg" : "torque_controller.nominal_yaw_inertia_kg_m2",
+         i == 0 ? tc.nominal_mass_kg : tc.nominal_yaw_inertia_kg_m2},
+        {"torque_controller.robust.theta0[" + std::to_string(i) + "]", tc.robust.theta0(i)}};
+    for (const Given& g : given) {
+      if (std::isnan(g.v) || (g.v >= b(0) && g.v <= b(1))) continue;
+      w.push_back({"nominal_outside_box", g.field + ": " + num(g.v) + " " + units[i] +
+                                              " lies outside its own projection box torque_controller.projection." +
+                                              names[i] + " [" + num(b(0)) + ", " + num(b(1)) +
+                                              "]: the estimate is kept in the box, so a robot with this value "
+                                              "could never be matched"});
+    }
+  }
+  return w;
+}
+
 void judge_outcome(const Scenario& sc, Summary& s) {
   const GoalSpec& g = sc.goal;
   Convergence& c = s.convergence;
@@ -44,7 +75,7 @@ void judge_outcome(const Scenario& sc, Summary& s) {
   else
     s.outcome = Outcome::kNotConverged;
 
-  s.warnings.clear();
+  s.warnings = scenario_warnings(sc);
   if (s.saturated_fraction > g.max_saturated_fraction)
     s.warnings.push_back({"saturated", "wheel torques saturated " + num(100 * s.saturated_fraction) +
                                            " % of the time (at " + num(s.plant.torque_limit_n_m) +

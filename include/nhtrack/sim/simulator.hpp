@@ -207,8 +207,14 @@ inline const char* theta_name(const Summary& s, int i) {
   return (s.wheel_friction ? wheel : paper)[i];
 }
 
-// Sets s.outcome and s.warnings from the summary's numbers and the scenario's goal.
+// Sets s.outcome and s.warnings from the summary's numbers and the scenario's goal (and the
+// scenario's own warnings below).
 void judge_outcome(const Scenario& sc, Summary& s);
+// What a valid scenario's settings contradict, before any run (nhtrack validate, and every
+// run's warnings): nominal_outside_box when torque_controller.nominal_mass_kg or
+// nominal_yaw_inertia_kg_m2, or robust.theta0's M or I, lies outside its own projection box
+// (the estimate could never reach it; theta_hat0 outside its box is refused by validation).
+std::vector<RunWarning> scenario_warnings(const Scenario& sc);
 // One line for a terminal or a figure title, e.g.
 // "parallel: not converged: 1.61 m and 0.114 rad from the reference at t = 40 s".
 std::string outcome_line(const Summary& s);
