@@ -26,6 +26,7 @@ std::string scenario_to_yaml(const Scenario& sc) {
   emit_num(em, "half_track_m", sc.robot.half_track_m);
   emit_num(em, "friction_v_n_s_per_m", sc.robot.friction_v_n_s_per_m);
   emit_num(em, "friction_w_n_m_s", sc.robot.friction_w_n_m_s);
+  emit_num(em, "com_offset_m", sc.robot.com_offset_m);
   auto emit_points = [&](const Polygon2& pts) {
     em << YAML::Flow << YAML::BeginSeq;
     for (const Point2& q : pts) em << YAML::Flow << YAML::BeginSeq << format_number(q[0]) << format_number(q[1]) << YAML::EndSeq;

@@ -118,7 +118,7 @@ void read_obstacles(Reader& r, const YAML::Node& n, const std::string& f, std::v
 void read_robot(Reader& r, const YAML::Node& n, const std::string& f, RobotParams& p, Polygon2& fp) {
   r.map(n, f,
         {"mass_kg", "yaw_inertia_kg_m2", "wheel_radius_m", "half_track_m", "friction_v_n_s_per_m",
-         "friction_w_n_m_s", "footprint"},
+         "friction_w_n_m_s", "com_offset_m", "footprint"},
         [&](const std::string& k, const YAML::Node& v, const std::string& path) {
           if (k == "footprint") {
             read_footprint(r, v, path, fp);
@@ -130,6 +130,7 @@ void read_robot(Reader& r, const YAML::Node& n, const std::string& f, RobotParam
           else if (k == "wheel_radius_m") p.wheel_radius_m = x;
           else if (k == "half_track_m") p.half_track_m = x;
           else if (k == "friction_v_n_s_per_m") p.friction_v_n_s_per_m = x;
+          else if (k == "com_offset_m") p.com_offset_m = x;
           else p.friction_w_n_m_s = x;
         });
 }

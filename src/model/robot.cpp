@@ -35,6 +35,9 @@ void RobotParams::validate(const char* prefix) const {
   require_positive(prefix, "half_track_m", half_track_m);
   require_nonnegative(prefix, "friction_v_n_s_per_m", friction_v_n_s_per_m);
   require_nonnegative(prefix, "friction_w_n_m_s", friction_w_n_m_s);
+  if (!std::isfinite(com_offset_m))
+    NHTRACK_THROW(InvalidInput(std::string(prefix) + ".com_offset_m", format_number(com_offset_m),
+                               "must be finite"));
 }
 
 WheelTorques wheel_torques_from_generalized(const RobotParams& p, const Vec2& tau_bar) {
@@ -73,8 +76,15 @@ void quantise_command(const RobotParams& p, real resolution, real limit, WheelTo
 
 Vec2 velocity_rate(const RobotParams& p, const Velocity& x2, const Vec2& tau_bar,
                    const Vec2& tau_bar_d) {
-  return {(tau_bar(0) + tau_bar_d(0) - p.friction_v_n_s_per_m * x2.v) / p.mass_kg,
-          (tau_bar(1) + tau_bar_d(1) - p.friction_w_n_m_s * x2.w) / p.yaw_inertia_kg_m2};
+  const real d = p.com_offset_m;
+  if (d == 0.0)
+    return {(tau_bar(0) + tau_bar_d(0) - p.friction_v_n_s_per_m * x2.v) / p.mass_kg,
+            (tau_bar(1) + tau_bar_d(1) - p.friction_w_n_m_s * x2.w) / p.yaw_inertia_kg_m2};
+  // C(x2) x2 = M d (-w^2, v w)
+  const real md = p.mass_kg * d;
+  return {(tau_bar(0) + tau_bar_d(0) - p.friction_v_n_s_per_m * x2.v + md * x2.w * x2.w) / p.mass_kg,
+          (tau_bar(1) + tau_bar_d(1) - p.friction_w_n_m_s * x2.w - md * x2.v * x2.w) /
+              p.yaw_inertia_kg_m2};
 }
 
 }  // namespace nhtrack

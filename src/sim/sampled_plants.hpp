@@ -252,8 +252,9 @@ class IdealPlant {
     const double state_part = (v + w + h * (a_v + a_w) + a_v + a_w) * pow8(rate * h);
     return HeldGaussLegendre::error_constant() * h * (state_part + dist_part);
   }
+  // the held step needs the v and w equations linear and decoupled: not with C(x2) (d != 0)
   bool use_held(double t0, double t1, const Vec2& tau_bar) const {
-    return held_ && held_error_estimate(t0, t1, tau_bar) <= held_tol_;
+    return held_ && sc_.robot.com_offset_m == 0.0 && held_error_estimate(t0, t1, tau_bar) <= held_tol_;
   }
   void advance_held(double t0, double t1, const Vec2& tau_bar) {
     const RobotParams& p = sc_.robot;
@@ -332,8 +333,12 @@ class IdealPlant {
       const double v = xs_[3], w = xs_[4];
       // the disturbance and the robot's own viscous terms as wheel-space accelerations
       const Vec2 d = dist_.tau_bar_d(t);
-      const double av = (d(0) - p.friction_v_n_s_per_m * v) / p.mass_kg;
-      const double aw = (d(1) - p.friction_w_n_m_s * w) / p.yaw_inertia_kg_m2;
+      double av = (d(0) - p.friction_v_n_s_per_m * v) / p.mass_kg;
+      double aw = (d(1) - p.friction_w_n_m_s * w) / p.yaw_inertia_kg_m2;
+      if (p.com_offset_m != 0.0) {  // -C(x2) x2, explicit at the step's start
+        av += p.com_offset_m * w * w;
+        aw -= p.mass_kg * p.com_offset_m * v * w / p.yaw_inertia_kg_m2;
+      }
       const Vec2 ad((av + R * aw) / r, (av - R * aw) / r);
       const Vec2 om((v + R * w) / r, (v - R * w) / r);
       const Vec2 free = nmat * (om + h * (a * Vec2(lr.mean, ll.mean)) + h * ad);

@@ -3,10 +3,15 @@
 // Kinematics (7a), with q = (x, y, theta) and x2 = (v, w):
 //   dx/dt = v cos(theta),  dy/dt = v sin(theta),  dtheta/dt = w.
 //
-// Reduced dynamics (6) with C = 0 and viscous friction G(x2) = (b_v v, b_w w):
-//   Mbar dx2/dt + G(x2) = tau_bar + tau_bar_d,   Mbar = diag(M, I),
-// where M [kg] is the mass, I [kg m^2] the yaw inertia about the axle midpoint, tau_bar_1 [N]
-// the forward force and tau_bar_2 [N m] the yaw torque.
+// Reduced dynamics (6) with viscous friction G(x2) = (b_v v, b_w w) and the centre-of-mass
+// offset term C(x2) (docs/derivation.md section 13):
+//   Mbar dx2/dt + C(x2) x2 + G(x2) = tau_bar + tau_bar_d,   Mbar = diag(M, I),
+//   C(x2) = M d [[0, -w], [w, 0]]   (skew: e^T C e = 0 for every e),
+// i.e. M dv/dt - M d w^2 = ...,  I dw/dt + M d v w = ...,
+// where M [kg] is the mass, I [kg m^2] the yaw inertia about the axle midpoint, d [m] the
+// distance of the centre of mass ahead of the axle midpoint along the body x axis (M d [kg m]
+// is the first moment of the mass about the axle; d = 0, the paper's C = 0, by default),
+// tau_bar_1 [N] the forward force and tau_bar_2 [N m] the yaw torque.
 //
 // Wheel torque map (22); tau_r, tau_l [N m] are the right and left wheel torques, r [m] the
 // wheel radius, R [m] the half track (centre to wheel). w > 0 is counter-clockwise, so a
@@ -28,9 +33,10 @@ struct RobotParams {
   real half_track_m = 0.25;          // R, centre to wheel
   real friction_v_n_s_per_m = 0.0;   // b_v >= 0, viscous force -b_v v
   real friction_w_n_m_s = 0.0;       // b_w >= 0, viscous torque -b_w w
+  real com_offset_m = 0.0;           // d, centre of mass ahead of the axle (< 0: behind); 0 = C = 0
 
   // Throws InvalidInput (field names prefixed by `prefix`) unless M, I, r, R > 0 and finite,
-  // b_v, b_w >= 0 and finite.
+  // b_v, b_w >= 0 and finite, d finite.
   void validate(const char* prefix = "robot") const;
 };
 
@@ -66,7 +72,8 @@ inline Pose pose_rate(const Velocity& x2, real sin_theta, real cos_theta) {
   return {x2.v * cos_theta, x2.v * sin_theta, x2.w};
 }
 
-// (6): dx2/dt = Mbar^{-1} (tau_bar + tau_bar_d - G(x2)).
+// (6): dx2/dt = Mbar^{-1} (tau_bar + tau_bar_d - C(x2) x2 - G(x2)); with d = 0 exactly the
+// C = 0 arithmetic (no added zero terms).
 Vec2 velocity_rate(const RobotParams& p, const Velocity& x2, const Vec2& tau_bar,
                    const Vec2& tau_bar_d);
 
