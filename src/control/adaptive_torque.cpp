@@ -56,6 +56,11 @@ Mat24 AdaptiveTorqueController::regressor(const Velocity& x2, const VelocityComm
   Mat24 y = friction_regressor(p_, p_.model_friction ? x2 : Velocity{cmd.v, cmd.w});
   y(0, 0) = cmd.v_dot;
   y(1, 1) = cmd.w_dot;
+  const real d = p_.com_offset_m;
+  if (d != 0.0) {  // C(x2) x2* = M d (-w w*, w v*)
+    y(0, 0) -= d * x2.w * cmd.w;
+    y(1, 0) += d * x2.w * cmd.v;
+  }
   return y;
 }
 

@@ -287,6 +287,15 @@ void AdaptiveTorqueParams::validate(const char* prefix) const {
   validate_projection(*this, pf);
   if (check.failed()) return;
   validate_robust(*this, pf);
+  if (check.failed()) return;
+  if (!std::isfinite(com_offset_m))
+    NHTRACK_THROW(InvalidInput(pf + ".com_offset_m", format_number(com_offset_m), "must be finite"));
+  if (com_offset_m != 0.0 && estimator.type != EstimatorType::kGradient)
+    NHTRACK_THROW(InvalidInput(pf + ".com_offset_m", format_number(com_offset_m),
+                               std::string("must be 0 with ") + pf + ".estimator.type " +
+                                   to_string(estimator.type) +
+                                   " (its prediction regressor has no centre-of-mass term; use "
+                                   "the gradient estimator)"));
 }
 
 }  // namespace nhtrack

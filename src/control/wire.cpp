@@ -273,6 +273,7 @@ void fields(A& a, ParamsSpec& s) {
   field(a, es.type), field(a, es.filter_time_constant_s), field(a, es.prediction_gain_s_per_kg);
   field(a, es.prediction_gain_yaw_s_per_kg_m2);
   field(a, es.forgetting_rate_per_s), field(a, es.initial_information_s), field(a, es.max_gain_ratio);
+  field(a, t.com_offset_m);  // version 3
   field(a, t.wheel_radius_m), field(a, t.half_track_m);
   RobotParams& g = s.geometry;
   field(a, g.mass_kg), field(a, g.yaw_inertia_kg_m2), field(a, g.wheel_radius_m);

@@ -241,7 +241,7 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
   static const std::vector<std::string> kTorqueKeys = {
       "adaptive", "model_friction", "kp",         "bandwidth_rad_per_s", "nominal_mass_kg",
       "nominal_yaw_inertia_kg_m2", "gamma", "p", "e", "f", "theta_hat0", "tau_m_hat0",
-      "projection", "wheel_friction", "robust", "estimator"};
+      "projection", "wheel_friction", "robust", "estimator", "com_offset_m"};
   // a misspelt key is named before any check that reads the keys it may have meant
   r.unknown_keys(n, f, kTorqueKeys);
   if (n.IsMap() && n["kp"] && n["bandwidth_rad_per_s"])
@@ -297,6 +297,8 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
             p.bandwidth_rad_per_s = 0.0;
           } else if (k == "bandwidth_rad_per_s")
             p.bandwidth_rad_per_s = positive_number(r, v, path);
+          else if (k == "com_offset_m")
+            p.com_offset_m = r.number(v, path);
           else if (k == "nominal_mass_kg")
             p.nominal_mass_kg = positive_number(r, v, path);
           else if (k == "nominal_yaw_inertia_kg_m2")
@@ -402,6 +404,7 @@ void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc,
     if (!std::isnan(tc.nominal_yaw_inertia_kg_m2))
       emit_num(em, "nominal_yaw_inertia_kg_m2", tc.nominal_yaw_inertia_kg_m2);
   }
+  emit_num(em, "com_offset_m", tc.com_offset_m);
   emit_matrix(em, "gamma", Eigen::MatrixXd(tc.gamma.topLeftCorner(np, np)));
   const int q = tc.q();
   emit_matrix(em, "p", Eigen::MatrixXd(tc.p.topLeftCorner(q, q)));

@@ -29,6 +29,21 @@
 //   V = 1/2 e^T Mbar e + 1/2 Theta_tilde^T Gamma Theta_tilde + 1/2 tau_tilde^T P tau_tilde
 //   dV/dt = -e^T K_p e + e^T tau_l + 1/2 tau_tilde^T (P E + E^T P) tau_tilde      (exact).
 //
+// Centre-of-mass offset (optional, com_offset_m = d [m] != 0; docs/derivation.md section 13).
+// The plant M dv/dt - M d w^2 = tau_1, I dw/dt + M d v w = tau_2 is Mbar dx2/dt + C(x2) x2 =
+// tau_bar with C(x2) = M d [[0, -w], [w, 0]], linear in M. The Slotine-Li computed torque
+// takes C at the measured x2 and the command x2*:
+//   Y Theta = Mbar dx2*/dt + C(x2) x2* + G,   C(x2) x2* = M d (-w w*, w v*),
+// so the M column of Y gains the terms (-d w w*, d w v*):
+//   Y = [ dv*/dt - d w w*   0        ... ]
+//       [ d w v*            dw*/dt   ... ]
+// and the estimate of the first moment M d is M_hat d (d is known, from the robot's drawing;
+// it is not estimated). Then Mbar de/dt + C(x2) e = Y Theta_tilde - K_p e + ..., and C is skew
+// (e^T C e = 0), so the identity below holds unchanged. d = 0 (the default) is the paper's
+// C = 0, and the arithmetic is then exactly that without the term (no added zeros).
+// With estimator composite or least_squares d must be 0 (their prediction regressor,
+// estimator.hpp, has no C(x2) column).
+//
 // Non-adaptive baseline (adaptive = false): Theta_hat stays at its initial value, and the
 // disturbance estimate is not used (tau_m_hat = 0, no rate): tau_bar = Y Theta_hat - K_p e.
 //
@@ -156,6 +171,9 @@ struct AdaptiveTorqueParams {
   Vec4 tau_m_hat0 = Vec4::Zero();  // entries beyond q must be 0
   // gains as a loop bandwidth: 0 = off (K_p = kp); > 0 needs both nominals > 0
   real bandwidth_rad_per_s = 0.0;
+  // d [m]: the centre of mass ahead of the axle midpoint the controller assumes (C(x2) in Y,
+  // above); 0 = no C term (the paper's model). Finite; 0 with estimator composite/least_squares.
+  real com_offset_m = 0.0;
   real nominal_mass_kg = std::numeric_limits<real>::quiet_NaN();            // NaN = not given
   real nominal_yaw_inertia_kg_m2 = std::numeric_limits<real>::quiet_NaN();  // NaN = not given
   // projection of (19) onto [min, max] boxes for M_hat [kg] and I_hat [kg m^2]; NaN = not given
@@ -186,7 +204,8 @@ struct AdaptiveTorqueParams {
   // it), and with projection: both boxes given with min < max, Theta_hat(0) inside them, and
   // Gamma not coupling M or I with another parameter; wheel friction not combined with
   // model_friction, with omega_s > 0; the geometry set (with_geometry) where needed; robust: rates and
-  // thresholds finite and >= 0, theta0 given (p entries) with a leakage.
+  // thresholds finite and >= 0, theta0 given (p entries) with a leakage; com_offset_m finite
+  // (and 0 with the composite and least-squares estimators).
   void validate(const char* prefix = "torque_controller") const;
   // A copy with wheel_friction's geometry set from the robot the controller assumes.
   AdaptiveTorqueParams with_geometry(real wheel_radius_m, real half_track_m) const;
@@ -204,7 +223,8 @@ class AdaptiveTorqueController {
   const AdaptiveTorqueParams& params() const { return p_; }
   int num_params() const { return p_.num_params(); }
 
-  // Regressor Y(x2, dx2*/dt) (2 x 4; zero columns beyond p).
+  // Regressor Y(x2, x2*, dx2*/dt) (2 x 4; zero columns beyond p); x2 enters the friction
+  // columns (model_friction) and the C(x2) terms of the M column (com_offset_m).
   Mat24 regressor(const Velocity& x2, const VelocityCommand& cmd) const;
 
   // with_rates = false computes tau_bar (18) only and leaves out's rates as they are (an

@@ -102,7 +102,9 @@ CommandFrame command_of(Status s, const ControllerOutput& out);
 // The parameters and initial estimates as binary64 values: up to kMaxParamValues, returns the
 // count (the layout is versioned by its first value, kParamsVersion).
 constexpr int kMaxParamValues = 200;
-constexpr int kParamsVersion = 2;  // 2: torque_controller.estimator (7 values after robust)
+// 2: torque_controller.estimator (7 values after robust); 3: torque_controller.com_offset_m
+// (1 value after the estimator's)
+constexpr int kParamsVersion = 3;
 int encode_params(const ControllerParams& p, const ControllerState& initial, double* out);
 
 // The device's side: the parameters back, in the device's scalar (each value rounded once
