@@ -54,6 +54,14 @@ target_link_libraries(nhtrack_identify_tests PRIVATE nhtrack::nhtrack GTest::gte
 target_compile_options(nhtrack_identify_tests PRIVATE ${NHTRACK_WARNINGS})
 gtest_discover_tests(nhtrack_identify_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# the centre-of-mass offset term (its own executable: it builds in seconds; on MuJoCo, the
+# parking built-ins on tests/data/diffdrive_com_heavy.xml)
+add_executable(nhtrack_com_tests test_com_offset.cpp $<$<BOOL:${NHTRACK_WITH_MUJOCO}>:test_com_mujoco.cpp>)
+target_link_libraries(nhtrack_com_tests PRIVATE nhtrack::nhtrack GTest::gtest_main)
+target_compile_definitions(nhtrack_com_tests PRIVATE ${NHTRACK_TEST_DEFS})
+target_compile_options(nhtrack_com_tests PRIVATE ${NHTRACK_WARNINGS})
+gtest_discover_tests(nhtrack_com_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
 # the C API (include/nhtrack/controller.h) from a C program
 enable_language(C)
 add_executable(nhtrack_c_api_test c_api_test.c)
