@@ -18,6 +18,7 @@ import csv
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -303,6 +304,11 @@ def main():
                           f"swing {r['swing']:.3g} rad.")
     L.PARK[:] = ["park_parallel", "park_garage", "park_slot", "park_bay", "dock"]
     figure(a, os.path.join(os.path.dirname(a.doc), "figures", "parking_maneuvers.png"))
+    # the issue-29 section (scripts/make_parking_com.py) is kept as that script wrote it
+    kept = re.search(r"<!-- com: begin -->.*?<!-- com: end -->", open(a.doc).read(), re.S) \
+        if os.path.exists(a.doc) else None
+    if kept:
+        doc += ["", kept.group(0)]
     doc += ["", "## Where the targets are not met", ""]
     doc += misses if misses else ["- Every row of the three tables meets every target."]
     doc += ["", NOTES_TEXT, "", FIGURE_TEXT]
@@ -441,7 +447,8 @@ DOCK_TEXT = """## The dock case of issue 18
 rate; the table sets control.rate_hz=1000 and +20 % nominals as above), and the same goal on the
 other plants."""
 
-NOTES_TEXT = """The centre-of-mass-offset term is not modelled (docs/derivation.md section 13)."""
+NOTES_TEXT = """The tables above run without the centre-of-mass-offset term (`torque_controller.com_offset_m` 0,
+the built-ins' default; docs/derivation.md section 13); the issue-29 section runs it."""
 
 FIGURE_TEXT = """## The manoeuvres
 
