@@ -2,7 +2,7 @@
 // the shipped robot's mass, centre of mass 0.2 m ahead of the axle), with the controller's
 // centre-of-mass term on (torque_controller.com_offset_m = 0.2) and the file's nominals (12 kg,
 // 6 kg m^2: the shipped robot's, not this one's), at 1 kHz as docs/parking.md runs them. Each run
-// takes about 0.4 s. The table beside the runs without the term, and the robot with twice the
+// takes about 0.5 s in Release. The table beside the runs without the term, and the robot with twice the
 // yaw inertia too, are in docs/parking.md (scripts/make_parking_com.py).
 #include <gtest/gtest.h>
 
@@ -18,7 +18,13 @@ using namespace nhtrack;
 
 TEST(ComOffsetMujoco, ParkingBuiltInsMeetTheTargetsOnAHeavyRobotWithItsCentreOfMassAhead) {
   const std::string model = std::string(NHTRACK_SOURCE_DIR) + "/tests/data/diffdrive_com_heavy.xml";
-  for (const char* name : {"park_parallel", "park_garage", "park_slot", "park_bay", "dock", "field_park"}) {
+#ifdef NHTRACK_SANITIZED_BUILD
+  // under ASan + UBSan one built-in: the same code paths; the Release run checks all six
+  const std::vector<const char*> names = {"park_parallel"};
+#else
+  const std::vector<const char*> names = {"park_parallel", "park_garage", "park_slot", "park_bay", "dock", "field_park"};
+#endif
+  for (const char* name : names) {
     SCOPED_TRACE(name);
     const std::vector<Override> ov = {{"plant.type", "mujoco"},
                                       {"plant.model", model},
