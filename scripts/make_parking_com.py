@@ -17,6 +17,7 @@ diffdrive_com_heavy.xml.
 """
 import argparse
 import concurrent.futures
+import json
 import os
 import re
 import shutil
@@ -97,6 +98,7 @@ def section(a, com, pairs):
     doc += [f"| scenario | robot | with the term: {cols} | without the term: {cols} |",
             "|---|---|" + "---|" * 10]
     res = {key: P.measure(out, "shipped MuJoCo") for key, out, *_ in com}
+    outs = {key: out for key, out, *_ in com}
     misses = []
     for name in COM_SCEN:
         for robot in ROBOTS:
@@ -105,11 +107,24 @@ def section(a, com, pairs):
                 r = res[(name, robot, term)]
                 cells.append("failed | | | | **no**" if r is None else short(r))
                 if r is None or not r["ok"]:
+                    th = json.load(open(os.path.join(outs[(name, robot, term)], "summary.json")))["final_theta_hat"] \
+                        if r is not None else None
                     misses.append(f"- {name}, {robot}, {term}: " + (
                         "failed" if r is None else
-                        f"{r['pos']:.3g} m, {r['head']:.3g} rad, corridor {r['corr']:.3g} m, swing {r['swing']:.3g} rad"))
+                        f"{r['pos']:.3g} m, {r['head']:.3g} rad, corridor {r['corr']:.3g} m, swing {r['swing']:.3g} rad "
+                        f"(final estimates M_hat {th[0]:.3g} kg, I_hat {th[1]:.3g} kg m²)"))
             doc.append(f"| {name} | {robot} | {cells[0]} | {cells[1]} |")
-    doc += ["", f"## The random pairs of docs/parking.md with a new seed ({NEW_SEED})", "",
+    eff = []
+    for robot, (model, _) in ROBOTS.items():
+        pl = json.load(open(os.path.join(outs[("park_parallel", robot, "with the term")], "summary.json")))["plant"]
+        eff.append(f"M_eff {pl['effective_mass_kg']:.4g} kg, I_eff {pl['effective_yaw_inertia_kg_m2']:.4g} kg m² "
+                   f"({os.path.basename(model)})")
+    doc += ["", "The reduced model of the MuJoCo robots, as the plant reports it (summary.json, docs/mujoco_notes.md): "
+            + " and ".join(eff) + "; the controller starts at, "
+            "and takes its gains from, 12 kg and 6 kg m². The term is quadratic in the velocities: it is largest "
+            "while the robot follows the path (the corridor) and small in the slow final approach, where the "
+            "swing is made.",
+            "", f"## The random pairs of docs/parking.md with a new seed ({NEW_SEED})", "",
             f"The same ranges, scenarios, plants and judgement as the table of random pairs above "
             f"(`nhtrack sweep NAME --runs {P.SWEEP_RUNS} --seed {NEW_SEED} ...` draws them; the "
             f"built-ins as shipped, +20 % nominals), {len(pairs)} runs. Nothing was tuned to these pairs.", "",
