@@ -287,6 +287,9 @@ void AdaptiveTorqueParams::validate(const char* prefix) const {
   validate_projection(*this, pf);
   if (check.failed()) return;
   validate_robust(*this, pf);
+  if (check.failed()) return;
+  if (!std::isfinite(com_offset_m))
+    NHTRACK_THROW(InvalidInput(pf + ".com_offset_m", format_number(com_offset_m), "must be finite"));
 }
 
 }  // namespace nhtrack

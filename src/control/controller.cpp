@@ -177,8 +177,8 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
       const real ts = est_.filter_time_constant_s;
       const real d = std::abs(h - nominal_period_s_) <= 1e-9 * nominal_period_s_ ? est_nominal_decay_
                                                                                 : std::exp(-h / ts);
-      advance_filters(s_.estimator, s_.x2_last, friction_regressor(tp, s_.x2_last), m.velocity,
-                      friction_regressor(tp, m.velocity), h, ts, d);
+      advance_filters(s_.estimator, s_.x2_last, measured_regressor(tp, s_.x2_last), m.velocity,
+                      measured_regressor(tp, m.velocity), h, ts, d);
       // the window's information and the a-priori error, then what they say (estimator.hpp)
       const Mat24 w = filtered_regressor(s_.estimator, m.velocity, ts);
       const Vec2 eps = w * s_.theta_hat - s_.estimator.torque_filtered;
@@ -198,7 +198,7 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
     s_.x2_filtered = m.velocity;
     if (est_.type != EstimatorType::kGradient) {
       s_.estimator.velocity_filtered = Vec2(m.velocity.v, m.velocity.w);
-      s_.estimator.friction_filtered = friction_regressor(tp, m.velocity);
+      s_.estimator.friction_filtered = measured_regressor(tp, m.velocity);
       s_.estimator.torque_filtered.setZero();
     }
   }

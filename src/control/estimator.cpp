@@ -106,9 +106,22 @@ Mat24 friction_regressor(const AdaptiveTorqueParams& p, const Velocity& x2) {
   return y;
 }
 
+Mat24 measured_regressor(const AdaptiveTorqueParams& p, const Velocity& x2) {
+  Mat24 y = friction_regressor(p, x2);
+  const real d = p.com_offset_m;
+  if (d != 0.0) {
+    y(0, 0) = -d * x2.w * x2.w;
+    y(1, 0) = d * x2.v * x2.w;
+  }
+  return y;
+}
+
 Mat24 filtered_regressor(const EstimatorState& s, const Velocity& x2, real t) {
   Mat24 w = s.friction_filtered;
-  w(0, 0) = (x2.v - s.velocity_filtered(0)) / t;
+  // the acceleration columns; the mass column's (0, 0) also holds the filtered centre-of-mass
+  // term when there is one (measured_regressor), else 0
+  const real v_acc = (x2.v - s.velocity_filtered(0)) / t;
+  w(0, 0) = w(0, 0) != 0.0 ? w(0, 0) + v_acc : v_acc;
   w(1, 1) = (x2.w - s.velocity_filtered(1)) / t;
   return w;
 }

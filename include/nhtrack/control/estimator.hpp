@@ -112,7 +112,11 @@ struct Identification {
 };
 
 // Y_0(x2): the friction columns of the measured motion (zero acceleration columns).
+// measured_regressor: Y_0(x2) with, when torque_controller.com_offset_m = d is not 0, the
+// centre-of-mass term in the mass column, (-d w^2, d v w) (docs/derivation.md section 13): the
+// part of the model that depends on the velocities alone, filtered as (Y_0)_f.
 Mat24 friction_regressor(const AdaptiveTorqueParams& p, const Velocity& x2);
+Mat24 measured_regressor(const AdaptiveTorqueParams& p, const Velocity& x2);
 // W of the filter states and the current velocity.
 Mat24 filtered_regressor(const EstimatorState& s, const Velocity& x2, real time_constant_s);
 // Advances the filters over h [s] to the sample (x2_k, Y_0(x2_k)); decay = exp(-h / T).
