@@ -3,7 +3,9 @@
 # built-in, the circle with internal models of each size q = 1 to 4 (tests/data/internal_model,
 # non-diagonal P) in the continuous and the sampled-data loop (exact hold, 100 Hz), the circle
 # on MuJoCo, a sweep and a sweep run as two shards and merged. Compares trace.csv, runs.csv and
-# summary.json without the lines that may differ between builds (wall_time_s, the model's path).
+# summary.json without the lines that may differ between builds (wall_time_s, the model's path,
+# and `"identification": null`, the key a run without the composite or least-squares estimator
+# has had since 81d5e2e: its absence in an older build is not a difference in results).
 #   usage: bash scripts/compare_builds.sh OLD_NHTRACK NEW_NHTRACK
 #   e.g.   bash scripts/compare_builds.sh /tmp/old/build/nhtrack build/nhtrack
 # Prints one line per case and exits 1 if any output differs (2 on bad usage).
@@ -26,8 +28,8 @@ compare() {
   shift
   for f in "$@"; do
     if [ "$f" = summary.json ]; then
-      cmp -s <(grep -v '"wall_time_s"\|"model"' "$out/old/$tag/$f") \
-        <(grep -v '"wall_time_s"\|"model"' "$out/new/$tag/$f") || bad+=" $f"
+      cmp -s <(grep -v '"wall_time_s"\|"model"\|"identification": null' "$out/old/$tag/$f") \
+        <(grep -v '"wall_time_s"\|"model"\|"identification": null' "$out/new/$tag/$f") || bad+=" $f"
     else
       cmp -s "$out/old/$tag/$f" "$out/new/$tag/$f" || bad+=" $f"
     fi
