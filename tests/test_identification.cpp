@@ -297,3 +297,46 @@ TEST(ScenarioWarnings, ANominalOutsideItsOwnBoxIsNamed) {
 
 }  // namespace
 }  // namespace nhtrack
+
+namespace nhtrack {
+namespace {
+
+// The projection boxes and the leakage's theta0, when not given, are derived from the nominals
+// (never from robot.*): [M_nom / 3, 3 M_nom], [I_nom / 3, 3 I_nom], theta0 = (M_nom, I_nom, 0, 0);
+// without a nominal they are required, and the message says how to get them.
+TEST(ScaledDefaults, BoxesAndTheta0ComeFromTheNominals) {
+  const std::vector<Override> o = {parse_override("torque_controller.projection={enabled: true}"),
+                                   parse_override("torque_controller.robust={leakage: sigma, sigma_per_s: 0.01}"),
+                                   parse_override("robot.mass_kg=50")};
+  const Scenario sc =
+      load_scenario_file(std::string(NHTRACK_SOURCE_DIR) + "/tests/data/learn_18kg.yaml", o);
+  const AdaptiveTorqueParams& tc = sc.torque_controller;
+  EXPECT_EQ(tc.effective_projection_mass_kg(), Vec2(23.4 / 3.0, 3.0 * 23.4));
+  EXPECT_EQ(tc.effective_projection_yaw_inertia_kg_m2(), Vec2(1.17 / 3.0, 3.0 * 1.17));
+  EXPECT_EQ(tc.effective_theta0(), Vec4(23.4, 1.17, 0.0, 0.0));
+  // in use: an estimate pushed out of the box is clamped to the derived face
+  const AdaptiveTorqueController c(tc.with_geometry(0.08, 0.22));
+  Vec4 th(500.0, 0.01, 0.0, 0.0);
+  c.clamp_to_box(th);
+  EXPECT_EQ(th(0), 3.0 * 23.4);
+  EXPECT_EQ(th(1), 1.17 / 3.0);
+  // given boxes win
+  const std::vector<Override> o2 = {
+      parse_override("torque_controller.projection={enabled: true, mass_kg: [10, 40], yaw_inertia_kg_m2: [0.5, 2]}")};
+  const Scenario sc2 = load_scenario_file(std::string(NHTRACK_SOURCE_DIR) + "/tests/data/learn_18kg.yaml", o2);
+  EXPECT_EQ(sc2.torque_controller.effective_projection_mass_kg(), Vec2(10.0, 40.0));
+  // no nominal: required, and said how
+  const std::string msg = test::invalid_input_of([] {
+    const std::vector<Override> o3 = {parse_override("torque_controller.projection={enabled: true}"),
+                                      parse_override("torque_controller.theta_hat0=[10, 5]")};
+    load_scenario("circle", o3);
+  });
+  EXPECT_NE(msg.find("torque_controller.projection.mass_kg: (missing): is required when "
+                     "torque_controller.projection.enabled is true ([min, max]), unless "
+                     "torque_controller.nominal_mass_kg is given (the box is then [nominal / 3, 3 nominal])"),
+            std::string::npos)
+      << msg;
+}
+
+}  // namespace
+}  // namespace nhtrack

@@ -43,11 +43,13 @@ AdaptiveTorqueController::AdaptiveTorqueController(const AdaptiveTorqueParams& p
   robust_ = p_.robust.leakage != Leakage::kNone || p_.robust.dead_zone_m_per_s > 0.0 ||
             (p_.robust.excitation_threshold.array() > 0.0).any();
   if (p_.projection) {
-    lo_(0) = p_.projection_mass_kg(0);
-    hi_(0) = p_.projection_mass_kg(1);
-    lo_(1) = p_.projection_yaw_inertia_kg_m2(0);
-    hi_(1) = p_.projection_yaw_inertia_kg_m2(1);
+    const Vec2 m = p_.effective_projection_mass_kg(), i = p_.effective_projection_yaw_inertia_kg_m2();
+    lo_(0) = m(0);
+    hi_(0) = m(1);
+    lo_(1) = i(0);
+    hi_(1) = i(1);
   }
+  theta0_ = p_.effective_theta0();
 }
 
 Mat24 AdaptiveTorqueController::regressor(const Velocity& x2, const VelocityCommand& cmd) const {
@@ -91,7 +93,7 @@ void AdaptiveTorqueController::rates(const Mat24& y, const Vec2& e, const Vec4& 
     // leakage toward theta0
     if (r.leakage != Leakage::kNone) {
       const real sigma = r.leakage == Leakage::kSigma ? r.sigma_per_s : r.e_modification_per_m * en;
-      theta_hat_dot.head(np_) -= sigma * (theta_hat.head(np_) - r.theta0.head(np_));
+      theta_hat_dot.head(np_) -= sigma * (theta_hat.head(np_) - theta0_.head(np_));
     }
   }
   project_rate(theta_hat, theta_hat_dot);

@@ -65,6 +65,34 @@ Mat2 AdaptiveTorqueParams::effective_kp() const {
 
 namespace {
 
+Vec2 box_around(real nominal) {
+  if (!(std::isfinite(nominal) && nominal > 0.0)) return Vec2::Constant(std::numeric_limits<real>::quiet_NaN());
+  return Vec2(nominal / 3.0, 3.0 * nominal);
+}
+
+}  // namespace
+
+Vec2 AdaptiveTorqueParams::effective_projection_mass_kg() const {
+  return projection_mass_kg.hasNaN() ? box_around(nominal_mass_kg) : projection_mass_kg;
+}
+
+Vec2 AdaptiveTorqueParams::effective_projection_yaw_inertia_kg_m2() const {
+  return projection_yaw_inertia_kg_m2.hasNaN() ? box_around(nominal_yaw_inertia_kg_m2)
+                                               : projection_yaw_inertia_kg_m2;
+}
+
+Vec4 AdaptiveTorqueParams::effective_theta0() const {
+  if (!robust.theta0.head(num_params()).hasNaN() || std::isnan(nominal_mass_kg) ||
+      std::isnan(nominal_yaw_inertia_kg_m2))
+    return robust.theta0;
+  Vec4 t = Vec4::Zero();
+  t(0) = nominal_mass_kg;
+  t(1) = nominal_yaw_inertia_kg_m2;
+  return t;
+}
+
+namespace {
+
 void validate_bandwidth(const AdaptiveTorqueParams& p, const std::string& pf) {
   const real bw = p.bandwidth_rad_per_s;
   if (!(std::isfinite(bw) && bw >= 0.0))
@@ -83,8 +111,10 @@ void validate_bandwidth(const AdaptiveTorqueParams& p, const std::string& pf) {
                                "diag(nominal_mass_kg, nominal_yaw_inertia_kg_m2))"));
       if (!(std::isfinite(v) && v > 0.0))
         NHTRACK_THROW(InvalidInput(field, format_number(v), "must be finite and > 0"));
-    } else if (!std::isnan(v) && p.estimator.type != EstimatorType::kGradient) {
-      // the scale of composite's and least_squares' defaults (estimator.hpp)
+    } else if (!std::isnan(v) && (p.estimator.type != EstimatorType::kGradient || p.projection ||
+                                   p.robust.leakage != Leakage::kNone)) {
+      // the scale of composite's and least_squares' defaults (estimator.hpp), and of the
+      // projection boxes and the leakage's theta0 when they are not given
       if (!(std::isfinite(v) && v > 0.0))
         NHTRACK_THROW(InvalidInput(field, format_number(v), "must be finite and > 0"));
     } else if (!std::isnan(v)) {
@@ -92,8 +122,9 @@ void validate_bandwidth(const AdaptiveTorqueParams& p, const std::string& pf) {
           field, format_number(v),
           "is used only with " + pf +
               ".bandwidth_rad_per_s (K_p = bandwidth_rad_per_s * diag(nominal_mass_kg, "
-              "nominal_yaw_inertia_kg_m2)) or with estimator.type composite or least_squares; "
-              "set the bandwidth too or remove this key"));
+              "nominal_yaw_inertia_kg_m2)), with estimator.type composite or least_squares, or "
+              "with projection or a leakage (the scale of their defaults); set one of them or "
+              "remove this key"));
     }
   }
 }
@@ -107,14 +138,16 @@ void validate_projection(const AdaptiveTorqueParams& p, const std::string& pf) {
     const Vec2& range;
     int index;
   };
-  const Box boxes[2] = {{"mass_kg", "M_hat", p.projection_mass_kg, 0},
-                        {"yaw_inertia_kg_m2", "I_hat", p.projection_yaw_inertia_kg_m2, 1}};
+  const Vec2 mass = p.effective_projection_mass_kg(), inertia = p.effective_projection_yaw_inertia_kg_m2();
+  const Box boxes[2] = {{"mass_kg", "M_hat", mass, 0}, {"yaw_inertia_kg_m2", "I_hat", inertia, 1}};
   for (const Box& b : boxes) {
     const std::string field = pf + ".projection." + b.key;
     const std::string text = list_text(b.range, 2);
     if (b.range.hasNaN())
       NHTRACK_THROW(InvalidInput(field, "(missing)",
-                         "is required when " + pf + ".projection.enabled is true ([min, max])"));
+                         "is required when " + pf + ".projection.enabled is true ([min, max]), unless " + pf +
+                             (b.index == 0 ? ".nominal_mass_kg" : ".nominal_yaw_inertia_kg_m2") +
+                             " is given (the box is then [nominal / 3, 3 nominal])"));
     if (!(b.range.allFinite() && b.range(0) < b.range(1)))
       NHTRACK_THROW(InvalidInput(field, text, "must be [min, max] with finite min < max"));
     const real x0 = p.theta_hat0(b.index);
@@ -183,12 +216,15 @@ void validate_robust(const AdaptiveTorqueParams& p, const std::string& pf) {
                        format_number(sigma ? r.e_modification_per_m : r.sigma_per_s),
                        std::string("is not used with ") + rf + "leakage: " +
                            (sigma ? "sigma" : "e_modification")));
-  if (r.theta0.head(np).hasNaN())
+  const Vec4 theta0 = p.effective_theta0();
+  if (theta0.head(np).hasNaN())
     NHTRACK_THROW(InvalidInput(rf + "theta0", "(missing)",
                        "is required with a leakage: the nominal estimate it pulls toward (" +
-                           std::to_string(np) + " entries, not 0 unless 0 is nominal)"));
-  if (!r.theta0.head(np).allFinite())
-    NHTRACK_THROW(InvalidInput(rf + "theta0", list_text(r.theta0, np), "all entries must be finite"));
+                           std::to_string(np) + " entries, not 0 unless 0 is nominal), unless " + pf +
+                           ".nominal_mass_kg and nominal_yaw_inertia_kg_m2 are given (theta0 is then (M_nom, "
+                           "I_nom, 0, 0))"));
+  if (!theta0.head(np).allFinite())
+    NHTRACK_THROW(InvalidInput(rf + "theta0", list_text(theta0, np), "all entries must be finite"));
 }
 
 void validate_internal_model(const AdaptiveTorqueParams& p, const std::string& pf) {

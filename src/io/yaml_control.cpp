@@ -409,7 +409,7 @@ void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc,
     emit_num(em, "nominal_yaw_inertia_kg_m2", tc.nominal_yaw_inertia_kg_m2);
   } else {
     emit_matrix(em, "kp", tc.kp);
-    // the estimator's scale (composite, least_squares) without a bandwidth
+    // the scale of the estimator's, the boxes' and theta0's defaults without a bandwidth
     if (!std::isnan(tc.nominal_mass_kg)) emit_num(em, "nominal_mass_kg", tc.nominal_mass_kg);
     if (!std::isnan(tc.nominal_yaw_inertia_kg_m2))
       emit_num(em, "nominal_yaw_inertia_kg_m2", tc.nominal_yaw_inertia_kg_m2);
@@ -422,12 +422,14 @@ void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc,
   emit_matrix(em, "f", Eigen::MatrixXd(tc.f.leftCols(q)));
   emit_vector(em, "theta_hat0", tc.theta_hat0, np);
   emit_vector(em, "tau_m_hat0", tc.tau_m_hat0, q);
-  // every effective key, defaults included (issue 30); a box not given (NaN) is left out
+  // every effective key, defaults included (issue 30); the boxes as used (derived from the
+  // nominals when not given, with projection on); a box neither given nor derived is left out
   em << YAML::Key << "projection" << YAML::Value << YAML::BeginMap;
   em << YAML::Key << "enabled" << YAML::Value << tc.projection;
-  if (tc.projection_mass_kg.allFinite()) emit_vector(em, "mass_kg", tc.projection_mass_kg, 2);
-  if (tc.projection_yaw_inertia_kg_m2.allFinite())
-    emit_vector(em, "yaw_inertia_kg_m2", tc.projection_yaw_inertia_kg_m2, 2);
+  const Vec2 box_m = tc.projection ? tc.effective_projection_mass_kg() : tc.projection_mass_kg;
+  const Vec2 box_i = tc.projection ? tc.effective_projection_yaw_inertia_kg_m2() : tc.projection_yaw_inertia_kg_m2;
+  if (box_m.allFinite()) emit_vector(em, "mass_kg", box_m, 2);
+  if (box_i.allFinite()) emit_vector(em, "yaw_inertia_kg_m2", box_i, 2);
   em << YAML::EndMap;
   em << YAML::Key << "wheel_friction" << YAML::Value << YAML::BeginMap;
   em << YAML::Key << "enabled" << YAML::Value << tc.wheel_friction.enabled;
@@ -443,7 +445,7 @@ void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc,
     if (a.leakage == Leakage::kSigma) emit_num(em, "sigma_per_s", a.sigma_per_s);
     if (a.leakage == Leakage::kEModification)
       emit_num(em, "e_modification_per_m", a.e_modification_per_m);
-    if (a.leakage != Leakage::kNone) emit_vector(em, "theta0", a.theta0, np);
+    if (a.leakage != Leakage::kNone) emit_vector(em, "theta0", tc.effective_theta0(), np);
     emit_num(em, "dead_zone_m_per_s", a.dead_zone_m_per_s);
     emit_vector(em, "excitation_threshold", a.excitation_threshold, 2);
     emit_num(em, "regressor_velocity_time_constant_s", a.regressor_velocity_time_constant_s);

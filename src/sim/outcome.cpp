@@ -36,7 +36,7 @@ std::vector<RunWarning> scenario_warnings(const Scenario& sc) {
   const AdaptiveTorqueParams& tc = sc.torque_controller;
   if (!tc.projection || !tc.adaptive) return w;
   const char* names[2] = {"mass_kg", "yaw_inertia_kg_m2"};
-  const Vec2 boxes[2] = {tc.projection_mass_kg, tc.projection_yaw_inertia_kg_m2};
+  const Vec2 boxes[2] = {tc.effective_projection_mass_kg(), tc.effective_projection_yaw_inertia_kg_m2()};
   const char* units[2] = {"kg", "kg m^2"};
   for (int i = 0; i < 2; ++i) {
     const Vec2& b = boxes[i];
@@ -114,7 +114,7 @@ void judge_outcome(const Scenario& sc, Summary& s) {
     if (!(v < 0.0)) return false;
     const double scale = i == 0 ? sc.robot.mass_kg : sc.robot.yaw_inertia_kg_m2;
     if (!tc.projection) return !(v >= -1e-9 * scale);
-    const Vec2& box = i == 0 ? tc.projection_mass_kg : tc.projection_yaw_inertia_kg_m2;
+    const Vec2 box = i == 0 ? tc.effective_projection_mass_kg() : tc.effective_projection_yaw_inertia_kg_m2();
     return !(v >= box(0) - 1e-6 * (box(1) - box(0)));
   };
   const bool neg_m = negative(0), neg_i = negative(1);

@@ -202,6 +202,14 @@ struct AdaptiveTorqueParams {
                           const char* prefix = "torque_controller");
   // K_p actually used: omega diag(M_nominal, I_nominal) with a bandwidth, else kp.
   Mat2 effective_kp() const;
+  // The projection boxes and the leakage's theta0 actually used: as given, else derived from
+  // the nominals (what the controller may know, never the plant's robot.*):
+  //   box of M_hat  [M_nom / 3, 3 M_nom] [kg],   box of I_hat  [I_nom / 3, 3 I_nom] [kg m^2],
+  //   theta0 = (M_nom, I_nom, 0, 0) (no friction as the nominal),
+  // NaN where neither is given.
+  Vec2 effective_projection_mass_kg() const;
+  Vec2 effective_projection_yaw_inertia_kg_m2() const;
+  Vec4 effective_theta0() const;
   // Throws InvalidInput unless all entries are finite, K_p, Gamma (p x p block) and P are
   // symmetric positive definite, P E + E^T P is negative semidefinite, the bandwidth and
   // nominals are given together (both nominals > 0 when the bandwidth is > 0, none without
@@ -261,6 +269,7 @@ class AdaptiveTorqueController {
   bool robust_ = false;  // a dead zone, a gate or a leakage is on
   Vec4 lo_ = Vec4::Constant(-std::numeric_limits<real>::infinity());  // box (projection)
   Vec4 hi_ = Vec4::Constant(std::numeric_limits<real>::infinity());
+  Vec4 theta0_ = Vec4::Zero();  // the leakage's theta0 in use (effective_theta0)
   Mat4 gamma_inv_;  // inverse of the p x p block, zero elsewhere
   Eigen::Matrix<real, 4, 2> p_inv_ft_;  // P^{-1} F^T (q x q block; zero rows beyond q)
 };
