@@ -489,9 +489,9 @@ TEST(ParkingYaml, BandwidthIsExclusiveWithKpAndNeedsBothNominals) {
   EXPECT_EQ(error_of(kBase + "torque_controller: {nominal_mass_kg: 10}\n"),
             "s.yaml:5:38: torque_controller.nominal_mass_kg: 10: is used only with "
             "torque_controller.bandwidth_rad_per_s (K_p = bandwidth_rad_per_s * "
-            "diag(nominal_mass_kg, nominal_yaw_inertia_kg_m2)) or with estimator.type composite or "
-            "least_squares; set the bandwidth too or remove "
-            "this key");
+            "diag(nominal_mass_kg, nominal_yaw_inertia_kg_m2)), with estimator.type composite or "
+            "least_squares, or with projection or a leakage (the scale of their defaults); set one of "
+            "them or remove this key");
   EXPECT_EQ(error_of(kBase + "torque_controller: {bandwidth_rad_per_s: -3}\n"),
             "s.yaml:5:42: torque_controller.bandwidth_rad_per_s: -3: must be finite and > 0");
   // K_p = omega diag(M_nominal, I_nominal)
@@ -514,7 +514,8 @@ TEST(ParkingYaml, ProjectionKeysAndTheirErrors) {
   const std::string on = "torque_controller: {projection: {enabled: true, ";
   EXPECT_EQ(error_of(kBase + on + "mass_kg: [0, 30]}}\n"),
             "s.yaml: torque_controller.projection.yaw_inertia_kg_m2: (missing): is required "
-            "when torque_controller.projection.enabled is true ([min, max])");
+            "when torque_controller.projection.enabled is true ([min, max]), unless "
+            "torque_controller.nominal_yaw_inertia_kg_m2 is given (the box is then [nominal / 3, 3 nominal])");
   EXPECT_EQ(error_of(kBase + on + "mass_kg: [30, 0], yaw_inertia_kg_m2: [0, 9]}}\n"),
             "s.yaml:5:58: torque_controller.projection.mass_kg: [30, 0]: must be [min, max] with "
             "finite min < max");

@@ -189,7 +189,9 @@ TEST(RobustAdaptation, BadInputIsNamed) {
   p.robust.sigma_per_s = 0.01;
   EXPECT_EQ(error_of(p),
             "torque_controller.robust.theta0: (missing): is required with a leakage: the nominal "
-            "estimate it pulls toward (2 entries, not 0 unless 0 is nominal)");
+            "estimate it pulls toward (2 entries, not 0 unless 0 is nominal), unless "
+            "torque_controller.nominal_mass_kg and nominal_yaw_inertia_kg_m2 are given (theta0 is then "
+            "(M_nom, I_nom, 0, 0))");
   p.robust.sigma_per_s = -1;
   EXPECT_EQ(error_of(p), "torque_controller.robust.sigma_per_s: -1: must be finite and >= 0");
   AdaptiveTorqueParams q;
