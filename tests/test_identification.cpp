@@ -193,8 +193,16 @@ bool has_warning(const Summary& s, const std::string& code, std::string* message
 // names M and I, their estimates stay within 1 % after the first minute, and the RMS position
 // error after it is <= 5 mm. Side by side, hold_unexcited false lets them move by more.
 TEST(Identification, CircleExcitesNeitherMassNorInertiaAndTheEstimatesHold) {
-  for (const char* type : {"least_squares", "composite"}) {
-    const SimResult held = simulate(learn(type, "circle", 1800.0, true));
+#ifdef NHTRACK_SANITIZED_BUILD
+  // the same code paths, shorter (Coulomb time stepping under ASan): 5 min, least squares
+  const double duration_s = 300.0;
+  const std::vector<const char*> types = {"least_squares"};
+#else
+  const double duration_s = 1800.0;
+  const std::vector<const char*> types = {"least_squares", "composite"};
+#endif
+  for (const char* type : types) {
+    const SimResult held = simulate(learn(type, "circle", duration_s, true));
     const Summary& s = held.summary;
     ASSERT_EQ(s.status, Status::kOk) << s.message;
     std::string msg;
@@ -219,14 +227,14 @@ TEST(Identification, CircleExcitesNeitherMassNorInertiaAndTheEstimatesHold) {
     EXPECT_LT(move_m, 0.01) << type;
     EXPECT_LT(move_i, 0.01) << type;
     EXPECT_LE(rms, 0.005) << type;
-    const SimResult free = simulate(learn(type, "circle", 1800.0, false));
+    const SimResult free = simulate(learn(type, "circle", duration_s, false));
     const TraceRow& fa = free.trace[6];
     const TraceRow& fb = free.trace.back();
     const double free_m = std::abs(fb.theta_hat(0) / fa.theta_hat(0) - 1.0);
     const double free_i = std::abs(fb.theta_hat(1) / fa.theta_hat(1) - 1.0);
-    std::printf("%s on the circle, 60 s to 1800 s: M_hat moves %.3g %%, I_hat %.3g %% (held); %.3g %%, %.3g %% "
+    std::printf("%s on the circle, 60 s to %g s: M_hat moves %.3g %%, I_hat %.3g %% (held); %.3g %%, %.3g %% "
                 "(hold_unexcited false); RMS position error %.3g mm\n",
-                type, 100 * move_m, 100 * move_i, 100 * free_m, 100 * free_i, 1e3 * rms);
+                type, duration_s, 100 * move_m, 100 * move_i, 100 * free_m, 100 * free_i, 1e3 * rms);
     EXPECT_GT(std::max(free_m, free_i), 10.0 * std::max(move_m, move_i)) << type;
   }
 }
