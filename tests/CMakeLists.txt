@@ -73,6 +73,9 @@ target_link_libraries(nhtrack_c_api_test PRIVATE nhtrack::nhtrack m)
 add_test(NAME c_api_drives_a_robot_and_reports_bad_input
   COMMAND nhtrack_c_api_test ${PROJECT_SOURCE_DIR}/scenarios/circle.yaml)
 
+# (Release only, like the mcu tests: the sanitized build checks the same controller sources
+# with exceptions, in nhtrack_tests; this build's own check is its messages without them)
+if(NOT NHTRACK_SANITIZE)
 # the controller built without exceptions and RTTI, as for a microcontroller (issue 30)
 add_library(nhtrack_controller_noexcept STATIC EXCLUDE_FROM_ALL
   ${PROJECT_SOURCE_DIR}/src/core/error.cpp ${PROJECT_SOURCE_DIR}/src/model/robot.cpp
@@ -87,6 +90,7 @@ target_compile_options(nhtrack_controller_noexcept PUBLIC -fno-exceptions -fno-r
 add_executable(nhtrack_controller_noexcept_test controller_noexcept_test.cpp)
 target_link_libraries(nhtrack_controller_noexcept_test PRIVATE nhtrack_controller_noexcept)
 add_test(NAME controller_without_exceptions_gives_the_same_messages COMMAND nhtrack_controller_noexcept_test)
+endif()
 
 # counts operator new; must be its own executable
 add_executable(nhtrack_no_alloc_test test_no_alloc.cpp)

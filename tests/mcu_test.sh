@@ -62,11 +62,17 @@ case $mode in
     [ -f "$elf" ] || { echo "mcu_test: $elf missing (the mcu_firmware test builds it)" >&2; exit 1; }
     json=$out/pil-$board-$scalar.json
     if [ "$scalar" = float ]; then
-      # 60 s of the circle at 100 Hz, the twin being the host's float controller
-      "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 --set duration_s=60 \
+      # the circle at 100 Hz, the twin being the host's float controller: 60 s on the M4F board,
+      # which checks the settled error too; 30 s on the M7 (the same firmware source on another
+      # core: the torques against the twin and the double controller, which decide the settled
+      # error, are checked; the emulated line costs about 5 ms a period)
+      dur=60
+      settled=(final_position_error_m "<=" 0.01 max_position_error_last_10_s_m "<=" 0.01)
+      if [ "$board" = an500 ]; then dur=30; settled=(); fi
+      "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 --set duration_s=$dur \
         --device "$(qemu_cmd "$board" "$elf")" --twin "$bin/mcu/nhtrack_device_float" --json "$json" > /dev/null
       check "$json" device_exit_status == 0 twin_exit_status == 0 allocated_bytes_after_setup_max == 0 \
-        final_position_error_m "<=" 0.01 max_position_error_last_10_s_m "<=" 0.01 \
+        "${settled[@]}" \
         twin_max_torque_difference_n_m "<=" 1e-4 max_torque_difference_vs_double_n_m "<=" 1e-3 \
         max_position_difference_vs_double_closed_loop_m "<=" 1e-4 \
         instructions_per_update_mean ">=" 500 instructions_per_update_mean "<=" 20000

@@ -284,6 +284,9 @@ TEST(ComOffset, ShowRoundTripsBothKeys) {
 // tests/data/learn_18kg.yaml with its centre of mass 0.2 m ahead, least squares for 10 min on
 // the figure eight, learns M and I with the term; told d = 0 it learns them worse.
 TEST(ComOffset, LeastSquaresLearnsWithTheTermInItsPredictionModel) {
+#ifdef NHTRACK_SANITIZED_BUILD
+  GTEST_SKIP() << "two 10-min runs with Coulomb time stepping: Release only";
+#endif
   auto run = [](const char* d_ctl) {
     const std::vector<Override> o = {{"torque_controller.estimator.type", "least_squares"},
                                      {"robot.com_offset_m", "0.2"},

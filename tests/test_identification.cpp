@@ -242,6 +242,9 @@ TEST(Identification, CircleExcitesNeitherMassNorInertiaAndTheEstimatesHold) {
 // The figure eight excites every parameter: no not_excited warning, and with least squares the
 // true M and I lie within 3 sd of the estimates after 10 min.
 TEST(Identification, FigureEightExcitesEverythingAndTheTruthIsWithinThreeSd) {
+#ifdef NHTRACK_SANITIZED_BUILD
+  GTEST_SKIP() << "10 min with Coulomb time stepping: Release only (the circle test runs these paths)";
+#endif
   const Summary s = simulate(learn("least_squares", "eight", 600.0, true), {false}).summary;
   ASSERT_EQ(s.status, Status::kOk) << s.message;
   EXPECT_FALSE(has_warning(s, "not_excited"));
