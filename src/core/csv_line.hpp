@@ -4,6 +4,7 @@
 // log's (src/sim/identify_io.cpp).
 #pragma once
 
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,19 @@ inline std::vector<CsvField> split_csv_line(const std::string& line) {
     start = comma + 1;
   }
   return out;
+}
+
+// The next non-blank line of a file's body (a trailing CR removed, lineno advanced past it);
+// false at the end. blank_line is the number of the first blank line met so far (0: none), so
+// that the caller can refuse a blank line followed by a row; blank lines at the end are fine.
+inline bool next_csv_row(std::istream& in, std::string& line, int& lineno, int& blank_line) {
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") != std::string::npos) return true;
+    if (!blank_line) blank_line = lineno;
+  }
+  return false;
 }
 
 }  // namespace nhtrack::detail

@@ -117,13 +117,7 @@ SampleTable read_samples_csv(const std::string& path, SampleColumns columns) {
   // rows
   int lineno = 1;
   int blank_from = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) {
-      if (!blank_from) blank_from = lineno;
-      continue;
-    }
+  while (detail::next_csv_row(in, line, lineno, blank_from)) {
     if (blank_from) fail_at(path, blank_from, 1, "row", "(empty line)", "rows must not be empty");
     // the fit's memory and time grow with the rows (about 1 kB and 2 us a row): bounded
     if (tab.t_s.size() >= kMaxSampleRows)

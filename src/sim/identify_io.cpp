@@ -72,13 +72,7 @@ IdentifyLog read_identify_log(const std::string& path, const IdentifyOptions& op
   std::array<std::vector<double>, 7> col;
   int lineno = 1;
   int blank_from = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) {
-      if (!blank_from) blank_from = lineno;
-      continue;
-    }
+  while (detail::next_csv_row(in, line, lineno, blank_from)) {
     if (blank_from) log_fail_at(path, blank_from, 1, "row", "(empty line)", "rows must not be empty");
     if (col[0].size() >= kMaxRows)
       log_fail_at(path, lineno, 1, "rows", "more than " + std::to_string(kMaxRows),
