@@ -78,6 +78,8 @@ TEST(CustomReferenceIo, SamplesErrorsUseTheCsvsOwnLineAndColumn) {
             "bad_t.csv:5:1: t_s: 0.05: must be greater than the previous row's 0.1 (t strictly "
             "increasing)");
   EXPECT_EQ(samples_error("bad_nan.csv"), "bad_nan.csv:6:5: x_m: nan: must be finite");
+  // a blank line between rows is refused at its own line; blank lines at the end are not
+  EXPECT_EQ(samples_error("bad_blank_row.csv"), "bad_blank_row.csv:4:1: row: (empty line): rows must not be empty");
   EXPECT_EQ(samples_error("bad_missing.csv"),
             "bad_missing.csv:1:1: header: t_s,x_m: has no column y_m (required: t_s, x_m, y_m; "
             "optional: theta_rad, v_m_per_s, w_rad_per_s)");
