@@ -63,6 +63,13 @@ target_compile_definitions(nhtrack_com_tests PRIVATE ${NHTRACK_TEST_DEFS})
 target_compile_options(nhtrack_com_tests PRIVATE ${NHTRACK_WARNINGS})
 gtest_discover_tests(nhtrack_com_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# the ideal plant's Coulomb wheel friction (src/sim/coulomb_plant.hpp) against closed forms
+add_executable(nhtrack_coulomb_tests test_coulomb_plant.cpp)
+target_link_libraries(nhtrack_coulomb_tests PRIVATE nhtrack::nhtrack GTest::gtest_main)
+target_compile_definitions(nhtrack_coulomb_tests PRIVATE ${NHTRACK_TEST_DEFS})
+target_compile_options(nhtrack_coulomb_tests PRIVATE ${NHTRACK_WARNINGS})
+gtest_discover_tests(nhtrack_coulomb_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
 # the C API (include/nhtrack/controller.h) from a C program
 enable_language(C)
 add_executable(nhtrack_c_api_test c_api_test.c)

@@ -90,8 +90,14 @@ void read_sensing(Reader& r, const YAML::Node& n, const std::string& f, SensingS
 void read_actuator(Reader& r, const YAML::Node& n, const std::string& f, ActuatorSpec& a) {
   r.map(n, f,
         {"time_constant_s", "coulomb_friction_n_m", "viscous_friction_n_m_s",
-         "torque_resolution_n_m", "friction_step_s"},
+         "torque_resolution_n_m", "friction_step_s", "friction_solver"},
         [&](const std::string& k, const YAML::Node& v, const std::string& path) {
+          if (k == "friction_solver") {
+            a.friction_solver = r.choice(v, path, {"events", "time_stepping"}) == "events"
+                                    ? ActuatorSpec::FrictionSolver::kEvents
+                                    : ActuatorSpec::FrictionSolver::kTimeStepping;
+            return;
+          }
           const double x = r.number(v, path);
           if (k == "time_constant_s") a.time_constant_s = x;
           else if (k == "coulomb_friction_n_m") a.coulomb_friction_n_m = x;
@@ -146,12 +152,15 @@ void emit_sensing(YAML::Emitter& em, const SensingSpec& s) {
 }
 
 void emit_actuator(YAML::Emitter& em, const ActuatorSpec& a) {
-  if (a.is_ideal() && a.friction_step_s == ActuatorSpec{}.friction_step_s) return;
+  if (a.is_ideal() && a.friction_step_s == ActuatorSpec{}.friction_step_s &&
+      a.friction_solver == ActuatorSpec{}.friction_solver)
+    return;
   em << YAML::Key << "actuator" << YAML::Value << YAML::BeginMap;
   emit_num(em, "time_constant_s", a.time_constant_s);
   emit_num(em, "coulomb_friction_n_m", a.coulomb_friction_n_m);
   emit_num(em, "viscous_friction_n_m_s", a.viscous_friction_n_m_s);
   emit_num(em, "torque_resolution_n_m", a.torque_resolution_n_m);
+  em << YAML::Key << "friction_solver" << YAML::Value << to_string(a.friction_solver);
   emit_num(em, "friction_step_s", a.friction_step_s);
   em << YAML::EndMap;
 }

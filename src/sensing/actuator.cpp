@@ -24,6 +24,10 @@ void ActuatorSpec::validate() const {
                        "must be > 0 and at most 0.01 s");
 }
 
+const char* to_string(ActuatorSpec::FrictionSolver s) {
+  return s == ActuatorSpec::FrictionSolver::kEvents ? "events" : "time_stepping";
+}
+
 LagStep lag_step(double applied, double command, double time_constant_s, double h) {
   if (!(time_constant_s > 0.0)) return {command, command};
   const double x = h / time_constant_s;

@@ -173,7 +173,14 @@ SimResult run(const Scenario& sc, const SimOptions& opt, Plant& plant, double pl
   const IntegratorKind method = resolved_integrator(sc.integrator, false).kind;
   s.integrator.name = std::string(sc.plant.kind == PlantKind::kMujoco ? "mujoco" : to_string(method));
   if constexpr (std::is_same_v<Plant, IdealPlant>) {
-    if (plant.mode() == IdealPlant::Mode::kCoulomb) s.integrator.name = "coulomb_time_stepping";
+    if (plant.mode() == IdealPlant::Mode::kCoulomb) {
+      if (sc.actuator.friction_solver == ActuatorSpec::FrictionSolver::kTimeStepping)
+        s.integrator.name = "coulomb_time_stepping";
+      else if (plant.coulomb().fallback_segments() > 0)  // (the guard of coulomb_plant.hpp)
+        s.integrator.name = "coulomb_events_" + s.integrator.name + "+coulomb_time_stepping";
+      else
+        s.integrator.name = "coulomb_events_" + s.integrator.name;
+    }
     // control.plant_integrator auto: the held periods by Gauss-Legendre, any others by `method`
     if (plant.held_periods() > 0)
       s.integrator.name = plant.integrator_periods() > 0

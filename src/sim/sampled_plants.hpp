@@ -9,8 +9,9 @@
 //             tau_aR, tau_aL), s = arc length (wheel angles phi_R,L = (s +- R (theta -
 //             theta0)) / r), tau_a the lagged torques, with the wheel torques
 //             tau_i - b omega_i mapped through (22);
-//   coulomb   Coulomb friction: the time-stepping scheme of actuator.hpp with step
-//             actuator.friction_step_s (or less, so that it divides the segment).
+//   coulomb   Coulomb friction (coulomb_plant.hpp): the plant integrator between located
+//             stick-slip events (actuator.friction_solver events), or the time-stepping
+//             scheme of actuator.hpp with step actuator.friction_step_s (time_stepping).
 // The integrator's message names the time of a failure.
 // Below the plants: the command path ahead of them (quantisation, latency), also shared.
 #pragma once
@@ -29,6 +30,7 @@
 #include "nhtrack/sensing/sensing.hpp"
 #include "nhtrack/sim/integrator.hpp"
 #include "nhtrack/sim/simulator.hpp"
+#include "coulomb_plant.hpp"
 
 #ifdef NHTRACK_HAVE_MUJOCO
 #include "nhtrack/sim/mujoco_plant.hpp"
@@ -199,7 +201,9 @@ class IdealPlant {
                  std::string& err) {
     if (mode_ == Mode::kExact) return advance_exact(t0, t1, tau_bar, err);
     if (mode_ == Mode::kSmooth) return advance_smooth(t0, t1, wheels, err);
-    advance_coulomb(t0, t1, wheels);
+    if (act_.friction_solver == ActuatorSpec::FrictionSolver::kEvents)
+      return coulomb_.advance_events(xs_, t0, t1, wheels, dist_, integ_, budget_, err);
+    coulomb_.advance_time_stepping(xs_, t0, t1, wheels, dist_);
     return Status::kOk;
   }
   PlantInfo info() const {
@@ -210,11 +214,12 @@ class IdealPlant {
     p.total_mass_kg = sc_.robot.mass_kg;
     return p;
   }
-  long rhs_evals() const { return rhs_evals_; }
+  long rhs_evals() const { return rhs_evals_ + coulomb_.rhs_evals(); }
+  const CoulombPlant& coulomb() const { return coulomb_; }
   // periods of the exact mode advanced by HeldGaussLegendre and by the integrator
   long held_periods() const { return held_periods_; }
   long integrator_periods() const { return integrator_periods_; }
-  long steps() const { return steps_; }
+  long steps() const { return steps_ + coulomb_.steps(); }
   double max_tilt_rad() const { return 0.0; }  // the planar model cannot tip
 
  private:
@@ -313,53 +318,6 @@ class IdealPlant {
                                       [](double, double, const auto&, auto&&) { return true; });
     return finish(r, err);
   }
-  void advance_coulomb(double t0, double t1, const WheelTorques& cmd) {
-    const RobotParams& p = sc_.robot;
-    const double r = p.wheel_radius_m, R = p.half_track_m;
-    const double im = 1.0 / p.mass_kg, ii = R * R / p.yaw_inertia_kg_m2;
-    Mat2 a;
-    a << im + ii, im - ii, im - ii, im + ii;
-    a /= r * r;
-    const long n = std::max(1L, static_cast<long>(std::ceil((t1 - t0) / act_.friction_step_s - 1e-9)));
-    const double h = (t1 - t0) / static_cast<double>(n);
-    const Mat2 nmat = (Mat2::Identity() + h * act_.viscous_friction_n_m_s * a).inverse();
-    const Mat2 bmat = nmat * a;
-    for (long k = 0; k < n; ++k) {
-      const double t = t0 + static_cast<double>(k) * h;
-      const LagStep lr = lag_step(xs_[6], cmd.right_n_m, act_.time_constant_s, h);
-      const LagStep ll = lag_step(xs_[7], cmd.left_n_m, act_.time_constant_s, h);
-      xs_[6] = lr.end;
-      xs_[7] = ll.end;
-      const double v = xs_[3], w = xs_[4];
-      // the disturbance and the robot's own viscous terms as wheel-space accelerations
-      const Vec2 d = dist_.tau_bar_d(t);
-      double av = (d(0) - p.friction_v_n_s_per_m * v) / p.mass_kg;
-      double aw = (d(1) - p.friction_w_n_m_s * w) / p.yaw_inertia_kg_m2;
-      if (p.com_offset_m != 0.0) {  // -C(x2) x2, explicit at the step's start
-        av += p.com_offset_m * w * w;
-        aw -= p.mass_kg * p.com_offset_m * v * w / p.yaw_inertia_kg_m2;
-      }
-      const Vec2 ad((av + R * aw) / r, (av - R * aw) / r);
-      const Vec2 om((v + R * w) / r, (v - R * w) / r);
-      const Vec2 free = nmat * (om + h * (a * Vec2(lr.mean, ll.mean)) + h * ad);
-      const Vec2 imp = coulomb_impulse(bmat, free, act_.coulomb_friction_n_m * h);
-      Vec2 op = free + bmat * imp;
-      // a sticking wheel is at rest exactly (not to rounding)
-      const double lim = act_.coulomb_friction_n_m * h;
-      for (int i = 0; i < 2; ++i)
-        if (std::abs(imp(i)) < lim * (1.0 - 1e-12)) op(i) = 0.0;
-      const double v1 = 0.5 * r * (op(0) + op(1)), w1 = 0.5 * r * (op(0) - op(1)) / R;
-      const Vec2 dq = PoseFilter::arc(xs_[2], v1 * h, w1 * h);
-      xs_[0] += dq(0);
-      xs_[1] += dq(1);
-      xs_[2] += w1 * h;
-      xs_[3] = v1;
-      xs_[4] = w1;
-      xs_[5] += v1 * h;
-      ++steps_;
-    }
-  }
-
   const Scenario& sc_;
   const ActuatorSpec act_;
   // the plant's ODE between samples is analytic in t (the disturbance is; the reference is not in it)
@@ -377,6 +335,7 @@ class IdealPlant {
   const double alpha_ = sc_.robot.friction_v_n_s_per_m / sc_.robot.mass_kg;
   const double beta_ = sc_.robot.friction_w_n_m_s / sc_.robot.yaw_inertia_kg_m2;
   HeldGaussLegendre gl_;
+  CoulombPlant coulomb_{sc_.robot, act_, sc_.initial_state.v_m_per_s, sc_.initial_state.w_rad_per_s};
   long held_periods_ = 0, integrator_periods_ = 0;
   // the integrator's accepted steps against integrator.max_steps, projected to the run's end
   StepBudget budget_{integ_.max_steps, sc_.duration_s};

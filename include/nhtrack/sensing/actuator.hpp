@@ -32,7 +32,12 @@ struct ActuatorSpec {
   double coulomb_friction_n_m = 0.0;    // c per wheel [N m]
   double viscous_friction_n_m_s = 0.0;  // b per wheel [N m s]
   double torque_resolution_n_m = 0.0;   // command quantum [N m]
-  // time step of the ideal plant's Coulomb time-stepping [s] (used only with Coulomb friction)
+  // how the ideal plant solves Coulomb friction (src/sim/coulomb_plant.hpp): kEvents, the
+  // plant integrator between located stick-slip events (`events`, the default), or the
+  // first-order time-stepping below (`time_stepping`, the only solver before `events`)
+  enum class FrictionSolver { kEvents, kTimeStepping } friction_solver = FrictionSolver::kEvents;
+  // time step of the ideal plant's Coulomb time-stepping [s] (used only with Coulomb friction
+  // and friction_solver time_stepping)
   double friction_step_s = 1e-4;
 
   bool is_ideal() const {
@@ -43,6 +48,7 @@ struct ActuatorSpec {
   // lag at most 1 s and friction_step_s in (0, 0.01].
   void validate() const;
 };
+const char* to_string(ActuatorSpec::FrictionSolver s);  // events, time_stepping
 
 // quantise_torque, quantise_command: nhtrack/model/robot.hpp (the controller's command path)
 
