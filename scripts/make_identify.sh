@@ -81,18 +81,22 @@ print("| mean reported sd (Newey-West) | " + " | ".join("%.2g" % statistics.mean
 print("| mean sd for white residuals | " + " | ".join("%.2g" % statistics.mean(r[k]["sd_white"] for r in runs) for k in keys) + " |")
 PY
 echo
-echo "### The plant's Coulomb time step: the small robot, wheel speeds"
+echo "### The plant's Coulomb friction solver: the small robot, wheel speeds"
 echo
-echo "| actuator.friction_step_s | M [kg] | I [kg m²] |"
+echo "| actuator.friction_solver | M [kg] | I [kg m²] |"
 echo "|---|---|---|"
-for step in 1e-4 1e-5; do
+for solver in "time_stepping 1e-4" "time_stepping 1e-5" "events -"; do
+  read -r kind step <<< "$solver"
+  steparg=()
+  [ "$step" = - ] || steparg=(--set actuator.friction_step_s=$step)
   "$bin" run excite --out "$dir/step" --no-figure --no-replay --set robot.mass_kg=3 \
     --set robot.yaw_inertia_kg_m2=0.04 --set robot.wheel_radius_m=0.035 --set robot.half_track_m=0.08 \
     --set torque_controller.nominal_mass_kg=3.9 --set torque_controller.nominal_yaw_inertia_kg_m2=0.052 \
     --set "torque_controller.theta_hat0=[3.9, 0.052, 0, 0]" --set actuator_limits.wheel_torque_n_m=2 \
-    --set actuator.friction_step_s=$step > /dev/null
+    --set actuator.friction_solver=$kind "${steparg[@]}" > /dev/null
   "$bin" identify "$dir/step" --out "$dir/step/id" "${IDENTIFY_MOTOR[@]}" > /dev/null
-  /usr/bin/python3 - "$dir/step/id/identified.json" "$step" <<'PY'
+  label=$kind; [ "$step" = - ] || label="$kind, friction_step_s $step"
+  /usr/bin/python3 - "$dir/step/id/identified.json" "$label" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
 m, i = j["mass_kg"], j["yaw_inertia_kg_m2"]

@@ -39,14 +39,15 @@ done
 m=$(/usr/bin/python3 -c "import json; print(json.load(open('large/speeds/identified.json'))['mass_kg']['value'])")
 "$bin" show pasted.yaml | grep -q "nominal_mass_kg: $m" || fail "show pasted.yaml lacks nominal_mass_kg: $m"
 
-# (c) constant speed: the mass is not determined, and neither is the Coulomb level (at constant
-# wheel speeds c and d omega are both constant loads)
+# (c) constant speed: the mass is not determined (the Coulomb level is marginal there: the wheel
+# speeds span 7.9 to 10.5 rad/s only, and its sd, 14 % with the events solver, may be named too)
 "$bin" run field_circle --out circle --no-figure --no-replay --set control.rate_hz=100 \
   --set disturbance.enabled=false --set duration_s=120 > /dev/null || fail "field_circle run"
 err=$("$bin" identify circle --out circle_id "${IDENTIFY_MOTOR[@]}" 2>&1 > /dev/null)
 rc=$?
 [ "$rc" = 2 ] || fail "identify on a circle: exit $rc (want 2)"
 case "$err" in
+  "circle/trace.csv: mass_kg: "*": not determined: sd "*" is more than 10 % of the estimate (identify.max_relative_sd); the log's filtered acceleration |dv/dt| never exceeds "*" m/s^2; drive an exciting reference (the built-in scenario excite, docs/identify.md)") ;;
   "circle/trace.csv: mass_kg: "*": not determined: sd "*" is more than 10 % of the estimate (identify.max_relative_sd); the log's filtered acceleration |dv/dt| never exceeds "*" m/s^2; not determined either: coulomb_friction_n_m; drive an exciting reference (the built-in scenario excite, docs/identify.md)") ;;
   *) fail "identify on a circle: $err" ;;
 esac
