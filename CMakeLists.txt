@@ -61,6 +61,8 @@ set(NHTRACK_SOURCES_CONTROLLER
   src/control/adaptive_torque.cpp
   src/control/controller.cpp
   src/control/estimator.cpp
+  src/control/odometry.cpp
+  src/control/pose_filter.cpp
 )
 set(NHTRACK_SOURCES_CONTROLLER_SETUP
   src/control/wire.cpp
@@ -83,7 +85,6 @@ set(NHTRACK_SOURCES_SIM
   src/sim/controller_scenario.cpp
   src/disturbance/disturbance.cpp
   src/sensing/sensors.cpp
-  src/sensing/pose_filter.cpp
   src/sensing/actuator.cpp
   src/sim/closed_loop.cpp
   src/sim/simulator.cpp

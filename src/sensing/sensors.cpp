@@ -109,6 +109,8 @@ Sensors::Sensors(const SensingSpec& spec, const RobotParams& robot, double perio
   r_right_ = robot.wheel_radius_m * (1.0 + o.wheel_radius_error + o.right_wheel_radius_error);
   r_left_ = robot.wheel_radius_m * (1.0 + o.wheel_radius_error + o.left_wheel_radius_error);
   half_track_ = robot.half_track_m * (1.0 + o.half_track_error);
+  // (checked by SensingSpec::validate: radii and half track > 0, counts_per_rev >= 0)
+  odom_.set_params({r_right_, r_left_, half_track_, spec.encoders.counts_per_rev, 64});
   true_radius_ = robot.wheel_radius_m;
   true_half_track_ = robot.half_track_m;
   const double tc = spec.encoders.velocity_filter_time_constant_s;
@@ -184,7 +186,7 @@ void Sensors::add_noise(Measurement& m) {
 
 void Sensors::start(const Pose& q, const Velocity& x2, const WheelAngles& phi, Measurement& out) {
   step_ = 0;
-  odom_ = q;
+  odom_.reset(q);
   held_fix_ = q;
   filter_.reset(q, pending_.size());
   // the encoders ran before t = 0 at the initial wheel speeds (the plant's true geometry)
@@ -203,8 +205,7 @@ void Sensors::start(const Pose& q, const Velocity& x2, const WheelAngles& phi, M
 }
 
 Velocity Sensors::encoder_velocity() const {
-  return {0.5 * (r_right_ * speed_right_ + r_left_ * speed_left_),
-          (r_right_ * speed_right_ - r_left_ * speed_left_) / (2.0 * half_track_)};
+  return Odometry::body_velocity(r_right_, r_left_, half_track_, speed_right_, speed_left_);
 }
 
 void Sensors::sample(double t, const Pose& q, const Velocity& x2, const WheelAngles& phi,
@@ -213,18 +214,14 @@ void Sensors::sample(double t, const Pose& q, const Velocity& x2, const WheelAng
   double dr = 0.0, dl = 0.0;
   if (spec_.uses_encoders()) {
     read_encoders(phi, dr, dl);
-    const double ds = 0.5 * (r_right_ * dr + r_left_ * dl);
-    const double dth = (r_right_ * dr - r_left_ * dl) / (2.0 * half_track_);
-    const Vec2 d = PoseFilter::arc(odom_.theta, ds, dth);
-    odom_.x += d(0);
-    odom_.y += d(1);
-    odom_.theta += dth;
+    OdometryStep step;
+    odom_.update_angles(dr, dl, h_, step);
     if (spec_.pose == PoseSource::kFused) filter_.predict(dr, dl);
   }
   localise(t, q);
   switch (spec_.pose) {
     case PoseSource::kTruth: out.pose = q; break;
-    case PoseSource::kOdometry: out.pose = odom_; break;
+    case PoseSource::kOdometry: out.pose = odom_.pose(); break;
     case PoseSource::kLocalization: out.pose = held_fix_; break;
     case PoseSource::kFused: out.pose = filter_.pose(); break;
   }

@@ -14,7 +14,8 @@
 // (exact for an input held over the period). Before t = 0 the encoders are taken to have run at
 // the initial wheel speeds: phi[-1] = phi[0] - h omega(0), y[-1] = omega(0).
 //
-// Odometry integrates the increments dphi_R, dphi_L of one period as an arc:
+// Odometry integrates the increments dphi_R, dphi_L of one period as an arc (the robot's own
+// Odometry, control/odometry.hpp, fed with the quantised angles' differences):
 //   ds = (r_R dphi_R + r_L dphi_L)/2, dth = (r_R dphi_R - r_L dphi_L)/(2 R'),
 //   x += ds sinc-form: ds (sin(th + dth) - sin th)/dth, y += ds (cos th - cos(th + dth))/dth,
 //   th += dth  (the limit ds cos th, ds sin th as dth -> 0),
@@ -27,7 +28,8 @@
 //   pose: localization  the latest fix that has arrived is held (the initial pose before any);
 //   pose: fused         an extended Kalman filter predicts with each odometry increment and
 //                       corrects with each fix at the time it was taken, then re-predicts the
-//                       increments since then (docs/sensing.md derives it; pose_filter.hpp).
+//                       increments since then (docs/sensing.md derives it; the robot's
+//                       filter, control/pose_filter.hpp, with a ring sized by the latency).
 //
 // Noise (sensing.noise) is added last, to whatever the controller reads: N(0, sd^2) on x, y
 // (position_sd_m) and theta (heading_sd_rad); on v: |v| velocity_relative_sd n1 +
@@ -46,7 +48,8 @@
 
 #include "nhtrack/core/types.hpp"
 #include "nhtrack/model/robot.hpp"
-#include "nhtrack/sensing/pose_filter.hpp"
+#include "nhtrack/control/odometry.hpp"
+#include "nhtrack/control/pose_filter.hpp"
 
 namespace nhtrack {
 
@@ -57,6 +60,11 @@ const char* to_string(PoseSource p);  // truth, odometry, localization, fused
 // truth: the plant's (v, w); encoders: from the encoder wheel speeds through (22).
 enum class VelocitySource { kTruth, kEncoders };
 const char* to_string(VelocitySource v);  // truth, encoders
+
+struct FusedSpec {
+  // process noise of the filter: the relative standard deviation of one wheel increment
+  double wheel_increment_relative_sd = 0.01;
+};
 
 struct EncoderSpec {
   long counts_per_rev = 0;                      // 0 = exact angles
@@ -138,6 +146,26 @@ struct WheelAngles {
   double left_rad = 0.0;
 };
 
+// The fused filter with its ring sized at reset (on the heap, at set-up): a scenario's latency
+// may need more past estimates than PoseFilter's compile-time maximum. The same math
+// (PoseFilterCore) as the robot's filter.
+class DynamicPoseFilter : public PoseFilterCore {
+ public:
+  bool reset(const Pose& q0, std::size_t history) {
+    if (ring_.size() < history) ring_.resize(history);
+    return reset_ring(ring_.data(), ring_.size(), q0, history);
+  }
+  void predict(real dphi_right_rad, real dphi_left_rad) {
+    predict_ring(ring_.data(), dphi_right_rad, dphi_left_rad);
+  }
+  bool correct(std::size_t steps_ago, const Pose& z, const Mat3& rm) {
+    return correct_ring(ring_.data(), steps_ago, z, rm);
+  }
+
+ private:
+  std::vector<PoseFilterEntry> ring_;
+};
+
 class Sensors {
  public:
   // h = control period [s]; robot = the true geometry (the odometry errors are relative to it)
@@ -153,9 +181,9 @@ class Sensors {
   // quantised angle as the encoder reads it
   static double quantise(double phi, long counts_per_rev);
   // the estimate of the fused filter (its covariance), for tests
-  const PoseFilter& filter() const { return filter_; }
+  const DynamicPoseFilter& filter() const { return filter_; }
   // odometry's pose (integrated from the encoders), for tests
-  const Pose& odometry_pose() const { return odom_; }
+  const Pose& odometry_pose() const { return odom_.pose(); }
 
  private:
   void read_encoders(const WheelAngles& phi, double& d_right, double& d_left);
@@ -170,7 +198,7 @@ class Sensors {
   double lp_alpha_ = 1.0;                 // 1 - exp(-h/T), 1 without a filter
   WheelAngles last_q_;                    // last quantised angles
   double speed_right_ = 0.0, speed_left_ = 0.0;  // filtered wheel speeds [rad/s]
-  Pose odom_;
+  Odometry odom_;  // on the assumed geometry, fed with angles (update_angles)
   Pose held_fix_;
   long next_fix_ = 0;   // index j of the next fix to take
   long step_ = 0;       // sample index k
@@ -182,7 +210,7 @@ class Sensors {
   };
   std::vector<PendingFix> pending_;
   std::size_t pending_head_ = 0, pending_size_ = 0;
-  PoseFilter filter_;
+  DynamicPoseFilter filter_;
   NormalStream fix_noise_, read_noise_;
 };
 
