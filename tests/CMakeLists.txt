@@ -83,7 +83,9 @@ add_library(nhtrack_controller_noexcept STATIC EXCLUDE_FROM_ALL
   ${PROJECT_SOURCE_DIR}/src/control/adaptive_torque.cpp
   ${PROJECT_SOURCE_DIR}/src/control/adaptive_torque_params.cpp
   ${PROJECT_SOURCE_DIR}/src/control/controller.cpp
-  ${PROJECT_SOURCE_DIR}/src/control/estimator.cpp)
+  ${PROJECT_SOURCE_DIR}/src/control/estimator.cpp
+  ${PROJECT_SOURCE_DIR}/src/control/odometry.cpp
+  ${PROJECT_SOURCE_DIR}/src/control/pose_filter.cpp)
 target_include_directories(nhtrack_controller_noexcept PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(nhtrack_controller_noexcept PUBLIC Eigen3::Eigen)
 target_compile_options(nhtrack_controller_noexcept PUBLIC -fno-exceptions -fno-rtti PRIVATE ${NHTRACK_WARNINGS})
@@ -91,6 +93,13 @@ add_executable(nhtrack_controller_noexcept_test controller_noexcept_test.cpp)
 target_link_libraries(nhtrack_controller_noexcept_test PRIVATE nhtrack_controller_noexcept)
 add_test(NAME controller_without_exceptions_gives_the_same_messages COMMAND nhtrack_controller_noexcept_test)
 endif()
+
+# the robot's odometry and fused filter (control/odometry.hpp, pose_filter.hpp) against closed
+# forms, and their parameter checks: the controller library alone (it builds in seconds)
+add_executable(nhtrack_odometry_tests test_odometry.cpp)
+target_link_libraries(nhtrack_odometry_tests PRIVATE nhtrack::controller GTest::gtest_main)
+target_compile_options(nhtrack_odometry_tests PRIVATE ${NHTRACK_WARNINGS})
+gtest_discover_tests(nhtrack_odometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 
 # counts operator new; must be its own executable
 add_executable(nhtrack_no_alloc_test test_no_alloc.cpp)

@@ -2,10 +2,15 @@
 // microcontroller; issue 30): a valid controller tracks; each parameter check gives the same
 // message the library with exceptions throws (tests/test_controller.cpp checks those), in an
 // ErrorCapture, and a rejected controller commands zero torque; a rejected state is not set.
+// The same for the robot's odometry and fused filter (test_odometry.cpp checks the messages
+// with exceptions): a rejected odometry is !valid() and refuses every update, a rejected
+// reset or geometry leaves the filter as it was.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 
+#include "nhtrack/control/odometry.hpp"
+#include "nhtrack/control/pose_filter.hpp"
 #include "nhtrack/controller.hpp"
 
 static_assert(!NHTRACK_HAS_EXCEPTIONS, "this test is built with -fno-exceptions");
@@ -101,6 +106,44 @@ int main() {
     ErrorCapture check;
     Controller ctl(params(good, 100.0, {4.0, 4.0, 0.8, 0.5, 0.0}), s0);
     expect_message(check, "velocity_controller.epsilon: 0.8: epsilon * (1 + gamma) = 1.2000000000000002 must be < 8/9 so that alpha stays > 0");
+  }
+  {
+    ErrorCapture check;
+    OdometryParams op;
+    op.counter_bits = 70;
+    Odometry odo(op);
+    expect_message(check, "odometry.counter_bits: 70: must be between 2 and 64 (the hardware counter's width)");
+    expect(!odo.valid(), "an odometry with a bad counter width is not valid");
+    OdometryStep st;
+    expect(odo.update(10, 10, 0.01, st) == Status::kInvalidMeasurement, "an invalid odometry refuses counts");
+  }
+  {
+    ErrorCapture check;
+    Odometry odo;  // the defaults: 4096 counts per revolution, 32 bits
+    expect(!check.failed() && odo.valid(), "the default odometry is valid");
+    OdometryParams op;
+    op.half_track_m = -0.25;
+    expect(!odo.set_params(op), "set_params refuses a negative half track");
+    expect_message(check, "odometry.half_track_m: -0.25: must be finite and > 0");
+    OdometryStep st;
+    odo.reset({}, 2147483000, 2147483000);
+    expect(odo.update(-2147483000 + 0, -2147483000 + 0, 0.01, st) == Status::kOk &&
+               st.dcounts_right == 1296 && st.velocity.v > 0.0,
+           "the odometry keeps its parameters and counts through the 32-bit wrap");
+  }
+  {
+    ErrorCapture check;
+    PoseFilter f;
+    expect(f.reset({}, 10), "a history of 10 is accepted");
+    expect(!f.reset({}, 65), "reset refuses a history beyond the ring");
+    expect_message(check, "pose_filter.history: 65: must be between 1 and 64 (the filter's ring; the fix latency in periods, plus 2)");
+    expect(f.history() == 10, "the filter is left as it was");
+  }
+  {
+    ErrorCapture check;
+    PoseFilter f;
+    expect(!f.set_geometry(0.1, 0.1, 0.25, -1.0, 0.01), "set_geometry refuses a negative deviation");
+    expect_message(check, "pose_filter.quantisation_sd_rad: -1: must be finite and >= 0");
   }
   if (fails) return 1;
   std::printf("no-exception controller: all checks passed\n");

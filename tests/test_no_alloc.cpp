@@ -1,5 +1,6 @@
-// One controller update, one ODE right-hand side, one Sensors::sample, one fused-filter update
-// and one SampledPlant period allocate nothing: every operator new is counted while they run.
+// One controller update, one ODE right-hand side, one Sensors::sample, one fused-filter update,
+// one robot-side odometry update from counts and one SampledPlant period allocate nothing:
+// every operator new is counted while they run.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,6 +10,8 @@
 #include <cstdlib>
 #include <new>
 
+#include "nhtrack/control/odometry.hpp"
+#include "nhtrack/control/pose_filter.hpp"
 #include "nhtrack/controller.hpp"
 #include "nhtrack/sensing/sensing.hpp"
 #include "nhtrack/sim/closed_loop.hpp"
@@ -257,6 +260,42 @@ TEST(NoAlloc, SensorsSampleAndFusedFilterUpdateAllocateNothing) {
   const bool ok = f.correct(5, {0.05, 0.0, 0.0}, rm);
   EXPECT_EQ(g_news - before, 0);
   EXPECT_TRUE(ok);
+}
+
+// The robot's per-period estimators (control/odometry.hpp, pose_filter.hpp): Odometry::update
+// from counts (through a 32-bit wrap), then PoseFilter::predict with its increments and a
+// correction with a fix taken 5 periods ago, at every period of 1 s at 1 kHz; reset too.
+TEST(NoAlloc, RobotOdometryAndFusedFilterAllocateNothing) {
+  OdometryParams op;
+  op.wheel_radius_right_m = 0.1;
+  op.wheel_radius_left_m = 0.1;
+  op.half_track_m = 0.25;
+  op.counts_per_rev = 4096;
+  Odometry odo(op);
+  PoseFilter f;
+  ASSERT_TRUE(f.set_geometry(0.1, 0.1, 0.25, 1e-4, 0.01));
+  const Mat3 rm = Vec3(1e-6, 1e-6, 1e-5).asDiagonal();
+  const std::int64_t start = 2147483647 - 20000;  // the counters wrap after ~0.3 s
+  long before = g_news;
+  odo.reset({}, start, start);
+  ASSERT_TRUE(f.reset({}, 16));
+  EXPECT_EQ(g_news - before, 0);
+  long worst = 0, corrected = 0;
+  OdometryStep st;
+  for (std::int64_t k = 1; k <= 1000; ++k) {
+    const auto reading = [](std::int64_t x) {
+      return static_cast<std::int64_t>(static_cast<std::int32_t>(static_cast<std::uint32_t>(x)));
+    };
+    before = g_news;
+    const Status s = odo.update(reading(start + 70 * k), reading(start + 60 * k), 1e-3, st);
+    f.predict(st.dphi_right_rad, st.dphi_left_rad);
+    if (k % 20 == 0) corrected += f.correct(5, st.pose, rm);
+    worst = std::max(worst, g_news - before);
+    ASSERT_EQ(s, Status::kOk);
+  }
+  EXPECT_EQ(worst, 0);
+  EXPECT_EQ(corrected, 50);
+  EXPECT_EQ(st.dcounts_right, 70);
 }
 
 // One period of the plant side of the sampled-data loop (SampledPlant::step: quantisation,
