@@ -3,11 +3,15 @@
 // torque law, the estimates advanced exactly over the measured period, limits), and holds the
 // wheel torques for one period. The "robot" here is the ideal model (6), (7a) with an 18 kg
 // chassis the controller does not know, stepped by RK4 at 1 ms; the loop's period jitters by
-// +-20 % (seeded), as a loop on a busy computer does.
+// +-20 % (seeded), as a loop on a busy computer does. The loop measures the pose and velocity
+// as a robot does: nhtrack::Odometry from the wheels' 32-bit encoder counters (16384 counts
+// per revolution, starting near INT32_MAX so that they wrap), over the measured period.
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <random>
 
+#include "nhtrack/control/odometry.hpp"
 #include "nhtrack/controller.hpp"
 #include "nhtrack/io/scenario_io.hpp"
 #include "nhtrack/model/robot.hpp"
@@ -32,6 +36,23 @@ int main() {
     dq = pose_rate(p, v);
     a = velocity_rate(robot, v, tau_bar, Vec2::Zero());
   };
+  // the wheels' angles [rad] and what their encoders' 32-bit counters read
+  const double r = robot.wheel_radius_m, R = robot.half_track_m;
+  const std::int64_t cpr = 16384, start = 2147483647 - 100000;
+  double phi_right = 0.0, phi_left = 0.0;
+  auto counter = [&](double phi) {  // a 32-bit register: wraps from INT32_MAX to INT32_MIN
+    const auto n = start + static_cast<std::int64_t>(std::floor(phi / (2 * kPi) * static_cast<double>(cpr)));
+    return static_cast<std::int64_t>(static_cast<std::int32_t>(static_cast<std::uint32_t>(n)));
+  };
+  OdometryParams op;  // the controller's assumed geometry (here the true one)
+  op.wheel_radius_right_m = op.wheel_radius_left_m = sc.robot.wheel_radius_m;
+  op.half_track_m = sc.robot.half_track_m;
+  op.counts_per_rev = cpr;
+  Odometry odo(op);
+  odo.reset(q, counter(phi_right), counter(phi_left));
+  OdometryStep step;
+  step.pose = q;  // the first measurement: the known initial pose, at rest
+  double t_last = 0.0;
 
   std::mt19937_64 gen(7);
   std::uniform_real_distribution<double> jitter(0.8, 1.2);
@@ -39,8 +60,14 @@ int main() {
   double t = 0.0;
   long updates = 0;
   while (t < 60.0) {
-    // read the sensors (here the truth), update, write the torques
-    if (ctl.update({t, q, x2}, out) != Status::kOk) {
+    // read the counters, integrate the odometry over the measured period, update, write the
+    // torques
+    if (t > 0.0 && odo.update(counter(phi_right), counter(phi_left), t - t_last, step) != Status::kOk) {
+      std::printf("bad period at t = %g s\n", t);
+      return 1;
+    }
+    t_last = t;
+    if (ctl.update({t, step.pose, step.velocity}, out) != Status::kOk) {
       std::printf("bad measurement at t = %g s\n", t);
       return 1;
     }
@@ -63,18 +90,32 @@ int main() {
       q = {q.x + h / 6 * (d1.x + 2 * d2.x + 2 * d3.x + d4.x),
            q.y + h / 6 * (d1.y + 2 * d2.y + 2 * d3.y + d4.y),
            q.theta + h / 6 * (d1.theta + 2 * d2.theta + 2 * d3.theta + d4.theta)};
+      // the wheel angles with the same stages: phi_R' = (v + R w) / r, phi_L' = (v - R w) / r
+      const Velocity s1 = x2, s2{x2.v + 0.5 * h * a1(0), x2.w + 0.5 * h * a1(1)},
+                     s3{x2.v + 0.5 * h * a2(0), x2.w + 0.5 * h * a2(1)},
+                     s4{x2.v + h * a3(0), x2.w + h * a3(1)};
+      const double v_mean = (s1.v + 2 * s2.v + 2 * s3.v + s4.v) / 6;
+      const double w_mean = (s1.w + 2 * s2.w + 2 * s3.w + s4.w) / 6;
+      phi_right += h * (v_mean + R * w_mean) / r;
+      phi_left += h * (v_mean - R * w_mean) / r;
       x2 = {x2.v + h / 6 * (a1(0) + 2 * a2(0) + 2 * a3(0) + a4(0)),
             x2.w + h / 6 * (a1(1) + 2 * a2(1) + 2 * a3(1) + a4(1))};
     }
     t += period;
   }
   const TrackingError e = out.believed_error;
+  // the odometry at the end of the last period against the truth: the counts' quantisation
+  odo.update(counter(phi_right), counter(phi_left), t - t_last, step);
+  const double odo_error = std::hypot(step.pose.x - q.x, step.pose.y - q.y);
+  std::printf("odometry from counts against the true pose: %.3g m, %.3g rad\n", odo_error,
+              step.pose.theta - q.theta);
   const ControllerState& s = ctl.state();
   std::printf("after %ld updates (%.1f s, jittered 100 Hz): x_e = %.3g m, y_e = %.3g m, theta_e = %.3g rad\n",
               updates, t, e.x_e, e.y_e, wrap_angle(e.theta_e));
   std::printf("estimates: M_hat = %.3g kg, I_hat = %.3g kg m^2 (true 18, 0.9)\n", s.theta_hat(0),
               s.theta_hat(1));
-  const bool ok = std::hypot(e.x_e, e.y_e) < 0.05 && std::abs(wrap_angle(e.theta_e)) < 0.05;
+  const bool ok = std::hypot(e.x_e, e.y_e) < 0.05 && std::abs(wrap_angle(e.theta_e)) < 0.05 &&
+                  odo_error < 0.01;
   std::printf("%s\n", ok ? "check passed" : "check FAILED");
   return ok ? 0 : 1;
 }
