@@ -109,7 +109,8 @@ Sensors::Sensors(const SensingSpec& spec, const RobotParams& robot, double perio
   r_right_ = robot.wheel_radius_m * (1.0 + o.wheel_radius_error + o.right_wheel_radius_error);
   r_left_ = robot.wheel_radius_m * (1.0 + o.wheel_radius_error + o.left_wheel_radius_error);
   half_track_ = robot.half_track_m * (1.0 + o.half_track_error);
-  // (checked by SensingSpec::validate: radii and half track > 0, counts_per_rev >= 0)
+  // the robot's odometry on the assumed geometry (SensingSpec::validate keeps it > 0), fed
+  // with the modelled encoders' angles (update_angles: the counts and counter width are unused)
   odom_.set_params({r_right_, r_left_, half_track_, spec.encoders.counts_per_rev, 64});
   true_radius_ = robot.wheel_radius_m;
   true_half_track_ = robot.half_track_m;
