@@ -41,7 +41,7 @@
 #include <Eigen/LU>
 
 #include "nhtrack/sensing/actuator.hpp"
-#include "nhtrack/sensing/pose_filter.hpp"
+#include "nhtrack/control/pose_filter.hpp"
 #include "nhtrack/sim/integrator.hpp"
 #include "nhtrack/sim/simulator.hpp"
 
