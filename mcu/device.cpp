@@ -97,6 +97,7 @@ int run(const Port& port) {
           c.update_ticks = (t1 - t0) & port.ticks_mask;
         }
         c.allocated_bytes = (port.allocated ? port.allocated(port.ctx) : 0) - baseline;
+        c.stack_bytes = port.stack_used ? port.stack_used(port.ctx) : 0;
         std::uint8_t payload[wire::kCommandBytes];
         wire::encode_command(c, payload);
         send(port, wire::kCommand, payload, sizeof payload);

@@ -19,6 +19,8 @@ struct Port {
   std::uint32_t (*ticks)(void* ctx) = nullptr;
   std::uint32_t ticks_mask = 0xFFFFFFFFu;  // the timer's width (SysTick: 24 bits)
   std::uint32_t (*allocated)(void* ctx) = nullptr;
+  // the deepest the stack has been since reset [bytes] (nullptr: not measured)
+  std::uint32_t (*stack_used)(void* ctx) = nullptr;
   // the board's timer ticks and instructions of a calibration loop (0, 0 if not measured),
   // sent with the 'A' frame so that the host converts ticks into instructions
   std::uint32_t calibration_ticks = 0, calibration_instructions = 0;

@@ -257,7 +257,7 @@ int main(int argc, char** argv) {
     const double warm_s = std::min(60.0, 0.5 * sc.duration_s);
     double max_err_settled = 0.0, max_err_settled_b = 0.0, final_err_b = 0.0;
     std::uint64_t ticks_sum = 0;
-    std::uint32_t ticks_max = 0, alloc_max = 0;
+    std::uint32_t ticks_max = 0, alloc_max = 0, stack_max = 0;
     int device_status_bad = 0;
     const double t_end = sc.duration_s;
     std::uint8_t payload[wire::kMeasurementBytes];
@@ -283,6 +283,7 @@ int main(int argc, char** argv) {
       ticks_sum += c.update_ticks;
       ticks_max = std::max(ticks_max, c.update_ticks);
       alloc_max = std::max(alloc_max, c.allocated_bytes);
+      stack_max = std::max(stack_max, c.stack_bytes);
       max_tau_vs_double = std::max({max_tau_vs_double, std::abs(c.right_n_m - out.wheels.right_n_m),
                                     std::abs(c.left_n_m - out.wheels.left_n_m)});
       for (int i = 0; i < 2; ++i)
@@ -332,6 +333,7 @@ int main(int argc, char** argv) {
     j["max_position_difference_vs_double_closed_loop_m"] = max_pose_vs_double;
     j["max_heading_difference_vs_double_closed_loop_rad"] = max_heading_vs_double;
     j["allocated_bytes_after_setup_max"] = alloc_max;
+    j["stack_bytes_max"] = stack_max;  // the board's high-water mark since reset (0: not measured)
     j["update_ticks_mean"] = static_cast<double>(ticks_sum) / static_cast<double>(steps);
     j["update_ticks_max"] = ticks_max;
     j["calibration_ticks"] = ack.calibration_ticks;

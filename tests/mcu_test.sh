@@ -62,6 +62,8 @@ case $mode in
     [ -f "$elf" ] || { echo "mcu_test: $elf missing (the mcu_firmware test builds it)" >&2; exit 1; }
     json=$out/pil-$board-$scalar.json
     if [ "$scalar" = float ]; then
+      # (every board: the stack's high-water mark since reset, measured by the board's paint,
+      # is above 256 bytes, so the measurement works, and within 3/4 of its 16 KiB in mps2.ld)
       # the circle at 100 Hz, the twin being the host's float controller: 60 s on the M4F board,
       # which checks the settled error too; 30 s on the M7 (the same firmware source on another
       # core: the torques against the twin and the double controller, which decide the settled
@@ -75,7 +77,8 @@ case $mode in
         "${settled[@]}" \
         twin_max_torque_difference_n_m "<=" 1e-4 max_torque_difference_vs_double_n_m "<=" 1e-3 \
         max_position_difference_vs_double_closed_loop_m "<=" 1e-4 \
-        instructions_per_update_mean ">=" 500 instructions_per_update_mean "<=" 20000
+        instructions_per_update_mean ">=" 500 instructions_per_update_mean "<=" 20000 \
+        stack_bytes_max ">=" 256 stack_bytes_max "<=" 12288
       # a parameter the board's own checks refuse (the paper law's k0_per_s, value 3 of the
       # frame), with the message a host build throws (tests/test_wire.cpp)
       set +e
@@ -96,7 +99,8 @@ case $mode in
       "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 --set duration_s=20 \
         --device "$(qemu_cmd "$board" "$elf")" --json "$json" > /dev/null
       check "$json" device_exit_status == 0 allocated_bytes_after_setup_max == 0 \
-        max_torque_difference_vs_double_n_m "<=" 1e-4 instructions_per_update_mean ">=" 5000
+        max_torque_difference_vs_double_n_m "<=" 1e-4 instructions_per_update_mean ">=" 5000 \
+        stack_bytes_max ">=" 256 stack_bytes_max "<=" 12288
     fi
     ;;
   float)

@@ -109,6 +109,7 @@ TEST(Wire, MeasurementAndCommandRoundTrip) {
   c.theta_hat[1] = 5.0f;
   c.update_ticks = 123456;
   c.allocated_bytes = 7;
+  c.stack_bytes = 4096;
   std::uint8_t cb[wire::kCommandBytes];
   wire::encode_command(c, cb);
   wire::CommandFrame d;
@@ -120,6 +121,8 @@ TEST(Wire, MeasurementAndCommandRoundTrip) {
   EXPECT_EQ(d.theta_hat[1], 5.0f);
   EXPECT_EQ(d.update_ticks, 123456u);
   EXPECT_EQ(d.allocated_bytes, 7u);
+  EXPECT_EQ(d.stack_bytes, 4096u);
+  EXPECT_FALSE(wire::decode_command(cb, sizeof cb - 1, d));
 }
 
 // The parameters of every velocity law and of the field options survive the wire: the

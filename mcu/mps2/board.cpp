@@ -9,7 +9,8 @@
 #include "../device.hpp"
 
 extern "C" {
-extern std::uint32_t __data_load, __data_start, __data_end, __bss_start, __bss_end, __stack_top;
+extern std::uint32_t __data_load, __data_start, __data_end, __bss_start, __bss_end, __stack_bottom,
+    __stack_top;
 extern void (*__init_array_start[])();
 extern void (*__init_array_end[])();
 void reset_handler();
@@ -68,6 +69,17 @@ std::uint32_t systick_up(void*) { return (0u - *reg(kSysTick + 8)) & 0xFFFFFFu; 
 alignas(8) unsigned char arena[16384];
 std::size_t arena_used = 0;
 std::uint32_t arena_allocated(void*) { return static_cast<std::uint32_t>(arena_used); }
+
+// The stack's high-water mark: reset_handler fills the stack below its own frame with a
+// pattern; the deepest word no longer holding it is as far as the stack has grown since
+// (a lower bound only if a frame wrote the pattern itself, which is one chance in 2^32)
+constexpr std::uint32_t kStackPaint = 0x5AC3A55Au;
+std::uint32_t stack_used(void*) {
+  const std::uint32_t* p = &__stack_bottom;
+  while (p < &__stack_top && *p == kStackPaint) ++p;
+  return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&__stack_top) -
+                                    reinterpret_cast<std::uintptr_t>(p));
+}
 
 // a calibration loop of 2 n + 1 instructions (mov, then subs and bne n times; the last
 // bne not taken), timed by SysTick: the host converts update ticks into instructions with it
@@ -135,6 +147,7 @@ int main() {
   port.ticks = systick_up;
   port.ticks_mask = 0xFFFFFFu;
   port.allocated = arena_allocated;
+  port.stack_used = stack_used;
   constexpr std::uint32_t kLoops = 100000;
   port.calibration_ticks = calibration_ticks(kLoops);
   port.calibration_instructions = 2 * kLoops + 1;
@@ -145,6 +158,10 @@ extern "C" void reset_handler() {
   // .data from its load address, .bss zeroed, the FPU on (CPACR: CP10 and CP11 full access)
   for (std::uint32_t *s = &__data_load, *d = &__data_start; d < &__data_end;) *d++ = *s++;
   for (std::uint32_t* d = &__bss_start; d < &__bss_end;) *d++ = 0;
+  // the stack below this frame (less a margin for the loop itself) gets the pattern
+  std::uint32_t* sp;
+  asm volatile("mov %0, sp" : "=r"(sp));
+  for (std::uint32_t* d = &__stack_bottom; d < sp - 16;) *d++ = kStackPaint;
 #if defined(__ARM_FP)
   *reg(0xE000ED88) |= 0xFu << 20;
   asm volatile("dsb\n isb" ::: "memory");

@@ -36,6 +36,7 @@ SECTIONS
   } > RAM
   .stack (NOLOAD) : {
     . = ALIGN(8);
+    __stack_bottom = .;
     . += 16K;
     __stack_top = .;
   } > RAM

@@ -141,6 +141,7 @@ void encode_command(const CommandFrame& c, std::uint8_t* out) {
   for (float x : c.tau_m_hat) put(p, x);
   put(p, c.update_ticks);
   put(p, c.allocated_bytes);
+  put(p, c.stack_bytes);
 }
 
 bool decode_command(const std::uint8_t* in, std::size_t n, CommandFrame& c) {
@@ -157,6 +158,7 @@ bool decode_command(const std::uint8_t* in, std::size_t n, CommandFrame& c) {
   for (float& x : c.tau_m_hat) x = get<float>(p);
   c.update_ticks = get<std::uint32_t>(p);
   c.allocated_bytes = get<std::uint32_t>(p);
+  c.stack_bytes = get<std::uint32_t>(p);
   return true;
 }
 

@@ -19,8 +19,9 @@
 //                   w_dot, has_trig as 0/1, sin theta_r, cos theta_r)
 //   device -> host  'C' command: status, the wheel torques (right, left) [N m], saturated, the
 //                   believed error (x_e, y_e, theta_e), theta_hat (4), tau_m_hat (4), and two
-//                   counters of the device: timer ticks spent in update() and bytes allocated
-//                   since set-up (0 when update allocates nothing)
+//                   counters of the device: timer ticks spent in update(), bytes allocated
+//                   since set-up (0 when update allocates nothing) and the deepest stack use
+//                   since reset [bytes] (0 when the board does not measure it)
 //   host -> device  'E' end: the device stops (the emulated one exits)
 // Measurements and commands are binary32 whatever the device's scalar: a float device and a
 // double one read the same inputs.
@@ -92,8 +93,9 @@ struct CommandFrame {
   float theta_hat[4] = {}, tau_m_hat[4] = {};
   std::uint32_t update_ticks = 0;     // the device's timer ticks in update()
   std::uint32_t allocated_bytes = 0;  // since set-up
+  std::uint32_t stack_bytes = 0;      // the stack's high-water mark since reset (0: not measured)
 };
-constexpr std::size_t kCommandBytes = 1 + 8 + 1 + 12 + 32 + 8;
+constexpr std::size_t kCommandBytes = 1 + 8 + 1 + 12 + 32 + 12;
 void encode_command(const CommandFrame& c, std::uint8_t* out);  // kCommandBytes
 bool decode_command(const std::uint8_t* in, std::size_t n, CommandFrame& c);
 // the command frame of one update's output (counters 0)
