@@ -17,3 +17,7 @@ target_link_libraries(nhtrack_cold_start PRIVATE nhtrack::nhtrack)
 add_executable(nhtrack_bench_sensing sensing_speed.cpp)
 target_link_libraries(nhtrack_bench_sensing PRIVATE nhtrack::nhtrack benchmark::benchmark)
 target_compile_definitions(nhtrack_bench_sensing PRIVATE NHTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(NHTRACK_WITH_MUJOCO)  # BM_BareMjStep60s: the model stepped alone, beside the loop
+  target_link_libraries(nhtrack_bench_sensing PRIVATE mujoco::mujoco)
+  target_compile_definitions(nhtrack_bench_sensing PRIVATE NHTRACK_HAVE_MUJOCO)
+endif()

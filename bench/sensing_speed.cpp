@@ -3,7 +3,10 @@
 //   sensing_off  every sensing and actuator key at its default (target >= 2000x real time);
 //   fused        pose: fused and velocity: encoders (4096 counts, 1 mm / 0.2 deg fixes at 50 Hz), Coulomb
 //                friction 0.05 N m and viscous 0.01 N m s per wheel (target >= 1000x);
-// and on MuJoCo (the shipped model, 1 kHz control) a 60 s `circle` (target >= 100x).
+// and on MuJoCo (the shipped model, 1 kHz control) a 60 s `circle` (target >= 100x), beside
+// BM_BareMjStep60s: the same model stepped alone by mj_step as often as the loop steps it (60 s
+// at the loop's physics step, constant wheel torques), so that the loop's cost over bare
+// MuJoCo is their ratio (issue 32's target: the loop at >= 0.9 of bare mj_step).
 // Each benchmark is one run per iteration, 5 repetitions, median reported; the counter
 // x_real_time is simulated seconds per wall second.
 //   build:  cmake -DNHTRACK_BUILD_BENCHMARKS=ON; target nhtrack_bench_sensing
@@ -11,11 +14,16 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
 #include "nhtrack/io/scenario_io.hpp"
 #include "nhtrack/sim/simulator.hpp"
+
+#ifdef NHTRACK_HAVE_MUJOCO
+#include <mujoco/mujoco.h>
+#endif
 
 using namespace nhtrack;
 
@@ -57,6 +65,38 @@ void BM_Circle1h_SensingOff(benchmark::State& st) { run(st, circle(3600.0, false
 void BM_Circle1h_FusedEncodersFriction(benchmark::State& st) { run(st, circle(3600.0, true, false)); }
 void BM_Circle60s_Mujoco(benchmark::State& st) { run(st, circle(60.0, false, true)); }
 
+#ifdef NHTRACK_HAVE_MUJOCO
+// The shipped model alone: load, reset, then mj_step for 60 s of its time step at the loop's
+// physics step (the loop keeps the model's step when it divides the 1 ms period), with 0.5 N m
+// on every actuator. Loading is outside the timed loop, as the loop's set-up is in its run.
+void BM_BareMjStep60s(benchmark::State& st) {
+  const Scenario sc = circle(60.0, false, true);
+  const std::string path = resolve_model_path(sc.plant);
+  char err[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
+  if (!m) {
+    st.SkipWithError(err);
+    return;
+  }
+  const double period = 1.0 / sc.control.rate_hz;
+  const long substeps = std::max(1L, static_cast<long>(std::ceil(period / m->opt.timestep - 1e-9)));
+  m->opt.timestep = period / static_cast<double>(substeps);
+  const long steps = std::lround(sc.duration_s / m->opt.timestep);
+  mjData* d = mj_makeData(m);
+  for (auto _ : st) {
+    mj_resetData(m, d);
+    for (int i = 0; i < m->nu; ++i) d->ctrl[i] = 0.5;
+    for (long k = 0; k < steps; ++k) mj_step(m, d);
+    benchmark::DoNotOptimize(d->qpos[0]);
+  }
+  st.counters["x_real_time"] =
+      benchmark::Counter(sc.duration_s, benchmark::Counter::kIsIterationInvariantRate);
+  st.counters["steps"] = static_cast<double>(steps);
+  mj_deleteData(d);
+  mj_deleteModel(m);
+}
+#endif
+
 double min_of(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
 double max_of(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
 
@@ -75,5 +115,8 @@ benchmark::internal::Benchmark* once(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_Circle1h_SensingOff)->Apply([](auto* b) { once(b); });
 BENCHMARK(BM_Circle1h_FusedEncodersFriction)->Apply([](auto* b) { once(b); });
 BENCHMARK(BM_Circle60s_Mujoco)->Apply([](auto* b) { once(b); });
+#ifdef NHTRACK_HAVE_MUJOCO
+BENCHMARK(BM_BareMjStep60s)->Apply([](auto* b) { once(b); });
+#endif
 
 BENCHMARK_MAIN();

@@ -47,13 +47,25 @@ par_dopri5 = ms("BM_Scenario/parallel/dopri5_1e-8/summary_only")
 cu = ms("BM_ControllerUpdate")
 cmp_text = open(f"{out}/compare.md").read()
 ratios, diffs, evald = {}, {}, []
+scipy_ratio = {}  # (scenario, tolerance) -> the SciPy / nhtrack solve-time ratio
+section = ""
 for line in cmp_text.splitlines():
+    if line.startswith("## "):
+        section = line[3:].strip()
     c = [x.strip() for x in line.split("|")]
     if len(c) > 12 and c[1].startswith("1e-"):
+        scipy_ratio[(section, c[1])] = float(c[4])
         ratios.setdefault(c[1], []).append(float(c[4]))
         diffs.setdefault(c[1], []).append(float(c[10]))
         evald.append(float(c[9].split()[0]))
 thr2 = s2["throughput_runs_per_s"]
+# the long sampled runs and MuJoCo against bare mj_step (scripts/make_sensing_speed.sh, run by
+# make_performance.sh into the same directory)
+sensing = {}
+if os.path.exists(f"{out}/sensing_speed.json"):
+    for b in json.load(open(f"{out}/sensing_speed.json"))["benchmarks"]:
+        if b.get("aggregate_name") == "median":
+            sensing[b["run_name"].split("/")[0]] = b
 mj = {k: v for k, v in rows.items() if k.startswith("BM_MujocoClosedLoop")}
 first_ms = med([c["first_ms"] for c in cold])
 warm_ms = med([c["warm_ms"] for c in cold])
@@ -62,6 +74,35 @@ run_ms = med([r["wall_time_s"] * 1e3 for r in runs])
 
 def met(ok):
     return "**met**" if ok else "**not met**"
+
+
+def issue32_rows():
+    """The targets of issue 32, from the same run."""
+    r = []
+    r.append(f"| issue 32: `parallel` ≤ 0.75 ms in Google Benchmark | {par:.3g} ms | {met(par <= 0.75)} |")
+    sp = scipy_ratio.get(("parallel", "1e-08"))
+    if sp is not None:
+        r.append(f"| issue 32: `parallel` ≥ 300× SciPy's DOP853 (rtol = atol = 1e-8) | {sp:.1f}× | {met(sp >= 300)} |")
+    r.append(f"| issue 32: `parallel` sweep ≥ 2000 runs/s on 2 threads | {thr2:.4g} runs/s | {met(thr2 >= 2000)} |")
+    def x_rt(name, sim_s):
+        b = sensing.get(name)
+        if not b:
+            return None
+        unit = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}[b["time_unit"]]
+        return sim_s / (b["real_time"] * unit)
+    off, fused = x_rt("BM_Circle1h_SensingOff", 3600), x_rt("BM_Circle1h_FusedEncodersFriction", 3600)
+    if off is not None:
+        r.append(f"| issue 32: 1 h `circle` at 1 kHz, sensing off, ≥ 2000× real time | {off:.0f}× | {met(off >= 2000)} |")
+    if fused is not None:
+        r.append(f"| issue 32: the same fused, 4096 counts, Coulomb + viscous friction, ≥ 1000× | {fused:.0f}× | {met(fused >= 1000)} |")
+    loop, bare = sensing.get("BM_Circle60s_Mujoco"), sensing.get("BM_BareMjStep60s")
+    if loop and bare:
+        q = bare["real_time"] / loop["real_time"]
+        r.append(f"| issue 32: the MuJoCo loop ≥ 0.9 of bare `mj_step` on the same model | {q:.2f} | {met(q >= 0.9)} |")
+    if sensing:
+        r.append("| issue 32: the instruction-count guard in CI, failing on a 20 % rise | "
+                 "`speed_guard` (docs/build.md, with a deliberately slowed build) | **met** |")
+    return "\n".join(r)
 
 
 print(f"""# Performance
@@ -75,8 +116,9 @@ bash scripts/make_performance.sh
 That script builds with `-DNHTRACK_BUILD_BENCHMARKS=ON` and runs, one after another in the same
 invocation: the Google Benchmark suite (`bench/bench_main.cpp`), callgrind on the right-hand side
 (`scripts/callgrind_rhs.sh`), `bench/compare` against SciPy, `bench/work_precision.cpp`, five
-fresh `nhtrack run parallel` processes and `bench/cold_start.cpp`, the sweeps, and
-`bench/python_step.py` when the Python module is built.
+fresh `nhtrack run parallel` processes and `bench/cold_start.cpp`, the sweeps,
+`scripts/make_sensing_speed.sh` (`bench/sensing_speed.cpp`: the long sampled runs and MuJoCo
+beside bare `mj_step`), and `bench/python_step.py` when the Python module is built.
 
 The machine: {cpu}, {ctx.get('num_cpus')} cores, Release build (-O3), {ctx.get('date', '')}. It is a
 shared virtual machine: the load average was {' / '.join(load_before)} (1, 5, 15 min) before the
@@ -96,6 +138,7 @@ repetition and the worst one.
 | `parallel` sweep ≥ 1000 runs/s on 2 threads | {thr2:.4g} runs/s | {met(thr2 >= 1000)} |
 | controller update ≤ 100 ns, allocation-free | {cu:.3g} ns; `tests/test_no_alloc.cpp` | {met(cu <= 100)} |
 | MuJoCo loop no slower than before | see [below](#mujoco-closed-loop) | |
+{issue32_rows()}
 
 The default integrator is **{method}** at rtol = atol = 1e-8, chosen by the work-precision
 measurements [below](#work-against-precision).
@@ -284,3 +327,13 @@ if mj:
     print("""
 The loop is MuJoCo's physics step plus one controller update per millisecond; the controller
 update became cheaper (shared sines and cosines), the physics is unchanged.""")
+if os.path.exists(f"{out}/sensing_speed.md"):
+    print("""
+## Sensing speed
+
+Long sampled-data runs (a 1-hour `circle` at 1 kHz on the ideal plant, with every sensing key
+off and with `pose: fused`, 4096-count encoders and friction; 60 s on MuJoCo, beside the same
+model stepped alone by `mj_step`), from `scripts/make_sensing_speed.sh` in the same run
+(Google Benchmark, `bench/sensing_speed.cpp`; 5 repetitions, medians):
+""")
+    print(open(f"{out}/sensing_speed.md").read())

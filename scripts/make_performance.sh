@@ -3,7 +3,8 @@
 # and worst cases, callgrind instruction counts of the right-hand side, the side-by-side
 # comparison with SciPy, the work-precision tables and figure, the cost of a fresh process,
 # sweep throughput on 1 and 2 threads, in shards (GNU parallel) and as a Slurm job array on a
-# one-node Slurm (scripts/slurm_throughput.sh), and the cost of a Python step-API call.
+# one-node Slurm (scripts/slurm_throughput.sh), the long sampled-data runs and MuJoCo beside bare
+# mj_step (scripts/make_sensing_speed.sh), and the cost of a Python step-API call.
 # Everything runs in this one invocation; the load average before and after is on the page.
 #   usage: bash scripts/make_performance.sh
 #   (NHTRACK_BASE_BENCH, NHTRACK_BASE_LABEL: see the callgrind step)
@@ -49,6 +50,8 @@ for spec in "2 2" "4 2" "8 2"; do
 done
 # the same sweep as a Slurm job array of 1, 2 and 8 shards on a one-node Slurm
 bash scripts/slurm_throughput.sh $b/nhtrack "$out" > /dev/null
+# the long sampled runs, and the MuJoCo loop beside bare mj_step ("Sensing speed")
+NHTRACK_BENCH_JSON="$out/sensing_speed.json" bash scripts/make_sensing_speed.sh $b > "$out/sensing_speed.md"
 cut -d' ' -f1-3 /proc/loadavg > "$out/load_after"
 
 gnuplot <<EOF

@@ -27,6 +27,7 @@ spec = {
     "BM_Circle1h_SensingOff": ("1 h `circle`, ideal plant, 1 kHz, every sensing key off", 3600, 2000),
     "BM_Circle1h_FusedEncodersFriction": ("1 h `circle`, ideal plant, 1 kHz, `pose: fused`, 4096-count encoders, Coulomb 0.05 N m + viscous 0.01 N m s", 3600, 1000),
     "BM_Circle60s_Mujoco": ("60 s `circle`, MuJoCo (shipped model), 1 kHz", 60, 100),
+    "BM_BareMjStep60s": ("60 s of the same model stepped alone by `mj_step` (no controller, no sensing)", 60, None),
 }
 print(f"{d['context']['num_cpus']} CPUs, {d['context']['date']}; load average {sys.argv[2]} before, {sys.argv[3]} after")
 print()
@@ -42,6 +43,17 @@ for name, (label, sim_s, target) in spec.items():
     hi = r.get("max", r["median"])["real_time"] * unit
     cpu = r["median"]["cpu_time"] * unit
     ratio = sim_s / med
+    if target is None:
+        print(f"| {label} | {med:.3f} s | {lo:.3f} / {hi:.3f} s | {cpu:.3f} s | {ratio:.0f}×; {sim_s / cpu:.0f}× | | |")
+        continue
     ok = "**met**" if ratio >= target else "**not met**"
     print(f"| {label} | {med:.3f} s | {lo:.3f} / {hi:.3f} s | {cpu:.3f} s | {ratio:.0f}×; {sim_s / cpu:.0f}× | ≥ {target}× | {ok} |")
+loop, bare = rows.get("BM_Circle60s_Mujoco"), rows.get("BM_BareMjStep60s")
+if loop and bare:
+    r_wall = bare["median"]["real_time"] / loop["median"]["real_time"]
+    r_cpu = bare["median"]["cpu_time"] / loop["median"]["cpu_time"]
+    ok = "**met**" if r_wall >= 0.9 else "**not met**"
+    print()
+    print(f"The MuJoCo loop runs at {r_wall:.2f} of bare `mj_step`'s speed on the same model (median wall "
+          f"times; {r_cpu:.2f} by CPU time), against issue 32's target of ≥ 0.9: {ok}.")
 PY
