@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (not part of the default build): clang-14 with
 # -fsanitize=fuzzer,address,undefined. The library's sources (CMakeLists.txt's lists
-# NHTRACK_SOURCES_SIM and NHTRACK_SOURCES_SETUP, without MuJoCo) are compiled once, file by file,
-# into OUT_DIR/libnhtrack_fuzz.a,
-# each object rebuilt only when its source or a header is newer; each target links against it.
+# NHTRACK_SOURCES_*, without MuJoCo) are compiled once into OUT_DIR/libnhtrack_fuzz.a, one
+# translation unit per list (OUT_DIR/unity/LIST.cpp includes its sources, as the CMake build's
+# unity groups do), each object rebuilt only when the list, one of its sources or a header is
+# newer; each target links against it. Four units instead of one per file: Eigen, Boost and
+# the rest are parsed four times, not about fifty.
 # usage: fuzz/build.sh [OUT_DIR]   (default build-fuzz); needs clang-14, libclang-rt-14-dev
 #        FUZZ_JOBS=N (default 2) parallel compilations; ccache is used when it is installed
 set -eu
@@ -29,12 +31,19 @@ libs=($(pkg-config --libs ginac muparser yaml-cpp) -lompl -lpthread)
 # newest header: an object older than it is rebuilt (coarse, but never stale)
 newest_header=$(find "$src/include" "$src/src" -name '*.hpp' -printf '%T@ %p\n' | sort -n | tail -1 | cut -d' ' -f2)
 obj_of() { echo "$out/obj/$(echo "$1" | tr / _).o"; }
-compile() {  # SOURCE (relative to the source tree)
-  local o
-  o=$(obj_of "$1")
-  if [ ! -e "$o" ] || [ "$src/$1" -nt "$o" ] || [ "$newest_header" -nt "$o" ]; then
+compile() {  # SOURCE: a path in the source tree, or a unity file (absolute: OUT_DIR/unity/*.cpp)
+  local s=$1 o path deps stale=0
+  case $s in
+    /*) o="$out/obj/unity_$(basename "$s" .cpp).o" path=$s
+        deps=("$s" $(grep -o '"[^"]*"' "$s" | tr -d '"')) ;;
+    *) o=$(obj_of "$s") path=$src/$s deps=("$src/$s") ;;
+  esac
+  [ -e "$o" ] || stale=1
+  [ "$newest_header" -nt "$o" ] && stale=1
+  for d in "${deps[@]}"; do [ "$d" -nt "$o" ] && stale=1; done
+  if [ $stale = 1 ]; then
     # no launcher (no ccache): the compiler itself, never an empty command
-    ${launcher[@]+"${launcher[@]}"} "$cxx" "${flags[@]}" -c -o "$o.tmp" "$src/$1" && mv "$o.tmp" "$o"
+    ${launcher[@]+"${launcher[@]}"} "$cxx" "${flags[@]}" -c -o "$o.tmp" "$path" && mv "$o.tmp" "$o"
   fi
 }
 export -f compile obj_of
@@ -45,15 +54,24 @@ FLAGS_Q=$(printf '%q ' "${flags[@]}")
 LAUNCHER_Q=
 [ ${#launcher[@]} -eq 0 ] || LAUNCHER_Q=$(printf '%q ' "${launcher[@]}")
 
-lib_sources=($(sed -n '/^set(NHTRACK_SOURCES_/,/^)/p' "$src/CMakeLists.txt" | grep -o 'src/[^ )]*\.cpp'))
+# one unity file per source list, rewritten only when the list changes
+mkdir -p "$out/unity"
+units=()
+for g in $(sed -n 's/^set(NHTRACK_SOURCES_\([A-Z_]*\)$/\1/p' "$src/CMakeLists.txt"); do
+  text=$(sed -n "/^set(NHTRACK_SOURCES_$g\$/,/^)/p" "$src/CMakeLists.txt" | grep -o 'src/[^ )]*\.cpp' |
+    sed "s|.*|#include \"$src/&\"|")
+  u=$out/unity/$g.cpp
+  [ -e "$u" ] && [ "$(cat "$u")" = "$text" ] || printf '%s\n' "$text" > "$u"
+  units+=("$u")
+done
 targets=(expression samples_csv scenario merge)
-all=("${lib_sources[@]}")
+all=("${units[@]}")
 for t in "${targets[@]}"; do all+=("fuzz/fuzz_$t.cpp"); done
 printf '%s\n' "${all[@]}" |
   xargs -P "${FUZZ_JOBS:-2}" -I{} bash -c 'eval "flags=($FLAGS_Q)"; eval "launcher=($LAUNCHER_Q)"; compile {}'
 
 lib_objs=()
-for s in "${lib_sources[@]}"; do lib_objs+=("$(obj_of "$s")"); done
+for u in "${units[@]}"; do lib_objs+=("$out/obj/unity_$(basename "$u" .cpp).o"); done
 lib=$out/libnhtrack_fuzz.a
 stale=0
 [ -e "$lib" ] || stale=1
