@@ -12,6 +12,7 @@ set -eu
 src=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:-$src/build-fuzz}
 mkdir -p "$out/obj"
+out=$(cd "$out" && pwd)  # absolute: compile() tells the unity files (OUT_DIR/unity) by their /
 cxx=${CXX_FUZZ:-clang++-14}
 launcher=()
 command -v ccache > /dev/null && launcher=(env CCACHE_BASEDIR="$src" ccache)
