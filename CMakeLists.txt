@@ -68,6 +68,7 @@ set(NHTRACK_SOURCES_CONTROLLER_SETUP
   src/control/wire.cpp
   src/core/error.cpp
   src/control/adaptive_torque_params.cpp
+  src/control/derived_settings.cpp
 )
 add_library(nhtrack_controller ${NHTRACK_SOURCES_CONTROLLER} ${NHTRACK_SOURCES_CONTROLLER_SETUP})
 nhtrack_unity_group(nhtrack_controller step ${NHTRACK_SOURCES_CONTROLLER})

@@ -127,17 +127,30 @@ TEST(Wire, MeasurementAndCommandRoundTrip) {
 
 // The parameters of every velocity law and of the field options survive the wire: the
 // rebuilt controller commands the same torques, bit for bit, over a closed loop.
-// field_circle also with the composite and least-squares estimators (params version 2).
+// field_circle also with the composite and least-squares estimators (params version 2), and
+// with the torque lag modelled and gamma derived (version 5).
 TEST(Wire, RebuiltControllerCommandsTheSameTorques) {
-  const std::pair<const char*, EstimatorType> cases[] = {
-      {"circle", EstimatorType::kGradient},         {"field_circle", EstimatorType::kGradient},
-      {"park_slot", EstimatorType::kGradient},      {"parallel", EstimatorType::kGradient},
-      {"garage", EstimatorType::kGradient},         {"field_circle", EstimatorType::kComposite},
-      {"field_circle", EstimatorType::kLeastSquares}};
-  for (const auto& [name, estimator] : cases) {
-    SCOPED_TRACE(std::string(name) + " " + to_string(estimator));
+  struct Case {
+    const char* name;
+    EstimatorType estimator;
+    double torque_lag_s;
+  };
+  const Case cases[] = {{"circle", EstimatorType::kGradient, 0.0},
+                        {"field_circle", EstimatorType::kGradient, 0.0},
+                        {"park_slot", EstimatorType::kGradient, 0.0},
+                        {"parallel", EstimatorType::kGradient, 0.0},
+                        {"garage", EstimatorType::kGradient, 0.0},
+                        {"field_circle", EstimatorType::kComposite, 0.0},
+                        {"field_circle", EstimatorType::kLeastSquares, 0.0},
+                        {"field_circle", EstimatorType::kLeastSquares, 0.015}};
+  for (const auto& [name, estimator, lag] : cases) {
+    SCOPED_TRACE(std::string(name) + " " + to_string(estimator) + " lag " + std::to_string(lag));
     Scenario sc = test::builtin(name);
     sc.torque_controller.estimator.type = estimator;
+    if (lag > 0.0) {
+      sc.torque_controller.estimator.torque_lag_s = lag;
+      sc.torque_controller.gamma_auto = true;
+    }
     if (sc.control.rate_hz == 0.0) sc.control.rate_hz = 100.0;
     sc.duration_s = std::min(sc.duration_s, 20.0);
     SampledPlant plant(sc);

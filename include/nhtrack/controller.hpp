@@ -175,6 +175,7 @@ class Controller {
   Identification ident_;         // of the state's information (start_gain, update)
   real est_nominal_window_decay_ = 0.0;  // exp(-1 / (rate T_w))
   real est_nominal_decay_ = 0.0;  // exp(-h / T_s) of the nominal period
+  real est_nominal_lag_decay_ = 0.0;  // exp(-h / T_a) of the nominal period (0 without a lag)
 };
 
 // The parameters of a scenario's controller (what Controller(sc) uses): its velocity law (built

@@ -189,11 +189,11 @@ void bind_run(py::module_& m) {
           "torque_controller",
           [](const Scenario& sc) {
             // with the robot's geometry, which wheel friction and the robust options need
-            return AdaptiveTorqueController(
-                sc.torque_controller.with_geometry(sc.robot.wheel_radius_m, sc.robot.half_track_m));
+            return AdaptiveTorqueController(sc.effective_torque_controller());
           },
           "The scenario's AdaptiveTorqueController, with the robot's wheel radius and half "
-          "track (its theta_hat0, tau_m_hat0 are the initial estimates).")
+          "track and its `auto` settings derived (its theta_hat0, tau_m_hat0 are the initial "
+          "estimates).")
       .def(
           "robot", [](const Scenario& sc) { return sc.robot; },
           "The plant's true Robot parameters.")

@@ -42,7 +42,8 @@ void check_state(const ControllerState& s, int np, int q) {
                                      " internal-model states must be 0"));
   const EstimatorState& e = s.estimator;
   if (!e.velocity_filtered.allFinite() || !e.torque_filtered.allFinite() || !e.friction_filtered.allFinite() ||
-      !e.torque_last.allFinite() || !e.gain.allFinite() || !e.information.allFinite() ||
+      !e.torque_last.allFinite() || !e.command_last.allFinite() || !e.torque_applied.allFinite() ||
+      !e.gain.allFinite() || !e.information.allFinite() ||
       !e.residual_information.allFinite())
     NHTRACK_THROW(InvalidInput("state.estimator", "(not finite)", "every filter state and gain must be finite"));
   if (!finite(s.theta_hat_dot) || !finite(s.tau_m_hat_dot) || !std::isfinite(s.t_last_s) ||
@@ -94,6 +95,7 @@ void Controller::construct(const ControllerState& initial) {
   if (est_.type != EstimatorType::kGradient) {
     est_nominal_decay_ = std::exp(-1.0 / (p_.rate_hz * est_.filter_time_constant_s));
     est_nominal_window_decay_ = std::exp(-1.0 / (p_.rate_hz * est_.identification_window_s));
+    est_nominal_lag_decay_ = est_.torque_lag_s > 0.0 ? std::exp(-1.0 / (p_.rate_hz * est_.torque_lag_s)) : 0.0;
   }
   check_state(initial, p_.torque.num_params(), p_.torque.params().q());
   if (check.failed()) return;
@@ -177,8 +179,12 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
       const real ts = est_.filter_time_constant_s;
       const real d = std::abs(h - nominal_period_s_) <= 1e-9 * nominal_period_s_ ? est_nominal_decay_
                                                                                 : std::exp(-h / ts);
+      const real ta = est_.torque_lag_s;
+      const real dl = ta == 0.0 ? 0.0
+                      : std::abs(h - nominal_period_s_) <= 1e-9 * nominal_period_s_ ? est_nominal_lag_decay_
+                                                                                   : std::exp(-h / ta);
       advance_filters(s_.estimator, s_.x2_last, measured_regressor(tp, s_.x2_last), m.velocity,
-                      measured_regressor(tp, m.velocity), h, ts, d);
+                      measured_regressor(tp, m.velocity), h, ts, d, ta, dl);
       // the window's information and the a-priori error, then what they say (estimator.hpp)
       const Mat24 w = filtered_regressor(s_.estimator, m.velocity, ts);
       const Vec2 eps = w * s_.theta_hat - s_.estimator.torque_filtered;
@@ -200,6 +206,7 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
       s_.estimator.velocity_filtered = Vec2(m.velocity.v, m.velocity.w);
       s_.estimator.friction_filtered = measured_regressor(tp, m.velocity);
       s_.estimator.torque_filtered.setZero();
+      s_.estimator.torque_applied.setZero();
     }
   }
   // 2. the velocity law and the torque law
@@ -232,6 +239,7 @@ Status Controller::update(const ControllerMeasurement& m, const ReferenceSample&
       out.torque.theta_hat_dot.setZero();  // least squares moves Theta_hat in step 1
     }
     s_.estimator.torque_last = out.tau_bar + tp.f * s_.tau_m_hat;
+    if (est_.torque_lag_s > 0.0) s_.estimator.command_last = out.tau_bar;
   }
   out.identification = ident_;
   s_.theta_hat_dot = out.torque.theta_hat_dot;
@@ -286,6 +294,11 @@ std::string format_controller_state(const ControllerState& s) {
   put_list(out, "estimator_gain", e.gain);
   put_list(out, "estimator_information", e.information);
   put_list(out, "estimator_residual_information", e.residual_information);
+  // torque_controller.estimator.torque_lag_s > 0 only (absent: zero)
+  if ((e.command_last.array() != 0.0).any() || (e.torque_applied.array() != 0.0).any()) {
+    put_list(out, "estimator_command_last", e.command_last);
+    put_list(out, "estimator_torque_applied", e.torque_applied);
+  }
   return out;
 }
 
@@ -324,8 +337,9 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
                                "estimator_velocity_filtered", "estimator_torque_filtered",
                                "estimator_friction_filtered", "estimator_torque_last",
                                "estimator_gain", "estimator_information",
-                               "estimator_residual_information"};
-  constexpr int kKeys = 19;
+                               "estimator_residual_information", "estimator_command_last",
+                               "estimator_torque_applied"};
+  constexpr int kKeys = 21;
   constexpr int kRequired = 12;  // the estimator's keys may be absent (a state written before them)
   bool seen[kKeys] = {};
   int line_no = 0;
@@ -358,7 +372,7 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
       continue;
     }
     if (k == 0 || k == 1 || k == 8 || k == 9 || k >= kRequired) {
-      static const int sizes[] = {2, 2, 8, 2, 16, 16, 16};
+      static const int sizes[] = {2, 2, 8, 2, 16, 16, 16, 2, 2};
       const int len = k >= kRequired ? sizes[k - kRequired] : 4;
       const std::string rule = "must be a list of " + std::to_string(len) + " finite numbers";
       if (val.size() < 2 || val.front() != '[' || val.back() != ']') NHTRACK_THROW(InvalidInput(field, val, rule, at));
@@ -394,6 +408,8 @@ ControllerState parse_controller_state(const std::string& text, const std::strin
         case 18:
           for (int i = 0; i < 16; ++i) e.residual_information(i / 4, i % 4) = v(i);
           break;
+        case 19: e.command_last = v.head<2>(); break;
+        case 20: e.torque_applied = v.head<2>(); break;
         default:
           (k == 0 ? s.theta_hat : k == 1 ? s.tau_m_hat : k == 8 ? s.theta_hat_dot : s.tau_m_hat_dot) = v.head<4>();
       }

@@ -30,6 +30,25 @@ void given_or(real v, real dflt, const std::string& field, real min, bool strict
 
 }  // namespace
 
+FullTorqueScales full_torque_scales(const AdaptiveTorqueParams& p, real limit_n_m, real m_n, real i_n) {
+  const real r_w = p.wheel_radius_m, rr = p.half_track_m;
+  const bool limited = std::isfinite(limit_n_m) && limit_n_m > 0.0;
+  FullTorqueScales f;
+  f.a0 = limited ? 2.0 * limit_n_m / (r_w * m_n) : 10.0;
+  f.alpha0 = limited ? 2.0 * limit_n_m * rr / (r_w * i_n) : 10.0;
+  f.sq = Vec4::Zero();
+  f.sq(0) = f.a0 * f.a0;
+  f.sq(1) = f.alpha0 * f.alpha0;
+  if (p.model_friction) {
+    f.sq(2) = 1.0;  // v = 1 m/s
+    f.sq(3) = 1.0;  // w = 1 rad/s
+  } else if (p.wheel_friction.enabled) {
+    f.sq(2) = 4.0 / (r_w * r_w);              // both smooth signs 1
+    f.sq(3) = 4.0 / (r_w * r_w * r_w * r_w);  // v = 1 m/s: 2 v / r^2
+  }
+  return f;
+}
+
 void resolve_estimator(const AdaptiveTorqueParams& p, real rate_hz, real limit_n_m, ResolvedEstimator& r,
                        const char* prefix) {
   r = ResolvedEstimator{};
@@ -54,21 +73,16 @@ void resolve_estimator(const AdaptiveTorqueParams& p, real rate_hz, real limit_n
   if (check.failed()) return;
   r.weight = Vec2(1.0, 1.0 / (rr * rr));
   given_or(e.filter_time_constant_s, std::max<real>(20.0 / rate_hz, 0.2), pf + "filter_time_constant_s", 0.0, true, r.filter_time_constant_s);
-  // |W0_i|_N^2 of each column at full torque (or at 10 m/s^2, 10 rad/s^2 without a limit)
-  const bool limited = std::isfinite(limit_n_m) && limit_n_m > 0.0;
-  const real a0 = limited ? 2.0 * limit_n_m / (r_w * m_nom) : 10.0;
-  const real alpha0 = limited ? 2.0 * limit_n_m * rr / (r_w * i_nom) : 10.0;
+  // |W0_i|_N^2 of each column at full torque (derived_settings.hpp), the torque row by 1/R^2
   const int np = p.num_params();
-  Vec4 w0sq = Vec4::Zero();
-  w0sq(0) = a0 * a0;
-  w0sq(1) = alpha0 * alpha0 * r.weight(1);  // the yaw torque row, weighted by 1/R^2
-  if (p.model_friction) {
-    w0sq(2) = 1.0;                 // v = 1 m/s
-    w0sq(3) = r.weight(1);         // w = 1 rad/s in the torque row
-  } else if (p.wheel_friction.enabled) {
-    w0sq(2) = 4.0 / (r_w * r_w);                     // both smooth signs 1
-    w0sq(3) = 4.0 / (r_w * r_w * r_w * r_w);         // v = 1 m/s: 2 v / r^2
-  }
+  const FullTorqueScales fs = full_torque_scales(p, limit_n_m, m_nom, i_nom);
+  const real a0 = fs.a0, alpha0 = fs.alpha0;
+  Vec4 w0sq = fs.sq;
+  w0sq(1) *= r.weight(1);
+  if (p.model_friction) w0sq(3) *= r.weight(1);  // w = 1 rad/s in the torque row
+  given_or(e.torque_lag_s, 0.0, pf + "torque_lag_s", 0.0, false, r.torque_lag_s);
+  if (r.torque_lag_s > 1.0)
+    NHTRACK_THROW(InvalidInput(pf + "torque_lag_s", format_number(r.torque_lag_s), "must be within [0, 1] s"));
   const real t_s = r.filter_time_constant_s;
   // kappa: the time constant T_s at full-torque excitation, for M and for I
   const Mat4 gamma_inv = p.gamma.inverse();  // the padding beyond p is the identity
@@ -127,12 +141,23 @@ Mat24 filtered_regressor(const EstimatorState& s, const Velocity& x2, real t) {
 }
 
 void advance_filters(EstimatorState& s, const Velocity& x2_last, const Mat24& y0_last, const Velocity& x2,
-                     const Mat24& y0, real h, real t, real decay) {
+                     const Mat24& y0, real h, real t, real decay, real lag, real lag_decay) {
   // input held (torque): x += (1 - d) (u - x); input linear from u0 to u1 (velocity, Y_0):
   // x(h) = d x + (1 - d) u0 + (u1 - u0) (1 - T (1 - d) / h)
   const real g = 1.0 - decay;
   const real ramp = 1.0 - t * g / h;
-  s.torque_filtered += g * (s.torque_last - s.torque_filtered);
+  if (lag > 0.0) {
+    // the command through the lag, then the filter (estimator.hpp): the cascade's term
+    // T_a (e^{-h/T_a} - e^{-h/T}) / (T_a - T) = (T_a / (T_a - T)) e^{-h/T} expm1(h (T_a - T) / (T T_a)),
+    // without cancellation however near T_a is to T, and (h / T) e^{-h/T} at T_a = T
+    const real dl = lag - t;
+    const real k = dl != 0.0 ? lag / dl * decay * std::expm1(h * dl / (t * lag)) : (h / t) * decay;
+    const Vec2 z0 = s.torque_applied - s.command_last;
+    s.torque_filtered += g * (s.torque_last - s.torque_filtered) + k * z0;
+    s.torque_applied = s.command_last + lag_decay * z0;
+  } else {
+    s.torque_filtered += g * (s.torque_last - s.torque_filtered);
+  }
   const Vec2 u0(x2_last.v, x2_last.w), u1(x2.v, x2.w);
   s.velocity_filtered = decay * s.velocity_filtered + g * u0 + ramp * (u1 - u0);
   s.friction_filtered = decay * s.friction_filtered + g * y0_last + ramp * (y0 - y0_last);

@@ -277,6 +277,7 @@ void fields(A& a, ParamsSpec& s) {
   field(a, es.forgetting_rate_per_s), field(a, es.initial_information_s), field(a, es.max_gain_ratio);
   field(a, es.identification_window_s), field(a, es.min_excitation), field(a, es.hold_unexcited);  // version 3
   field(a, t.com_offset_m);  // version 4
+  field(a, es.torque_lag_s);  // version 5
   field(a, t.wheel_radius_m), field(a, t.half_track_m);
   RobotParams& g = s.geometry;
   field(a, g.mass_kg), field(a, g.yaw_inertia_kg_m2), field(a, g.wheel_radius_m);

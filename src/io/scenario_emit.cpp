@@ -61,18 +61,25 @@ std::string scenario_to_yaml(const Scenario& sc) {
 
   emit_velocity_controller(em, sc.velocity_controller);
   {
-    // the estimator's derived defaults, when the scenario gives what they need
+    // the `auto` settings and the estimator's derived defaults, when the scenario gives what
+    // they need
+    AdaptiveTorqueParams derived;
+    bool has_derived = false;
+    try {
+      derived = sc.effective_torque_controller();
+      has_derived = true;
+    } catch (const InvalidInput&) {
+    }
     ResolvedEstimator est;
     bool resolved = false;
-    if (sc.torque_controller.estimator.type != EstimatorType::kGradient) {
+    if (has_derived && sc.torque_controller.estimator.type != EstimatorType::kGradient) {
       try {
-        resolve_estimator(sc.torque_controller.with_geometry(sc.robot.wheel_radius_m, sc.robot.half_track_m),
-                          sc.control.rate_hz, sc.actuator_limits.wheel_torque_n_m, est);
+        resolve_estimator(derived, sc.control.rate_hz, sc.actuator_limits.wheel_torque_n_m, est);
         resolved = true;
       } catch (const InvalidInput&) {
       }
     }
-    emit_torque_controller(em, sc.torque_controller, resolved ? &est : nullptr);
+    emit_torque_controller(em, sc.torque_controller, resolved ? &est : nullptr, has_derived ? &derived : nullptr);
   }
 
   const DisturbanceParams& d = sc.disturbance;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "nhtrack/control/derived_settings.hpp"
 #include "yaml_reader.hpp"
 
 namespace nhtrack::detail {
@@ -127,6 +128,13 @@ void read_wheel_friction(Reader& r, const YAML::Node& n, const std::string& f,
         });
 }
 
+// `auto`: the setting derived (nhtrack/control/derived_settings.hpp)
+bool is_auto(Reader& r, const YAML::Node& v, const std::string& path) {
+  if (!(v.IsScalar() && v.Scalar() == "auto")) return false;
+  r.note(path, v);  // a derivation's error is located here
+  return true;
+}
+
 void read_robust(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveTorqueParams& p) {
   RobustAdaptation& a = p.robust;
   r.map(n, f,
@@ -144,9 +152,14 @@ void read_robust(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
             a.theta0.setConstant(std::numeric_limits<double>::quiet_NaN());
             for (int i = 0; i < np; ++i) a.theta0(i) = t[static_cast<std::size_t>(i)];
           } else if (k == "excitation_threshold") {
+            p.excitation_threshold_auto = is_auto(r, v, path);
+            if (p.excitation_threshold_auto) return;
             const auto t = r.numbers(v, path, {2});
             a.excitation_threshold = Vec2(t[0], t[1]);
+          } else if (k == "regressor_velocity_time_constant_s" && is_auto(r, v, path)) {
+            p.regressor_velocity_time_constant_auto = true;
           } else {
+            if (k == "regressor_velocity_time_constant_s") p.regressor_velocity_time_constant_auto = false;
             const double x = r.number(v, path);
             if (k == "sigma_per_s") a.sigma_per_s = x;
             else if (k == "e_modification_per_m") a.e_modification_per_m = x;
@@ -161,7 +174,7 @@ void read_estimator(Reader& r, const YAML::Node& n, const std::string& f, Adapti
   r.map(n, f,
         {"type", "filter_time_constant_s", "prediction_gain_s_per_kg", "prediction_gain_yaw_s_per_kg_m2",
          "forgetting_rate_per_s", "initial_information_s", "max_gain_ratio", "identification_window_s",
-         "min_excitation", "hold_unexcited"},
+         "min_excitation", "hold_unexcited", "torque_lag_s"},
         [&](const std::string& k, const YAML::Node& v, const std::string& path) {
           if (k == "type") {
             const std::string c = r.choice(v, path, {"gradient", "composite", "least_squares"});
@@ -181,6 +194,8 @@ void read_estimator(Reader& r, const YAML::Node& n, const std::string& f, Adapti
             if (!(std::isfinite(x) && x > 0.0)) r.fail(v, path, node_text(v), "must be finite and > 0");
           } else if (k == "filter_time_constant_s" || k == "initial_information_s") {
             if (!(std::isfinite(x) && x > 0.0)) r.fail(v, path, node_text(v), "must be finite and > 0 [s]");
+          } else if (k == "torque_lag_s") {
+            if (!(std::isfinite(x) && x >= 0.0 && x <= 1.0)) r.fail(v, path, node_text(v), "must be within [0, 1] s");
           } else if (k == "max_gain_ratio") {
             if (!(std::isfinite(x) && x >= 1.0)) r.fail(v, path, node_text(v), "must be finite and >= 1");
           } else if (!(std::isfinite(x) && x >= 0.0)) {
@@ -193,6 +208,7 @@ void read_estimator(Reader& r, const YAML::Node& n, const std::string& f, Adapti
           else if (k == "initial_information_s") e.initial_information_s = x;
           else if (k == "identification_window_s") e.identification_window_s = x;
           else if (k == "min_excitation") e.min_excitation = x;
+          else if (k == "torque_lag_s") e.torque_lag_s = x;
           else e.max_gain_ratio = x;
         });
 }
@@ -251,7 +267,8 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
   static const std::vector<std::string> kTorqueKeys = {
       "adaptive", "model_friction", "kp",         "bandwidth_rad_per_s", "nominal_mass_kg",
       "nominal_yaw_inertia_kg_m2", "gamma", "p", "e", "f", "theta_hat0", "tau_m_hat0",
-      "projection", "wheel_friction", "robust", "estimator", "com_offset_m"};
+      "projection", "wheel_friction", "robust", "estimator", "com_offset_m",
+      "adaptation_frequency_rad_per_s"};
   // a misspelt key is named before any check that reads the keys it may have meant
   r.unknown_keys(n, f, kTorqueKeys);
   if (n.IsMap() && n["kp"] && n["bandwidth_rad_per_s"])
@@ -309,6 +326,8 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
             p.bandwidth_rad_per_s = positive_number(r, v, path);
           else if (k == "com_offset_m")
             p.com_offset_m = r.number(v, path);
+          else if (k == "adaptation_frequency_rad_per_s")
+            p.adaptation_frequency_rad_per_s = positive_number(r, v, path);
           else if (k == "nominal_mass_kg")
             p.nominal_mass_kg = positive_number(r, v, path);
           else if (k == "nominal_yaw_inertia_kg_m2")
@@ -322,6 +341,8 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
           else if (k == "estimator")
             read_estimator(r, v, path, p);
           else if (k == "gamma") {
+            p.gamma_auto = is_auto(r, v, path);
+            if (p.gamma_auto) return;
             p.gamma = Mat4::Identity();
             p.gamma.topLeftCorner(np, np) = r.square(v, path, np);
           } else if (k == "p") {
@@ -397,8 +418,24 @@ void emit_velocity_controller(YAML::Emitter& em, const VelocityControllerSpec& v
   em << YAML::EndMap;
 }
 
+namespace {
+
+// `auto` and, when it could be derived, what it is (a comment, so that the file reads back auto)
+void emit_auto(YAML::Emitter& em, const char* key, bool derived, const std::string& value) {
+  em << YAML::Key << key << YAML::Value << "auto";
+  if (derived) em << YAML::Comment("derived: " + value);
+}
+
+std::string list_text(const Vec4& v, int n) {
+  std::string t = "[";
+  for (int i = 0; i < n; ++i) t += (i ? ", " : "") + format_number(v(i));
+  return t + "]";
+}
+
+}  // namespace
+
 void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc,
-                            const ResolvedEstimator* estimator) {
+                            const ResolvedEstimator* estimator, const AdaptiveTorqueParams* derived) {
   const int np = tc.num_params();
   em << YAML::Key << "torque_controller" << YAML::Value << YAML::BeginMap;
   em << YAML::Key << "adaptive" << YAML::Value << tc.adaptive;
@@ -415,7 +452,14 @@ void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc,
       emit_num(em, "nominal_yaw_inertia_kg_m2", tc.nominal_yaw_inertia_kg_m2);
   }
   emit_num(em, "com_offset_m", tc.com_offset_m);
-  emit_matrix(em, "gamma", Eigen::MatrixXd(tc.gamma.topLeftCorner(np, np)));
+  if (tc.gamma_auto) {
+    emit_auto(em, "gamma", derived != nullptr, derived ? "diagonal " + list_text(derived->gamma.diagonal(), np) : "");
+    emit_num(em, "adaptation_frequency_rad_per_s",
+             std::isnan(tc.adaptation_frequency_rad_per_s) ? kDefaultAdaptationFrequencyRadPerS
+                                                           : tc.adaptation_frequency_rad_per_s);
+  } else {
+    emit_matrix(em, "gamma", Eigen::MatrixXd(tc.gamma.topLeftCorner(np, np)));
+  }
   const int q = tc.q();
   emit_matrix(em, "p", Eigen::MatrixXd(tc.p.topLeftCorner(q, q)));
   emit_matrix(em, "e", Eigen::MatrixXd(tc.e.topLeftCorner(q, q)));
@@ -447,8 +491,18 @@ void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc,
       emit_num(em, "e_modification_per_m", a.e_modification_per_m);
     if (a.leakage != Leakage::kNone) emit_vector(em, "theta0", tc.effective_theta0(), np);
     emit_num(em, "dead_zone_m_per_s", a.dead_zone_m_per_s);
-    emit_vector(em, "excitation_threshold", a.excitation_threshold, 2);
-    emit_num(em, "regressor_velocity_time_constant_s", a.regressor_velocity_time_constant_s);
+    if (tc.excitation_threshold_auto)
+      emit_auto(em, "excitation_threshold", derived != nullptr,
+                derived ? list_text(Vec4(derived->robust.excitation_threshold(0),
+                                         derived->robust.excitation_threshold(1), 0.0, 0.0), 2)
+                        : "");
+    else
+      emit_vector(em, "excitation_threshold", a.excitation_threshold, 2);
+    if (tc.regressor_velocity_time_constant_auto)
+      emit_auto(em, "regressor_velocity_time_constant_s", derived != nullptr,
+                derived ? format_number(derived->robust.regressor_velocity_time_constant_s) : "");
+    else
+      emit_num(em, "regressor_velocity_time_constant_s", a.regressor_velocity_time_constant_s);
     em << YAML::EndMap;
   }
   // the estimator with the defaults derived (when they could be: else as given)
@@ -457,11 +511,12 @@ void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc,
   em << YAML::Key << "type" << YAML::Value << to_string(e.type);
   if (e.type != EstimatorType::kGradient) {
     const bool r = estimator != nullptr;
-    auto num = [&](const char* key, real given, real derived) {
-      if (r) emit_num(em, key, derived);
+    auto num = [&](const char* key, real given, real resolved) {
+      if (r) emit_num(em, key, resolved);
       else if (!std::isnan(given)) emit_num(em, key, given);
     };
     num("filter_time_constant_s", e.filter_time_constant_s, r ? estimator->filter_time_constant_s : 0.0);
+    num("torque_lag_s", e.torque_lag_s, r ? estimator->torque_lag_s : 0.0);
     if (e.type == EstimatorType::kComposite) {
       num("prediction_gain_s_per_kg", e.prediction_gain_s_per_kg, r ? estimator->prediction_gain(0) : 0.0);
       num("prediction_gain_yaw_s_per_kg_m2", e.prediction_gain_yaw_s_per_kg_m2,

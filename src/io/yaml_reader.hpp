@@ -205,9 +205,11 @@ void read_velocity_controller(Reader& r, const YAML::Node& n, const std::string&
                               VelocityControllerSpec& s);
 void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveTorqueParams& p);
 void emit_velocity_controller(YAML::Emitter& em, const VelocityControllerSpec& vc);
-// estimator: the estimator's values with their defaults derived (null: as given)
+// estimator: the estimator's values with their defaults derived (null: as given); derived:
+// tc with its `auto` settings derived (null: they could not be, `auto` without a comment)
 void emit_torque_controller(YAML::Emitter& em, const AdaptiveTorqueParams& tc,
-                            const ResolvedEstimator* estimator = nullptr);
+                            const ResolvedEstimator* estimator = nullptr,
+                            const AdaptiveTorqueParams* derived = nullptr);
 
 void read_sensing(Reader& r, const YAML::Node& n, const std::string& f, SensingSpec& s);
 void read_actuator(Reader& r, const YAML::Node& n, const std::string& f, ActuatorSpec& a);

@@ -23,7 +23,7 @@ ClosedLoop::ClosedLoop(const Scenario& sc)
     : sc_(validated(sc)),
       reference_(sc.build_reference()),
       velocity_(sc.velocity_controller.build(reference_)),
-      torque_(sc.torque_controller.with_geometry(sc.robot.wheel_radius_m, sc.robot.half_track_m)),
+      torque_(sc.effective_torque_controller()),
       disturbance_{sc.disturbance} {
   set_piece(0);
 }

@@ -1,5 +1,6 @@
 // nhtrack::Controller from a scenario, and its update with the scenario's reference
 // (include/nhtrack/controller.hpp): the full library's side of the controller.
+#include <algorithm>
 #include <memory>
 
 #include "nhtrack/controller.hpp"
@@ -15,17 +16,18 @@ ControllerParams controller_params(const Scenario& sc, VelocityController veloci
   RobotParams geometry;  // the controller's assumed geometry; never the plant's mass or inertia
   geometry.wheel_radius_m = sc.robot.wheel_radius_m;
   geometry.half_track_m = sc.robot.half_track_m;
-  return ControllerParams{
-      std::move(velocity),
-      AdaptiveTorqueController(
-          sc.torque_controller.with_geometry(sc.robot.wheel_radius_m, sc.robot.half_track_m)),
-      geometry,
-      std::min(sc.actuator_limits.wheel_torque_n_m, plant_torque_limit_n_m),
-      sc.actuator_limits.freeze_adaptation_when_saturated,
-      sc.actuator.torque_resolution_n_m,
-      sc.control.estimator_update,
-      sc.control.rate_hz,
-      sc.torque_controller.robust.regressor_velocity_time_constant_s};
+  const double limit = std::min(sc.actuator_limits.wheel_torque_n_m, plant_torque_limit_n_m);
+  AdaptiveTorqueParams torque = sc.effective_torque_controller(limit);
+  const double regressor_t = torque.robust.regressor_velocity_time_constant_s;
+  return ControllerParams{std::move(velocity),
+                          AdaptiveTorqueController(std::move(torque)),
+                          geometry,
+                          limit,
+                          sc.actuator_limits.freeze_adaptation_when_saturated,
+                          sc.actuator.torque_resolution_n_m,
+                          sc.control.estimator_update,
+                          sc.control.rate_hz,
+                          regressor_t};
 }
 
 ControllerState initial_controller_state(const Scenario& sc) {

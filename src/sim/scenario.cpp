@@ -260,11 +260,18 @@ void Scenario::validate_obstacles() const {
   }
 }
 
+AdaptiveTorqueParams Scenario::effective_torque_controller(double limit) const {
+  AdaptiveTorqueParams p;
+  torque_controller.with_geometry(robot.wheel_radius_m, robot.half_track_m)
+      .with_derived(std::isnan(limit) ? actuator_limits.wheel_torque_n_m : limit, control.rate_hz, p);
+  return p;
+}
+
 void Scenario::validate() const {
   robot.validate("robot");
   velocity_controller.validate(build_reference());
-  torque_controller.with_geometry(robot.wheel_radius_m, robot.half_track_m)
-      .validate("torque_controller");
+  const AdaptiveTorqueParams torque = effective_torque_controller();
+  torque.validate("torque_controller");
   disturbance.validate("disturbance");
   kinematic_disturbance.validate("kinematic_disturbance");
   finite("initial_state.x_m", initial_state.x_m);
@@ -337,7 +344,7 @@ void Scenario::validate() const {
                        "must be between 0 and 1 s");
   sensing.validate(rate);
   actuator.validate();
-  if (rate == 0.0 && torque_controller.robust.regressor_velocity_time_constant_s > 0.0)
+  if (rate == 0.0 && torque.robust.regressor_velocity_time_constant_s > 0.0)
     throw InvalidInput("torque_controller.robust.regressor_velocity_time_constant_s",
                        format_number(torque_controller.robust.regressor_velocity_time_constant_s),
                        "needs the sampled-data loop: set control.rate_hz (10 to 10000 Hz)");
@@ -346,8 +353,7 @@ void Scenario::validate() const {
       throw InvalidInput("torque_controller.estimator.type", to_string(torque_controller.estimator.type),
                          "needs the sampled-data loop: set control.rate_hz (10 to 10000 Hz)");
     ResolvedEstimator est;
-    resolve_estimator(torque_controller.with_geometry(robot.wheel_radius_m, robot.half_track_m), rate,
-                      actuator_limits.wheel_torque_n_m, est);
+    resolve_estimator(torque, rate, actuator_limits.wheel_torque_n_m, est);
   }
   if (rate == 0.0 && !ideal_sensing_and_actuation()) {
     // name the key that asked for the sampled-data loop

@@ -157,6 +157,8 @@ struct EstimatorParams {
   // excitation and uncertainty (composite, least_squares; estimator.hpp)
   real identification_window_s = std::numeric_limits<real>::quiet_NaN();
   real min_excitation = std::numeric_limits<real>::quiet_NaN();
+  // the actuator's lag plus the latency, as one first-order lag (estimator.hpp) [s]; NaN = 0
+  real torque_lag_s = std::numeric_limits<real>::quiet_NaN();
   int hold_unexcited = -1;  // -1 = the default (true), 0 false, 1 true
 };
 
@@ -188,6 +190,13 @@ struct AdaptiveTorqueParams {
   WheelFrictionModel wheel_friction;
   RobustAdaptation robust;
   EstimatorParams estimator;  // gradient (19) by default
+  // `auto` in the scenario (derived_settings.hpp, with_derived): gamma from the regressor's
+  // scale at adaptation_frequency_rad_per_s; the gate's thresholds from the torque limit; the
+  // regressor velocity's low-pass from the rate. false: as given.
+  bool gamma_auto = false;
+  real adaptation_frequency_rad_per_s = std::numeric_limits<real>::quiet_NaN();  // NaN = 3
+  bool excitation_threshold_auto = false;
+  bool regressor_velocity_time_constant_auto = false;
   // the geometry the controller assumes (the scenario's robot.wheel_radius_m, half_track_m),
   // set by with_geometry; needed by wheel_friction, the dead zone and e_modification
   real wheel_radius_m = std::numeric_limits<real>::quiet_NaN();
@@ -221,6 +230,12 @@ struct AdaptiveTorqueParams {
   void validate(const char* prefix = "torque_controller") const;
   // A copy with wheel_friction's geometry set from the robot the controller assumes.
   AdaptiveTorqueParams with_geometry(real wheel_radius_m, real half_track_m) const;
+  // A copy with the `auto` settings derived (derived_settings.hpp) from the nominals, the
+  // geometry (with_geometry first), the wheel torque limit L [N m] (inf: none) and the control
+  // rate [Hz] (0: the continuous-time loop); the flags are then false. InvalidInput
+  // "PREFIX.KEY: auto: rule" when what a setting needs is missing.
+  void with_derived(real wheel_torque_limit_n_m, real rate_hz, AdaptiveTorqueParams& out,
+                    const char* prefix = "torque_controller") const;
 };
 
 struct TorqueOutput {

@@ -20,8 +20,17 @@
 // tau_f up to the filtered load and the filters' initial transient. tau_bar is the torque the
 // wheels were commanded (after the limit and the quantisation), held over the period; x2 and
 // Y_0(x2) are interpolated linearly between samples. Both holds are exact for the first-order
-// filter. N = diag(1, 1/R^2) weighs the yaw torque as a force at the wheel (R the half track),
-// so that eps^T N eps is in N^2.
+// filter. With torque_lag_s = T_a > 0 the torque the model takes as applied is the command
+// through the actuator's lag, z = tau_bar / (T_a s + 1) (a latency delta folded in:
+// e^{-s delta} = 1 / (delta s + 1) + O((omega delta)^2), so T_a = lag + latency), while the
+// internal model's F tau_m_hat acts at once: tau_f = (z + F tau_m_hat)_f. With c = tau_bar and
+// m = F tau_m_hat held over a period of length h, the cascade is exact:
+//   z(h)     = c + (z0 - c) e^{-h/T_a},
+//   tau_f(h) = u + (f0 - u) e^{-h/T_s} + (z0 - c) T_a (e^{-h/T_a} - e^{-h/T_s}) / (T_a - T_s),
+// u = c + m (the last factor's limit T_a -> T_s is (h / T_s) e^{-h/T_s}). Without it (T_a = 0)
+// an unmodelled lag biases M_hat: the 3 kg robot of docs/robustness.md learns M 10 % high with
+// 15 ms of latency and lag. N = diag(1, 1/R^2) weighs the yaw torque as a force at the wheel
+// (R the half track), so that eps^T N eps is in N^2.
 //
 // Units and defaults (derived from what the controller knows: the nominal mass and inertia,
 // or theta_hat0 when they are not given, the wheel torque limit L, the geometry, the rate):
@@ -32,6 +41,7 @@
 //          at full-torque excitation the prediction term converges with the time constant T_s
 //   tau0   initial_information_s    [s]     T_s: P0 = diag(1 / (tau0 |W0_i|_N^2)), the prior
 //          weighs like tau0 seconds of full-torque data
+//   T_a    torque_lag_s             [s]     0 (the command acts at once)
 //   beta   forgetting_rate_per_s    [1/s]   0.01
 //   rho    max_gain_ratio           [1]     1: forgetting stops where tr(P P0^{-1}) = p rho
 // Without a finite torque limit, a0 = 10 m/s^2 and alpha0 = 10 rad/s^2. The scale of the
@@ -73,6 +83,7 @@ namespace nhtrack {
 struct ResolvedEstimator {
   EstimatorType type = EstimatorType::kGradient;
   real filter_time_constant_s = 0.0;
+  real torque_lag_s = 0.0;  // T_a, 0 = none
   Vec2 prediction_gain = Vec2::Zero();  // (kappa_v [s/kg], kappa_w [s/(kg m^2)])
   real forgetting_rate_per_s = 0.0;
   real initial_information_s = 0.0;
@@ -84,6 +95,15 @@ struct ResolvedEstimator {
   real min_excitation = 0.0;
   bool hold_unexcited = false;
 };
+
+// The regressor's column scales at full torque (derived_settings.hpp): a0 [m/s^2], alpha0
+// [rad/s^2] and s_i^2 unweighted (zero beyond p); m_n, i_n > 0 and the geometry set.
+struct FullTorqueScales {
+  real a0 = 0.0, alpha0 = 0.0;
+  Vec4 sq = Vec4::Zero();
+};
+FullTorqueScales full_torque_scales(const AdaptiveTorqueParams& p, real wheel_torque_limit_n_m, real m_n,
+                                    real i_n);
 
 // The defaults derived (see above); InvalidInput "PREFIX.estimator.KEY: VALUE: rule" for a
 // value given out of range or a scale that cannot be derived (no nominal and theta_hat0's M or
@@ -97,6 +117,9 @@ struct EstimatorState {
   Vec2 torque_filtered = Vec2::Zero();    // tau_f (force [N], yaw torque [N m])
   Mat24 friction_filtered = Mat24::Zero();  // (Y_0(x2))_f
   Vec2 torque_last = Vec2::Zero();        // tau_bar + F tau_m_hat of the last sample, held
+  // torque_lag_s > 0: c = tau_bar of the last sample, held, and z, the command through the lag
+  Vec2 command_last = Vec2::Zero();
+  Vec2 torque_applied = Vec2::Zero();
   Mat4 gain = Mat4::Zero();               // P (least squares; zero beyond p)
   Mat4 information = Mat4::Zero();        // J, windowed (zero beyond p)
   Mat4 residual_information = Mat4::Zero();  // G, windowed (zero beyond p)
@@ -120,8 +143,10 @@ Mat24 measured_regressor(const AdaptiveTorqueParams& p, const Velocity& x2);
 // W of the filter states and the current velocity.
 Mat24 filtered_regressor(const EstimatorState& s, const Velocity& x2, real time_constant_s);
 // Advances the filters over h [s] to the sample (x2_k, Y_0(x2_k)); decay = exp(-h / T).
+// With lag_s = T_a > 0 the held torque passes the lag first (above); lag_decay = exp(-h / T_a).
 void advance_filters(EstimatorState& s, const Velocity& x2_last, const Mat24& y0_last,
-                     const Velocity& x2, const Mat24& y0, real h, real time_constant_s, real decay);
+                     const Velocity& x2, const Mat24& y0, real h, real time_constant_s, real decay,
+                     real lag_s = 0.0, real lag_decay = 0.0);
 // The composite term -Gamma^{-1} W^T K eps (gamma_inv: the inverse of Gamma's p x p block,
 // zero elsewhere).
 Vec4 composite_rate(const ResolvedEstimator& r, const Mat4& gamma_inv, const Mat24& w, const Vec2& eps);

@@ -106,8 +106,8 @@ CommandFrame command_of(Status s, const ControllerOutput& out);
 constexpr int kMaxParamValues = 200;
 // 2: torque_controller.estimator (7 values after robust); 3: its identification window,
 // min_excitation and hold_unexcited (3 values after those); 4: torque_controller.com_offset_m
-// (1 value after them)
-constexpr int kParamsVersion = 4;
+// (1 value after them); 5: torque_controller.estimator.torque_lag_s (1 value after it)
+constexpr int kParamsVersion = 5;
 int encode_params(const ControllerParams& p, const ControllerState& initial, double* out);
 
 // The device's side: the parameters back, in the device's scalar (each value rounded once

@@ -296,6 +296,11 @@ struct Scenario {
   void validate_obstacles() const;
   // The reference; a maneuver without `start` starts at the initial_state pose.
   Reference build_reference() const;
+  // torque_controller with the robot's geometry and its `auto` settings derived
+  // (nhtrack/control/derived_settings.hpp) for the wheel torque limit L [N m] (NaN:
+  // actuator_limits.wheel_torque_n_m) and control.rate_hz; InvalidInput naming the key.
+  AdaptiveTorqueParams effective_torque_controller(
+      double wheel_torque_limit_n_m = std::numeric_limits<double>::quiet_NaN()) const;
 };
 
 }  // namespace nhtrack
