@@ -185,6 +185,29 @@ TEST(Odometry, SignsOfTheMotion) {
   EXPECT_NEAR(s.pose.x, 0.0, 1e-18);
 }
 
+// A million periods from counts: the heading is r (N_R - N_L) q / (2 R) to a few ulps of it
+// (q = 2 pi / 4096; it is not a sum of a million rounded increments), and on a straight line x
+// is N ds cos theta to a few ulps (compensated sums: a plain sum of 4.6e-4 m onto 460 m loses
+// up to half an ulp, 2.8e-14 m, at every period, 1e-8 m over the run).
+TEST(Odometry, AMillionPeriodsFromCountsDoNotDrift) {
+  const double r = 0.1, R = 0.25, q = kTwoPi / 4096;
+  const int n = 1000000;
+  Odometry turn(params(r, r, R, 4096)), line(params(r, r, R, 4096));
+  turn.reset({}, 0, 0);
+  line.reset({0.0, 0.0, 0.3}, 0, 0);
+  OdometryStep s;
+  for (std::int64_t k = 1; k <= n; ++k) {
+    ASSERT_EQ(turn.update(3 * k, k, 0.001, s), Status::kOk);
+    ASSERT_EQ(line.update(3 * k, 3 * k, 0.001, s), Status::kOk);
+  }
+  const double theta = r * (2.0 * n) * q / (2 * R);  // 613.6 rad
+  EXPECT_NEAR(turn.pose().theta, theta, 4 * 1.2e-13);
+  const double x = n * (r * 3 * q) * std::cos(0.3);  // 440 m
+  EXPECT_NEAR(line.pose().x, x, 1e-11);
+  EXPECT_NEAR(line.pose().y, x * std::tan(0.3), 1e-11);
+  EXPECT_EQ(line.pose().theta, 0.3);
+}
+
 // A period that is not finite and > 0 changes nothing; the next one integrates both periods'
 // counts (they are absolute readings). Without counts_per_rev the counts are refused.
 TEST(Odometry, ABadPeriodIsRefusedAndNothingIsLost) {

@@ -45,7 +45,9 @@ bool Odometry::set_params(const OdometryParams& p) {
 }
 
 void Odometry::reset(const Pose& q0, std::int64_t counts_right, std::int64_t counts_left) {
-  pose_ = q0;
+  pose_ = pose0_ = q0;
+  total_right_ = total_left_ = 0;
+  carry_x_ = carry_y_ = 0.0;
   last_right_ = counts_right;
   last_left_ = counts_left;
 }
@@ -68,14 +70,34 @@ Velocity Odometry::body_velocity(real r_right_m, real r_left_m, real half_track_
 
 Status Odometry::update(std::int64_t counts_right, std::int64_t counts_left, double dt_s,
                         OdometryStep& out) {
-  if (!valid_ || p_.counts_per_rev <= 0) return Status::kInvalidMeasurement;
+  if (!valid_ || p_.counts_per_rev <= 0 || !(std::isfinite(dt_s) && dt_s > 0.0))
+    return Status::kInvalidMeasurement;
   const std::int64_t dr = count_increment(counts_right, last_right_, p_.counter_bits);
   const std::int64_t dl = count_increment(counts_left, last_left_, p_.counter_bits);
-  const Status s = update_angles(static_cast<real>(dr) * rad_per_count_,
-                                 static_cast<real>(dl) * rad_per_count_, dt_s, out);
-  if (s != Status::kOk) return s;
+  const real dphi_r = static_cast<real>(dr) * rad_per_count_;
+  const real dphi_l = static_cast<real>(dl) * rad_per_count_;
+  const Vec2 a = PoseFilterCore::arc_increments(p_.wheel_radius_right_m, p_.wheel_radius_left_m,
+                                                p_.half_track_m, dphi_r, dphi_l);
+  const Vec2 d = PoseFilterCore::arc(pose_.theta, a(0), a(1));
+  // x, y: compensated sums (the rounding of each addition carried into the next)
+  const auto add = [](real& sum, real& carry, real x) {
+    const real y = x - carry;
+    const real t = sum + y;
+    carry = (t - sum) - y;
+    sum = t;
+  };
+  add(pose_.x, carry_x_, d(0));
+  add(pose_.y, carry_y_, d(1));
+  // theta from the counts since reset: one rounding, whatever the run's length
+  total_right_ += dr;
+  total_left_ += dl;
+  const real rr = p_.wheel_radius_right_m, rl = p_.wheel_radius_left_m;
+  pose_.theta = pose0_.theta + (rr * static_cast<real>(total_right_ - total_left_) +
+                                (rr - rl) * static_cast<real>(total_left_)) *
+                                   rad_per_count_ / (2.0 * p_.half_track_m);
   last_right_ = counts_right;
   last_left_ = counts_left;
+  fill(out, dphi_r, dphi_l, a, dt_s);
   out.dcounts_right = dr;
   out.dcounts_left = dl;
   return Status::kOk;
@@ -86,20 +108,24 @@ Status Odometry::update_angles(real dphi_right_rad, real dphi_left_rad, double d
   if (!valid_ || !(std::isfinite(dt_s) && dt_s > 0.0)) return Status::kInvalidMeasurement;
   const Vec2 a = PoseFilterCore::arc_increments(p_.wheel_radius_right_m, p_.wheel_radius_left_m,
                                                 p_.half_track_m, dphi_right_rad, dphi_left_rad);
-  const real ds = a(0), dth = a(1);
-  const Vec2 d = PoseFilterCore::arc(pose_.theta, ds, dth);
+  const Vec2 d = PoseFilterCore::arc(pose_.theta, a(0), a(1));
   pose_.x += d(0);
   pose_.y += d(1);
-  pose_.theta += dth;
+  pose_.theta += a(1);
+  fill(out, dphi_right_rad, dphi_left_rad, a, dt_s);
+  return Status::kOk;
+}
+
+void Odometry::fill(OdometryStep& out, real dphi_right_rad, real dphi_left_rad, const Vec2& arc,
+                    double dt_s) const {
   out.dcounts_right = out.dcounts_left = 0;
   out.dphi_right_rad = dphi_right_rad;
   out.dphi_left_rad = dphi_left_rad;
-  out.ds_m = ds;
-  out.dtheta_rad = dth;
+  out.ds_m = arc(0);
+  out.dtheta_rad = arc(1);
   out.pose = pose_;
   const real dt = static_cast<real>(dt_s);  // (a float division on a single-precision FPU)
-  out.velocity = {ds / dt, dth / dt};
-  return Status::kOk;
+  out.velocity = {arc(0) / dt, arc(1) / dt};
 }
 
 }  // namespace nhtrack

@@ -20,6 +20,14 @@
 //   x += k cos theta_m,  y += k sin theta_m,  theta += dth   (PoseFilterCore::arc),
 // exact for a motion of constant curvature over the period. theta is continuous (not wrapped).
 //
+// Long runs in float (update, from counts). The heading is not summed: with the counts since
+// reset N_R = sum dn_R, N_L = sum dn_L (integers, exact),
+//   theta = theta_0 + (r_R (N_R - N_L) + (r_R - r_L) N_L) (2 pi / c) / (2 R),
+// one rounding whatever the run's length (a float sum of 3.6 million 1 kHz increments onto a
+// heading of hundreds of radians would lose most of each increment), and x, y are compensated
+// (Kahan) sums of the arcs, their rounding carried to the next period. update_angles sums
+// plainly (the simulator's Sensors, in double).
+//
 // Velocities over the measured period dt [s] (given by the caller at each call, the time
 // between this reading and the last: a loop that jitters stays exact on average):
 //   v = ds / dt  [m/s],   w = dth / dt  [rad/s]
@@ -85,11 +93,17 @@ class Odometry {
                                 real omega_right_rad_per_s, real omega_left_rad_per_s);
 
  private:
+  // out's increments, arc (ds, dth), pose and velocities over dt_s
+  void fill(OdometryStep& out, real dphi_right_rad, real dphi_left_rad, const Vec2& arc,
+            double dt_s) const;
+
   OdometryParams p_;
   bool valid_ = false;
   real rad_per_count_ = 0.0;  // 2 pi / counts_per_rev
-  Pose pose_;
+  Pose pose_, pose0_;
   std::int64_t last_right_ = 0, last_left_ = 0;
+  std::int64_t total_right_ = 0, total_left_ = 0;  // N_R, N_L: counts since reset
+  real carry_x_ = 0.0, carry_y_ = 0.0;             // the compensated sums' rounding [m]
 };
 
 }  // namespace nhtrack
