@@ -103,6 +103,10 @@ double Sensors::quantise(double phi, long counts_per_rev) {
   return std::floor(phi / q) * q;
 }
 
+std::int64_t Sensors::count(double phi, long counts_per_rev) {
+  return static_cast<std::int64_t>(std::floor(phi / (2.0 * kPi / static_cast<double>(counts_per_rev))));
+}
+
 Sensors::Sensors(const SensingSpec& spec, const RobotParams& robot, double period_s)
     : spec_(spec), h_(period_s), fix_noise_(spec.seed, 1), read_noise_(spec.seed, 2) {
   const auto& o = spec.odometry;
@@ -138,6 +142,7 @@ void Sensors::read_encoders(const WheelAngles& phi, double& d_right, double& d_l
 }
 
 void Sensors::localise(double t, const Pose& q) {
+  arrivals_ = 0;
   const LocalizationSpec& l = spec_.localization;
   if (!(l.rate_hz > 0.0)) return;
   // take the fixes due at or before t (at most one per sample: rate <= control rate)
@@ -165,6 +170,8 @@ void Sensors::localise(double t, const Pose& q) {
     const PendingFix& f = pending_[pending_head_];
     if (f.arrive_s > t + 1e-9 * h_) break;
     held_fix_ = f.pose;
+    if (arrivals_ < kMaxArrivals) arrived_[arrivals_] = {static_cast<std::size_t>(step_ - f.step), f.pose};
+    ++arrivals_;
     if (spec_.pose == PoseSource::kFused)
       filter_.correct(static_cast<std::size_t>(step_ - f.step), f.pose, rm_filter);
     pending_head_ = (pending_head_ + 1) % pending_.size();

@@ -119,6 +119,13 @@ WheelAngles SampledPlant::encoder_angles() const {
   const long cpr = impl_->sc.sensing.encoders.counts_per_rev;
   return {Sensors::quantise(a.right_rad, cpr), Sensors::quantise(a.left_rad, cpr)};
 }
+std::int64_t SampledPlant::encoder_count_right() const {
+  return Sensors::count(true_wheel_angles().right_rad, impl_->sc.sensing.encoders.counts_per_rev);
+}
+std::int64_t SampledPlant::encoder_count_left() const {
+  return Sensors::count(true_wheel_angles().left_rad, impl_->sc.sensing.encoders.counts_per_rev);
+}
+const Sensors& SampledPlant::sensors() const { return impl_->sensors; }
 double SampledPlant::max_tilt_rad() const {
   return impl_->visit([](const auto& p) { return p.max_tilt_rad(); });
 }

@@ -180,6 +180,19 @@ class Sensors {
   const SensingSpec& spec() const { return spec_; }
   // quantised angle as the encoder reads it
   static double quantise(double phi, long counts_per_rev);
+  // the encoder's count of an angle, floor(phi / q) (counts_per_rev > 0): what its counter
+  // reads from 0 at phi = 0; quantise(phi) = count(phi) q
+  static std::int64_t count(double phi, long counts_per_rev);
+  // The fixes that arrived at the last sample, oldest first (what the robot's filter corrects
+  // with: taken steps_ago samples before this one). At most kMaxArrivals are kept a sample
+  // (arrivals() counts all of them).
+  struct ArrivedFix {
+    std::size_t steps_ago = 0;
+    Pose z;
+  };
+  static constexpr std::size_t kMaxArrivals = 4;
+  std::size_t arrivals() const { return arrivals_; }
+  const ArrivedFix& arrival(std::size_t i) const { return arrived_[i]; }
   // the estimate of the fused filter (its covariance), for tests
   const DynamicPoseFilter& filter() const { return filter_; }
   // odometry's pose (integrated from the encoders), for tests
@@ -210,6 +223,8 @@ class Sensors {
   };
   std::vector<PendingFix> pending_;
   std::size_t pending_head_ = 0, pending_size_ = 0;
+  ArrivedFix arrived_[kMaxArrivals];
+  std::size_t arrivals_ = 0;
   DynamicPoseFilter filter_;
   NormalStream fix_noise_, read_noise_;
 };

@@ -57,6 +57,11 @@ class SampledPlant {
   bool has_wheel_angles() const;
   // the wheel angles the encoders read: floor(phi / q) q (exact when counts_per_rev = 0)
   WheelAngles encoder_angles() const;
+  // the encoders' counts, floor(phi / q) (sensing.encoders.counts_per_rev > 0: Sensors::count)
+  std::int64_t encoder_count_right() const;
+  std::int64_t encoder_count_left() const;
+  // the sensors (the fixes that arrived at t_k: Sensors::arrivals)
+  const Sensors& sensors() const;
   // the torques of the last step after clamping and quantisation (before latency and lag)
   const WheelTorques& commanded() const { return cmd_; }
   double torque_limit_n_m() const { return limit_; }
