@@ -28,7 +28,8 @@ command -v "$cxx" > /dev/null || { echo "mcu/build.sh: $cxx not found (scripts/s
 mkdir -p "$out"
 name=$out/firmware-$board-$scalar
 sources=(mcu/mps2/board.cpp mcu/device.cpp src/control/wire.cpp src/control/controller.cpp
-  src/control/velocity_controller.cpp src/control/adaptive_torque.cpp
+  src/control/velocity_controller.cpp src/control/adaptive_torque.cpp src/control/odometry.cpp
+  src/control/pose_filter.cpp
   src/control/adaptive_torque_params.cpp src/control/estimator.cpp src/model/robot.cpp src/core/error.cpp)
 flags=("${cpu[@]}" -mthumb "${real[@]}" -std=c++20 -O2 -ffp-contract=off -DNDEBUG -DEIGEN_NO_DEBUG
   -fno-exceptions -fno-rtti -fno-unwind-tables -fno-asynchronous-unwind-tables

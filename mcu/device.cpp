@@ -36,6 +36,7 @@ void ack(const Port& port, std::uint8_t status, const char* message) {
 // the controller lives here, built in place from each 'P' frame (no heap)
 alignas(Controller) unsigned char storage[sizeof(Controller)];
 Controller* controller = nullptr;
+wire::RobotSide robot_side;  // odometry and filter: the counts of each 'M' frame -> measurement
 double params[wire::kMaxParamValues];
 
 }  // namespace
@@ -73,6 +74,7 @@ int run(const Port& port) {
         // the parameter checks: InvalidInput's message, in an ErrorCapture without exceptions
         ErrorCapture check;
         controller = new (storage) Controller(wire::make_controller_params(spec), wire::initial_state_of(spec));
+        if (!check.failed() && controller->valid()) robot_side.set_up(spec.robot_side);
         if (check.failed() || !controller->valid()) {
           ack(port, 1, check.failed() ? check.message().c_str() : "params: the controller is not valid");
           controller->~Controller();
@@ -86,15 +88,21 @@ int run(const Port& port) {
       case wire::kMeasurement: {
         wire::MeasurementFrame f;
         wire::CommandFrame c;
-        if (!controller || !wire::decode_measurement(in, n, f)) {
+        ControllerMeasurement m;
+        const bool decoded = controller && wire::decode_measurement(in, n, f);
+        // the robot side's ticks: the odometry and the filter alone (not the frame's decoding)
+        const std::uint32_t t0 = port.ticks ? port.ticks(port.ctx) : 0;
+        const bool measured = decoded && robot_side.measure(f, m) == Status::kOk;
+        const std::uint32_t t1 = port.ticks ? port.ticks(port.ctx) : 0;
+        if (!measured) {
           c.status = static_cast<std::uint8_t>(Status::kInvalidMeasurement);
         } else {
           static ControllerOutput out;
-          const std::uint32_t t0 = port.ticks ? port.ticks(port.ctx) : 0;
-          const Status s = controller->update(f.m, f.ref, out);
-          const std::uint32_t t1 = port.ticks ? port.ticks(port.ctx) : 0;
+          const Status s = controller->update(m, f.ref, out);
+          const std::uint32_t t2 = port.ticks ? port.ticks(port.ctx) : 0;
           c = wire::command_of(s, out);
-          c.update_ticks = (t1 - t0) & port.ticks_mask;
+          c.update_ticks = (t2 - t1) & port.ticks_mask;
+          c.estimator_ticks = (t1 - t0) & port.ticks_mask;
         }
         c.allocated_bytes = (port.allocated ? port.allocated(port.ctx) : 0) - baseline;
         c.stack_bytes = port.stack_used ? port.stack_used(port.ctx) : 0;

@@ -1,6 +1,7 @@
 // The controller board's side of the processor-in-the-loop exchange (the frames of
-// nhtrack/control/wire.hpp): read frames, build the Controller from the 'P' frame, answer
-// each 'M' frame with a 'C' frame, stop at 'E'. The same source runs on the emulated
+// nhtrack/control/wire.hpp): read frames, build the Controller and the robot side (odometry,
+// pose filter: wire::RobotSide) from the 'P' frame, answer each 'M' frame (encoder counts and
+// a fix -> the measurement -> Controller::update) with a 'C' frame, stop at 'E'. The same source runs on the emulated
 // Cortex-M (mcu/mps2/) and natively on the host (mcu/main_native.cpp), so that the host's
 // float controller and the board's are the same code.
 #pragma once

@@ -1,7 +1,14 @@
 // The host of the processor-in-the-loop test: it runs the plant and the sensing models of a
 // scenario (SampledPlant), and the controller runs on a device (the emulated Cortex-M in QEMU,
 // or the float controller natively), one framed message per period over the device's serial
-// line (nhtrack/control/wire.hpp), in lockstep.
+// line (nhtrack/control/wire.hpp), in lockstep. The device measures as a robot does: each
+// period the host sends the raw readings of the wheel encoders' 32-bit counters (the sensing
+// layer's encoder model, Sensors::count, from a start near the top of the range so that both
+// counters wrap within the first metres) and the localisation fix that arrived, if any; the
+// device's odometry (and pose filter, for sensing.pose fused) turns them into the measurement
+// (wire::RobotSide). The scenario's sensing must be what the device can reproduce: pose
+// odometry or fused, velocity from the encoders, counts_per_rev > 0, no noise, no velocity
+// filter (then the double controller's measurement, Sensors' in double, is the same math).
 //
 //   nhtrack_pil_host --scenario NAME_OR_FILE [--set KEY=VALUE]... --device CMD [--twin CMD]
 //                    [--json FILE] [--param-value INDEX=VALUE]
@@ -168,6 +175,63 @@ wire::CommandFrame read_command(Device& d, double t) {
   return c;
 }
 
+// counters start here (mod 2^32): 2000 counts before they wrap to 0
+constexpr std::uint32_t kCounterStart = 0xFFFFFFFFu - 1999u;
+
+// The robot side the device runs, from the scenario's sensing; InvalidInput when the device
+// cannot reproduce that sensing.
+wire::RobotSideSpec robot_side_of(const Scenario& sc, const SampledPlant& plant) {
+  const SensingSpec& s = sc.sensing;
+  if (s.pose != PoseSource::kOdometry && s.pose != PoseSource::kFused)
+    throw InvalidInput("sensing.pose", to_string(s.pose),
+                       "must be odometry or fused: the device measures with its odometry from the counts");
+  if (s.velocity != VelocitySource::kEncoders)
+    throw InvalidInput("sensing.velocity", to_string(s.velocity), "must be encoders (the device's odometry)");
+  if (s.encoders.counts_per_rev <= 0)
+    throw InvalidInput("sensing.encoders.counts_per_rev", std::to_string(s.encoders.counts_per_rev),
+                       "must be > 0: the device reads counts");
+  if (s.noise.any() || s.encoders.velocity_filter_time_constant_s != 0.0)
+    throw InvalidInput("sensing.noise", "(set)",
+                       "the device's odometry has no measurement noise or velocity filter: leave them out");
+  wire::RobotSideSpec side;
+  const double r = sc.robot.wheel_radius_m;
+  side.counts_per_rev = s.encoders.counts_per_rev;
+  side.counter_bits = 32;
+  side.wheel_radius_right_m = r * (1.0 + s.odometry.wheel_radius_error + s.odometry.right_wheel_radius_error);
+  side.wheel_radius_left_m = r * (1.0 + s.odometry.wheel_radius_error + s.odometry.left_wheel_radius_error);
+  side.half_track_m = sc.robot.half_track_m * (1.0 + s.odometry.half_track_error);
+  side.initial_pose = plant.true_pose();
+  side.initial_velocity = plant.measurement().x2;
+  side.fused = s.pose == PoseSource::kFused;
+  // Sensors' filter: one increment's quantisation error, and a ring of the latency + 3
+  side.quantisation_sd_rad = 2.0 * kPi / static_cast<double>(s.encoders.counts_per_rev) / std::sqrt(6.0);
+  side.wheel_increment_relative_sd = s.fused.wheel_increment_relative_sd;
+  side.history = static_cast<int>(std::ceil(s.localization.latency_s * sc.control.rate_hz + 1e-9)) + 3;
+  side.fix_position_sd_m = s.localization.position_sd_m;
+  side.fix_heading_sd_rad = s.localization.heading_sd_rad;
+  return side;
+}
+
+// this period's 'M' frame: the counters and the fix that arrived (DeviceError for two)
+wire::MeasurementFrame frame_of(const SampledPlant& plant, bool fused, const ReferenceSample& ref) {
+  wire::MeasurementFrame f;
+  f.t_s = plant.time_s();
+  f.counts_right = kCounterStart + static_cast<std::uint32_t>(plant.encoder_count_right());
+  f.counts_left = kCounterStart + static_cast<std::uint32_t>(plant.encoder_count_left());
+  const Sensors& s = plant.sensors();
+  if (fused && s.arrivals() > 1)
+    throw DeviceError("host: " + std::to_string(s.arrivals()) + " fixes arrived at t = " +
+                      format_number(f.t_s) + " s: the 'M' frame carries one");
+  if (fused && s.arrivals() == 1) {
+    if (s.arrival(0).steps_ago > 255) throw DeviceError("host: a fix more than 255 periods late");
+    f.has_fix = true;
+    f.fix_steps_ago = static_cast<std::uint8_t>(s.arrival(0).steps_ago);
+    f.fix = s.arrival(0).z;
+  }
+  f.ref = ref;
+  return f;
+}
+
 bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 double position_error(const Pose& q, const ReferenceSample& r) { return std::hypot(q.x - r.x, q.y - r.y); }
@@ -223,10 +287,11 @@ int main(int argc, char** argv) {
     const Scenario sc = load_scenario(scenario, sets);
     SampledPlant plant(sc), plant_b(sc);
     Controller ctl(sc, plant.torque_limit_n_m()), ctl_b(sc, plant_b.torque_limit_n_m());
+    const wire::RobotSideSpec side = robot_side_of(sc, plant);
 
     // the parameters, to the device (and the twin)
     std::vector<double> values(wire::kMaxParamValues);
-    const int n = wire::encode_params(ctl.params(), ctl.state(), values.data());
+    const int n = wire::encode_params(ctl.params(), ctl.state(), values.data(), side);
     if (n < 0) throw DeviceError("params: more than kMaxParamValues values");
     for (const auto& [index, value] : param_values) {
       if (index >= n) return usage(("--param-value: index " + std::to_string(index) + ": beyond the " +
@@ -256,18 +321,21 @@ int main(int argc, char** argv) {
     // after the first minute (or half the run): the settled error of each loop
     const double warm_s = std::min(60.0, 0.5 * sc.duration_s);
     double max_err_settled = 0.0, max_err_settled_b = 0.0, final_err_b = 0.0;
-    std::uint64_t ticks_sum = 0;
-    std::uint32_t ticks_max = 0, alloc_max = 0, stack_max = 0;
+    std::uint64_t ticks_sum = 0, est_ticks_sum = 0;
+    std::uint32_t ticks_max = 0, est_ticks_max = 0, alloc_max = 0, stack_max = 0;
+    long fixes_sent = 0;
     int device_status_bad = 0;
     const double t_end = sc.duration_s;
     std::uint8_t payload[wire::kMeasurementBytes];
     while (true) {
       const Measurement& m = plant.measurement();
       const double t = plant.time_s();
-      // the double controller on the same measurement: its reference sample is streamed
+      // the double controller on the sensors' measurement (the same counts and fixes, in
+      // double): its reference sample is streamed
       if (ctl.update({t, m.pose, m.x2}, out) != Status::kOk)
         throw DeviceError("host: the double controller refused the measurement at t = " + format_number(t) + " s");
-      wire::MeasurementFrame f{{t, m.pose, m.x2}, out.ref};
+      const wire::MeasurementFrame f = frame_of(plant, side.fused, out.ref);
+      if (f.has_fix) ++fixes_sent;
       wire::encode_measurement(f, payload);
       dev.send(wire::kMeasurement, payload, sizeof payload);
       if (twin) twin->send(wire::kMeasurement, payload, sizeof payload);
@@ -282,6 +350,8 @@ int main(int argc, char** argv) {
       ++steps;
       ticks_sum += c.update_ticks;
       ticks_max = std::max(ticks_max, c.update_ticks);
+      est_ticks_sum += c.estimator_ticks;
+      est_ticks_max = std::max(est_ticks_max, c.estimator_ticks);
       alloc_max = std::max(alloc_max, c.allocated_bytes);
       stack_max = std::max(stack_max, c.stack_bytes);
       max_tau_vs_double = std::max({max_tau_vs_double, std::abs(c.right_n_m - out.wheels.right_n_m),
@@ -336,6 +406,10 @@ int main(int argc, char** argv) {
     j["stack_bytes_max"] = stack_max;  // the board's high-water mark since reset (0: not measured)
     j["update_ticks_mean"] = static_cast<double>(ticks_sum) / static_cast<double>(steps);
     j["update_ticks_max"] = ticks_max;
+    j["estimator_ticks_mean"] = static_cast<double>(est_ticks_sum) / static_cast<double>(steps);
+    j["estimator_ticks_max"] = est_ticks_max;
+    j["fused"] = side.fused;
+    j["fixes_sent"] = fixes_sent;
     j["calibration_ticks"] = ack.calibration_ticks;
     j["calibration_instructions"] = ack.calibration_instructions;
     if (ack.calibration_ticks > 0) {
@@ -343,6 +417,8 @@ int main(int argc, char** argv) {
       j["instructions_per_tick"] = ipt;
       j["instructions_per_update_mean"] = ipt * static_cast<double>(ticks_sum) / static_cast<double>(steps);
       j["instructions_per_update_max"] = ipt * ticks_max;
+      j["instructions_per_estimator_mean"] = ipt * static_cast<double>(est_ticks_sum) / static_cast<double>(steps);
+      j["instructions_per_estimator_max"] = ipt * est_ticks_max;
     }
     const Vec4 th = ctl.state().theta_hat;
     j["theta_hat_final_double"] = {th(0), th(1)};

@@ -19,14 +19,16 @@ def load(path):
 
 
 print("### Instructions per update (QEMU, -icount shift=0; `circle` at 100 Hz)\n")
-print("| board | scalar | run [s] | mean | max | stack high-water mark [bytes] | final position error [m] | twin (host float) |")
-print("|---|---|---|---|---|---|---|---|")
+print("| board | scalar | run [s] | update: mean | max | odometry (measurement): mean | max | "
+      "stack high-water mark [bytes] | final position error [m] | twin (host float) |")
+print("|---|---|---|---|---|---|---|---|---|---|")
 for board, scalar in [("an386", "float"), ("an500", "float"), ("an386", "double")]:
     j = load(os.path.join(fw, f"pil-{board}-{scalar}.json"))
     twin = (f"{j['twin_steps_bit_identical']} of {j['steps']} identical, max {j['twin_max_torque_difference_n_m']:.2g} N m"
             if "twin_steps_bit_identical" in j else "(none)")
     print(f"| mps2-{board} | {scalar} | {j['duration_s']:g} | {j['instructions_per_update_mean']:,.0f} | "
-          f"{j['instructions_per_update_max']:,.0f} | {j.get('stack_bytes_max', 0):,} | "
+          f"{j['instructions_per_update_max']:,.0f} | {j['instructions_per_estimator_mean']:,.0f} | "
+          f"{j['instructions_per_estimator_max']:,.0f} | {j.get('stack_bytes_max', 0):,} | "
           f"{j['final_position_error_m']:.3g} | {twin} |")
 f = load(os.path.join(fw, "pil-an386-float.json"))
 d = load(os.path.join(fw, "pil-an386-double.json"))

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Code and RAM of a firmware by part, from its link map (mcu/build.sh writes it):
    mcu/size_report.py FIRMWARE.map
-The parts: the controller's update (controller, laws, torque law, robot model), its parameter
+The parts: the controller's update (controller, laws, torque law, robot model), the robot
+side's odometry and pose filter (their RAM, the filter's ring, is the board loop's), its parameter
 checks and messages, the wire format and the board's loop, libstdc++'s number formatting
 (std::to_chars, for the checks' messages), the maths library, the compiler's run time (soft
 double, 64-bit division), and the rest of the C library."""
@@ -11,6 +12,7 @@ import sys
 
 PARTS = [
     ("controller update", r"/(controller|velocity_controller|adaptive_torque|estimator|robot)\.cpp\.o$"),
+    ("odometry and pose filter", r"/(odometry|pose_filter)\.cpp\.o$"),
     ("parameter checks and messages", r"/(adaptive_torque_params|error)\.cpp\.o$"),
     ("wire format and board loop", r"/(wire|device|board)\.cpp\.o$"),
     ("libstdc++ (to_chars, strings)", r"libstdc\+\+"),

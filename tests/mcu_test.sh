@@ -2,7 +2,8 @@
 # The controller on a microcontroller (ctest mcu_*; docs/deploy.md):
 #   mcu_test.sh build SRC OUT          the firmware for mps2-an386 (float, double) and mps2-an500
 #                                      (float), with no heap and no unwinding in their link maps,
-#                                      and no indirect call below Controller::update
+#                                      and no indirect call below Controller::update or
+#                                      wire::RobotSide::measure
 #   mcu_test.sh pil BOARD SCALAR SRC OUT BIN   processor in the loop: the emulated board runs the
 #                                      controller, the host the plant; the host's float
 #                                      controller runs alongside as the twin
@@ -10,10 +11,18 @@
 #                                      closed loop, 10 min at 100 Hz and at 1 kHz, and
 #                                      field_circle for 1 h at 100 Hz
 # BIN is the build directory (nhtrack_pil_host, nhtrack_device_float). Every bound checked here
-# is stated in docs/deploy.md with the numbers measured.
+# is stated in docs/deploy.md with the numbers measured. The device measures with its own
+# odometry from the encoder counts the host sends (and its pose filter for field_circle's fused
+# pose): `circle` runs with the pose from odometry and the velocity from the encoders, of 4096
+# counts per revolution on the boards (`odo`), of 10^6 in the float test (`fine`, the most the
+# 'P' frame's integers carry: there the two closed loops are compared, and with 4096 counts a
+# count that one loop reads and the other not, r q = 0.15 mm of wheel travel, parts them more
+# than float does).
 set -euo pipefail
 mode=$1
 py=/usr/bin/python3
+odo=(--set sensing.pose=odometry --set sensing.velocity=encoders --set sensing.encoders.counts_per_rev=4096)
+fine=(--set sensing.pose=odometry --set sensing.velocity=encoders --set sensing.encoders.counts_per_rev=1000000)
 
 # check JSON VALUE OP BOUND...: fails with the quantity, its value and the bound
 check() {
@@ -33,6 +42,21 @@ sys.exit(1 if bad else 0)
 EOF
 }
 
+# expect_refusal WHAT WANT CMD...: CMD exits 2 with the message WANT on its standard error
+expect_refusal() {
+  local what=$1 want=$2 msg rc
+  shift 2
+  set +e
+  msg=$("$@" 2>&1 > /dev/null)
+  rc=$?
+  set -e
+  if [ $rc -ne 2 ] || [ "$msg" != "$want" ]; then
+    echo "mcu_test: $what: exit $rc, message [$msg], expected exit 2 and [$want]" >&2
+    exit 1
+  fi
+  echo "$what: $msg"
+}
+
 qemu_cmd() {  # BOARD ELF
   echo "qemu-system-arm -M mps2-$1 -display none -monitor none -serial stdio" \
     "-semihosting-config enable=on,target=native -icount shift=0 -kernel $2"
@@ -47,8 +71,11 @@ case $mode in
       # shellcheck disable=SC2086
       bash "$src/mcu/build.sh" $b "$out"
       set -- $b
-      # no indirect call (virtual, or through a function pointer) anywhere below update
+      # no indirect call (virtual, or through a function pointer) anywhere below update, nor
+      # below the robot side's measurement (odometry, filter)
       "$py" "$src/mcu/check_calls.py" "$out/firmware-$1-$2.elf"
+      "$py" "$src/mcu/check_calls.py" "$out/firmware-$1-$2.elf" \
+        "nhtrack::wire::RobotSide::measure(nhtrack::wire::MeasurementFrame const&, nhtrack::ControllerMeasurement&)"
     done
     # the check sees one where there is one: the board's loop calls its port's function pointers
     if "$py" "$src/mcu/check_calls.py" "$out/firmware-an386-float.elf" "nhtrack::device::run(nhtrack::device::Port const&)" > /dev/null; then
@@ -71,35 +98,30 @@ case $mode in
       dur=60
       settled=(final_position_error_m "<=" 0.01 max_position_error_last_10_s_m "<=" 0.01)
       if [ "$board" = an500 ]; then dur=30; settled=(); fi
-      "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 --set duration_s=$dur \
+      "$bin/mcu/nhtrack_pil_host" --scenario circle "${odo[@]}" --set control.rate_hz=100 --set duration_s=$dur \
         --device "$(qemu_cmd "$board" "$elf")" --twin "$bin/mcu/nhtrack_device_float" --json "$json" > /dev/null
       check "$json" device_exit_status == 0 twin_exit_status == 0 allocated_bytes_after_setup_max == 0 \
         "${settled[@]}" \
         twin_max_torque_difference_n_m "<=" 1e-4 max_torque_difference_vs_double_n_m "<=" 1e-3 \
-        max_position_difference_vs_double_closed_loop_m "<=" 1e-4 \
+        max_position_difference_vs_double_closed_loop_m "<=" 1e-3 \
         instructions_per_update_mean ">=" 500 instructions_per_update_mean "<=" 20000 \
+        instructions_per_estimator_mean ">=" 50 instructions_per_estimator_mean "<=" 4000 \
         stack_bytes_max ">=" 256 stack_bytes_max "<=" 12288
       # a parameter the board's own checks refuse (the paper law's k0_per_s, value 3 of the
       # frame), with the message a host build throws (tests/test_wire.cpp)
-      set +e
-      msg=$("$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 \
-        --device "$(qemu_cmd "$board" "$elf")" --param-value 3=-4 2>&1 > /dev/null)
-      rc=$?
-      set -e
-      want="nhtrack_pil_host: the device refused the parameters: velocity_controller.k0_per_s: -4: must be finite and > 0"
-      if [ $rc -ne 2 ] || [ "$msg" != "$want" ]; then
-        echo "mcu_test: the board's refusal: exit $rc, message [$msg], expected exit 2 and [$want]" >&2
-        exit 1
-      fi
-      echo "the board refused k0_per_s = -4: $msg"
+      expect_refusal "the board's refusal of k0_per_s = -4" \
+        "nhtrack_pil_host: the device refused the parameters: velocity_controller.k0_per_s: -4: must be finite and > 0" \
+        "$bin/mcu/nhtrack_pil_host" --scenario circle "${odo[@]}" --set control.rate_hz=100 \
+        --device "$(qemu_cmd "$board" "$elf")" --param-value 3=-4
     else
       # binary64 in software: the cost per update against the float board's, on the first 20 s of
       # the same run (the cost does not depend on the run's length; the emulated line costs about
       # 5 ms a period, so the 60 s run is kept for the float boards, which check the settled error)
-      "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 --set duration_s=20 \
+      "$bin/mcu/nhtrack_pil_host" --scenario circle "${odo[@]}" --set control.rate_hz=100 --set duration_s=20 \
         --device "$(qemu_cmd "$board" "$elf")" --json "$json" > /dev/null
       check "$json" device_exit_status == 0 allocated_bytes_after_setup_max == 0 \
         max_torque_difference_vs_double_n_m "<=" 1e-4 instructions_per_update_mean ">=" 5000 \
+        instructions_per_estimator_mean ">=" 500 \
         stack_bytes_max ">=" 256 stack_bytes_max "<=" 12288
     fi
     ;;
@@ -109,16 +131,21 @@ case $mode in
     dev=$bin/mcu/nhtrack_device_float
     for rate in 100 1000; do
       json=$out/float-circle-$rate-hz.json
-      "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=$rate --set duration_s=600 \
+      "$bin/mcu/nhtrack_pil_host" --scenario circle "${fine[@]}" --set control.rate_hz=$rate --set duration_s=600 \
         --device "$dev" --json "$json" > /dev/null
       check "$json" device_exit_status == 0 max_position_difference_vs_double_closed_loop_m "<=" 1e-3 \
         max_heading_difference_vs_double_closed_loop_rad "<=" 1e-3 max_position_error_last_10_s_m "<=" 0.01 \
         max_relative_estimate_difference_vs_double "<=" 0.05
     done
+    # a scenario whose sensing the device cannot reproduce (the truth) is refused before the run
+    expect_refusal "the host's refusal of sensing.pose truth" \
+      "nhtrack_pil_host: sensing.pose: truth: must be odometry or fused: the device measures with its odometry from the counts" \
+      "$bin/mcu/nhtrack_pil_host" --scenario circle --set control.rate_hz=100 --device true
     json=$out/float-field-circle-1h.json
     "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set duration_s=3600 --set control.rate_hz=100 \
       --device "$dev" --json "$json" > /dev/null
-    check "$json" device_exit_status == 0 max_position_error_settled_m "<=" 0.01
+    # the board's filter corrects with every fix: 50 Hz for 3600 s from t = 0, 180,001
+    check "$json" device_exit_status == 0 max_position_error_settled_m "<=" 0.01 fused == 1 fixes_sent == 180001
     ;;
   *)
     echo "mcu_test: mode: $mode: must be build, pil or float" >&2

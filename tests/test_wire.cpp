@@ -1,9 +1,12 @@
 // The controller's wire format (nhtrack/control/wire.hpp): the CRC against its published
 // check value, frames through the decoder (garbage before, a flipped bit), the measurement and
-// command payloads, and the parameters: a controller rebuilt from encode_params/decode_params
-// commands the same torques, to the last bit, as the one it was encoded from.
+// command payloads (version 5: encoder counts and a fix in, the estimator's ticks out), and the
+// parameters: a controller rebuilt from encode_params/decode_params commands the same torques,
+// to the last bit, as the one it was encoded from; the robot side (odometry, filter) against
+// closed forms.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <type_traits>
 #include <vector>
@@ -84,22 +87,39 @@ TEST(Wire, FramesPassTheDecoderAndABrokenOneIsCaught) {
 }
 
 TEST(Wire, MeasurementAndCommandRoundTrip) {
+  // version 5's 'M' frame: t_s (8), two counters (4 + 4), the fix's flag and age (1 + 1) and
+  // pose (3 x 4), the reference sample (7 x 4 + 1 + 2 x 4); version 4's was 65 bytes
+  static_assert(wire::kParamsVersion == 5);
+  EXPECT_EQ(wire::kMeasurementBytes, 8u + 8u + 2u + 12u + 28u + 1u + 8u);
+  EXPECT_EQ(wire::kCommandBytes, 1u + 8u + 1u + 12u + 32u + 4u * 4u);
   wire::MeasurementFrame m;
-  m.m.t_s = 3600.000123456789;  // binary64 on the wire: a float would lose the microseconds
-  m.m.pose = {1.25, -2.5, 7.0};
-  m.m.velocity = {0.5, -0.125};
+  m.t_s = 3600.000123456789;  // binary64 on the wire: a float would lose the microseconds
+  m.counts_right = 0xFFFFFFFFu;
+  m.counts_left = 0x80000000u;
+  m.has_fix = true;
+  m.fix_steps_ago = 200;
+  m.fix = {1.25, -2.5, 7.0};
   m.ref = {1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, true, 0.6, 0.8};
   std::uint8_t buf[wire::kMeasurementBytes];
   wire::encode_measurement(m, buf);
+  EXPECT_EQ(buf[8], 0xFF);   // little-endian counts
+  EXPECT_EQ(buf[15], 0x80);
   wire::MeasurementFrame back;
   ASSERT_TRUE(wire::decode_measurement(buf, sizeof buf, back));
-  EXPECT_TRUE(same_bits(back.m.t_s, m.m.t_s));
-  EXPECT_EQ(back.m.pose.y, -2.5);
-  EXPECT_EQ(back.m.velocity.w, -0.125);
+  EXPECT_TRUE(same_bits(back.t_s, m.t_s));
+  EXPECT_EQ(back.counts_right, 0xFFFFFFFFu);
+  EXPECT_EQ(back.counts_left, 0x80000000u);
+  EXPECT_TRUE(back.has_fix);
+  EXPECT_EQ(back.fix_steps_ago, 200);
+  EXPECT_EQ(back.fix.y, -2.5);
+  EXPECT_EQ(back.fix.theta, 7.0);
   EXPECT_EQ(back.ref.w_dot, 7.0);
   EXPECT_TRUE(back.ref.has_trig);
   EXPECT_EQ(back.ref.cos_theta, static_cast<double>(0.8f));  // binary32 on the wire
   EXPECT_FALSE(wire::decode_measurement(buf, sizeof buf - 1, back));
+  EXPECT_FALSE(wire::decode_measurement(buf, 65, back));  // a version 4 frame
+  buf[16] = 2;                                            // a fix flag that is not 0 or 1
+  EXPECT_FALSE(wire::decode_measurement(buf, sizeof buf, back));
 
   wire::CommandFrame c;
   c.status = 3;
@@ -108,6 +128,7 @@ TEST(Wire, MeasurementAndCommandRoundTrip) {
   c.saturated = 1;
   c.theta_hat[1] = 5.0f;
   c.update_ticks = 123456;
+  c.estimator_ticks = 654;
   c.allocated_bytes = 7;
   c.stack_bytes = 4096;
   std::uint8_t cb[wire::kCommandBytes];
@@ -120,6 +141,7 @@ TEST(Wire, MeasurementAndCommandRoundTrip) {
   EXPECT_EQ(d.saturated, 1);
   EXPECT_EQ(d.theta_hat[1], 5.0f);
   EXPECT_EQ(d.update_ticks, 123456u);
+  EXPECT_EQ(d.estimator_ticks, 654u);
   EXPECT_EQ(d.allocated_bytes, 7u);
   EXPECT_EQ(d.stack_bytes, 4096u);
   EXPECT_FALSE(wire::decode_command(cb, sizeof cb - 1, d));
@@ -183,6 +205,10 @@ TEST(Wire, BrokenParameterFramesAreRefusedWithAReason) {
   EXPECT_FALSE(wire::decode_params(w.data(), n, spec, why));
   EXPECT_STREQ(why, "params: not this version's layout");
   w = v;
+  w[0] = 4;  // the layout before the robot side
+  EXPECT_FALSE(wire::decode_params(w.data(), n, spec, why));
+  EXPECT_STREQ(why, "params: not this version's layout");
+  w = v;
   w[1] = 7;  // the velocity law
   EXPECT_FALSE(wire::decode_params(w.data(), n, spec, why));
   EXPECT_STREQ(why, "params: unknown velocity law");
@@ -202,6 +228,129 @@ TEST(Wire, BrokenParameterFramesAreRefusedWithAReason) {
   } catch (const InvalidInput& e) {
     EXPECT_STREQ(e.what(), "velocity_controller.k0_per_s: -4: must be finite and > 0");
   }
+}
+
+// The robot side travels in the 'P' frame's last 16 values, each rounded once.
+TEST(Wire, RobotSideSurvivesTheParameterFrame) {
+  Scenario sc = test::builtin("circle");
+  sc.control.rate_hz = 100.0;
+  Controller ctl(sc);
+  wire::RobotSideSpec side;
+  side.counts_per_rev = 2048;
+  side.counter_bits = 16;
+  side.wheel_radius_right_m = 0.101;
+  side.wheel_radius_left_m = 0.099;
+  side.half_track_m = 0.26;
+  side.initial_pose = {1.0, -2.0, 0.5};
+  side.initial_velocity = {0.25, -0.125};
+  side.fused = true;
+  side.quantisation_sd_rad = 1e-3;
+  side.wheel_increment_relative_sd = 0.01;
+  side.history = 7;
+  side.fix_position_sd_m = 0.001;
+  side.fix_heading_sd_rad = 0.0035;
+  std::vector<double> v(wire::kMaxParamValues), v0(wire::kMaxParamValues);
+  const int n = wire::encode_params(ctl.params(), ctl.state(), v.data(), side);
+  EXPECT_EQ(n, wire::encode_params(ctl.params(), ctl.state(), v0.data()));
+  EXPECT_EQ(v[n - 16], 2048.0);  // the robot side's first value
+  EXPECT_EQ(v[n - 1], 0.0035);
+  wire::ParamsSpec spec;
+  const char* why = nullptr;
+  ASSERT_TRUE(wire::decode_params(v.data(), n, spec, why)) << why;
+  const wire::RobotSideSpec& b = spec.robot_side;
+  EXPECT_EQ(b.counts_per_rev, 2048);
+  EXPECT_EQ(b.counter_bits, 16);
+  EXPECT_EQ(b.wheel_radius_left_m, 0.099);
+  EXPECT_EQ(b.initial_pose.theta, 0.5);
+  EXPECT_EQ(b.initial_velocity.w, -0.125);
+  EXPECT_TRUE(b.fused);
+  EXPECT_EQ(b.history, 7);
+  EXPECT_EQ(b.fix_heading_sd_rad, 0.0035);
+}
+
+// The device's measurement (wire::RobotSide) against closed forms: r = 0.1 m, R = 0.25 m, 4096
+// counts per revolution; 1024 counts on both wheels are a straight line of r pi / 2, the right
+// counter wrapping on the way; the fused pose with a fix of the prediction's variance is half
+// way to the fix.
+TEST(Wire, RobotSideMeasuresFromCountsAndFixes) {
+  const double r = 0.1, pi = 3.14159265358979323846;
+  wire::RobotSideSpec side;
+  side.initial_pose = {1.0, 2.0, 0.5};
+  side.initial_velocity = {0.3, 0.1};
+  wire::RobotSide rs;
+  ASSERT_TRUE(rs.set_up(side));
+  wire::MeasurementFrame f;
+  ControllerMeasurement m;
+  f.counts_right = 0xFFFFFF00u;  // 256 counts before the wrap
+  f.counts_left = 5;
+  ASSERT_EQ(rs.measure(f, m), Status::kOk);  // the first frame: the initial pose and velocity
+  EXPECT_EQ(m.t_s, 0.0);
+  EXPECT_EQ(m.pose.x, 1.0);
+  EXPECT_EQ(m.pose.theta, 0.5);
+  EXPECT_EQ(m.velocity.v, 0.3);
+  EXPECT_EQ(m.velocity.w, 0.1);
+  f.t_s = 0.01;
+  f.counts_right += 1024u;  // wraps to 768
+  f.counts_left += 1024u;
+  ASSERT_EQ(f.counts_right, 768u);
+  ASSERT_EQ(rs.measure(f, m), Status::kOk);
+  EXPECT_NEAR(m.pose.x, 1.0 + r * pi / 2 * std::cos(0.5), 1e-14);
+  EXPECT_NEAR(m.pose.y, 2.0 + r * pi / 2 * std::sin(0.5), 1e-14);
+  EXPECT_EQ(m.pose.theta, 0.5);
+  EXPECT_NEAR(m.velocity.v, r * pi / 2 / 0.01, 1e-12);
+  EXPECT_EQ(m.velocity.w, 0.0);
+  const ControllerMeasurement kept = m;
+  EXPECT_EQ(rs.measure(f, m), Status::kInvalidMeasurement);  // the same t_s: no period
+  EXPECT_EQ(m.pose.x, kept.pose.x);
+
+  // fused: one straight step of pi/2 on both wheels, quantisation sd s = 0.01 rad, no relative
+  // noise: P_xx = r^2 s^2 / 2 (U = J diag(s^2, s^2) J^T, G's first row (1, 0) at theta 0);
+  // a fix 2 mm ahead with sd_x^2 = P_xx (and the 1e-12 floor) has the gain 1/2 on x
+  wire::RobotSideSpec fs;
+  fs.fused = true;
+  fs.quantisation_sd_rad = 0.01;
+  fs.wheel_increment_relative_sd = 0.0;
+  fs.history = 3;
+  fs.fix_position_sd_m = std::sqrt(r * r * 0.01 * 0.01 / 2);
+  fs.fix_heading_sd_rad = 0.01;
+  wire::RobotSide fused;
+  ASSERT_TRUE(fused.set_up(fs));
+  wire::MeasurementFrame g;
+  g.has_fix = true;  // at t = 0 on P = 0: no gain, the known pose stays
+  g.fix = {0.5, 0.5, 0.5};
+  ASSERT_EQ(fused.measure(g, m), Status::kOk);
+  EXPECT_EQ(m.pose.x, 0.0);
+  EXPECT_EQ(m.pose.theta, 0.0);
+  g.t_s = 0.01;
+  g.counts_right = g.counts_left = 1024;
+  g.fix = {r * pi / 2 + 0.002, 0.0, 0.0};
+  ASSERT_EQ(fused.measure(g, m), Status::kOk);
+  EXPECT_NEAR(m.pose.x, r * pi / 2 + 0.001, 1e-8);
+  EXPECT_NEAR(m.pose.y, 0.0, 1e-15);
+  EXPECT_NEAR(m.velocity.v, r * pi / 2 / 0.01, 1e-12);  // the odometry's, not the fix's
+
+  // a refused robot side: the check's message (the device sends it in its 'A' frame)
+  wire::RobotSideSpec bad;
+  bad.counter_bits = 70;
+  wire::RobotSide b;
+  try {
+    b.set_up(bad);
+    FAIL() << "accepted counter_bits = 70";
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(), "odometry.counter_bits: 70: must be between 2 and 64 (the hardware counter's width)");
+  }
+  bad = {};
+  bad.fused = true;
+  bad.history = 0;
+  try {
+    b.set_up(bad);
+    FAIL() << "accepted history = 0";
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(),
+                 "pose_filter.history: 0: must be between 1 and 64 (the filter's ring; the fix latency in "
+                 "periods, plus 2)");
+  }
+  EXPECT_EQ(b.measure(f, m), Status::kInvalidMeasurement);  // not set up
 }
 
 // No virtual call in Controller::update: nothing it holds or calls through is polymorphic (the

@@ -1,6 +1,7 @@
 // The controller's wire format (include/nhtrack/control/wire.hpp).
 #include "nhtrack/control/wire.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -98,12 +99,14 @@ real get_f(const std::uint8_t*& p) { return static_cast<real>(get<float>(p)); }
 
 void encode_measurement(const MeasurementFrame& f, std::uint8_t* out) {
   std::uint8_t* p = out;
-  put<double>(p, f.m.t_s);
-  put_f(p, f.m.pose.x);
-  put_f(p, f.m.pose.y);
-  put_f(p, f.m.pose.theta);
-  put_f(p, f.m.velocity.v);
-  put_f(p, f.m.velocity.w);
+  put<double>(p, f.t_s);
+  put(p, f.counts_right);
+  put(p, f.counts_left);
+  put<std::uint8_t>(p, f.has_fix ? 1 : 0);
+  put(p, f.fix_steps_ago);
+  put_f(p, f.fix.x);
+  put_f(p, f.fix.y);
+  put_f(p, f.fix.theta);
   const ReferenceSample& r = f.ref;
   for (real x : {r.x, r.y, r.theta, r.v, r.w, r.v_dot, r.w_dot}) put_f(p, x);
   put<std::uint8_t>(p, r.has_trig ? 1 : 0);
@@ -114,12 +117,16 @@ void encode_measurement(const MeasurementFrame& f, std::uint8_t* out) {
 bool decode_measurement(const std::uint8_t* in, std::size_t n, MeasurementFrame& f) {
   if (n != kMeasurementBytes) return false;
   const std::uint8_t* p = in;
-  f.m.t_s = get<double>(p);
-  f.m.pose.x = get_f(p);
-  f.m.pose.y = get_f(p);
-  f.m.pose.theta = get_f(p);
-  f.m.velocity.v = get_f(p);
-  f.m.velocity.w = get_f(p);
+  f.t_s = get<double>(p);
+  f.counts_right = get<std::uint32_t>(p);
+  f.counts_left = get<std::uint32_t>(p);
+  const std::uint8_t has_fix = get<std::uint8_t>(p);
+  if (has_fix > 1) return false;
+  f.has_fix = has_fix == 1;
+  f.fix_steps_ago = get<std::uint8_t>(p);
+  f.fix.x = get_f(p);
+  f.fix.y = get_f(p);
+  f.fix.theta = get_f(p);
   ReferenceSample& r = f.ref;
   for (real* x : {&r.x, &r.y, &r.theta, &r.v, &r.w, &r.v_dot, &r.w_dot}) *x = get_f(p);
   r.has_trig = get<std::uint8_t>(p) != 0;
@@ -140,6 +147,7 @@ void encode_command(const CommandFrame& c, std::uint8_t* out) {
   for (float x : c.theta_hat) put(p, x);
   for (float x : c.tau_m_hat) put(p, x);
   put(p, c.update_ticks);
+  put(p, c.estimator_ticks);
   put(p, c.allocated_bytes);
   put(p, c.stack_bytes);
 }
@@ -157,6 +165,7 @@ bool decode_command(const std::uint8_t* in, std::size_t n, CommandFrame& c) {
   for (float& x : c.theta_hat) x = get<float>(p);
   for (float& x : c.tau_m_hat) x = get<float>(p);
   c.update_ticks = get<std::uint32_t>(p);
+  c.estimator_ticks = get<std::uint32_t>(p);
   c.allocated_bytes = get<std::uint32_t>(p);
   c.stack_bytes = get<std::uint32_t>(p);
   return true;
@@ -285,6 +294,13 @@ void fields(A& a, ParamsSpec& s) {
   field(a, s.torque_resolution_n_m), field(a, s.estimator_update), field(a, s.rate_hz);
   field(a, s.regressor_velocity_time_constant_s);
   field(a, s.theta_hat0), field(a, s.tau_m_hat0);
+  RobotSideSpec& o = s.robot_side;  // version 5
+  field(a, o.counts_per_rev), field(a, o.counter_bits), field(a, o.wheel_radius_right_m);
+  field(a, o.wheel_radius_left_m), field(a, o.half_track_m);
+  field(a, o.initial_pose.x), field(a, o.initial_pose.y), field(a, o.initial_pose.theta);
+  field(a, o.initial_velocity.v), field(a, o.initial_velocity.w), field(a, o.fused);
+  field(a, o.quantisation_sd_rad), field(a, o.wheel_increment_relative_sd), field(a, o.history);
+  field(a, o.fix_position_sd_m), field(a, o.fix_heading_sd_rad);
 }
 
 int law_of(const PaperVelocityController&) { return 0; }
@@ -309,7 +325,8 @@ void set_law(ParamsSpec& s, const HandoverVelocityController& c) {
 
 }  // namespace
 
-int encode_params(const ControllerParams& p, const ControllerState& initial, double* out) {
+int encode_params(const ControllerParams& p, const ControllerState& initial, double* out,
+                  const RobotSideSpec& side) {
   ParamsSpec s;
   std::visit(
       [&](const auto& k) {
@@ -327,6 +344,7 @@ int encode_params(const ControllerParams& p, const ControllerState& initial, dou
   s.regressor_velocity_time_constant_s = p.regressor_velocity_time_constant_s;
   s.theta_hat0 = initial.theta_hat;
   s.tau_m_hat0 = initial.tau_m_hat;
+  s.robot_side = side;
   Writer w{out};
   fields(w, s);
   return w.n <= kMaxParamValues ? w.n : -1;
@@ -378,6 +396,55 @@ ControllerState initial_state_of(const ParamsSpec& spec) {
   s.theta_hat = spec.theta_hat0;
   s.tau_m_hat = spec.tau_m_hat0;
   return s;
+}
+
+// --- the robot side: counts and fixes -> the measurement -----------------------------------
+
+bool RobotSide::set_up(const RobotSideSpec& spec) {
+  ready_ = started_ = false;
+  if (!odo_.set_params({spec.wheel_radius_right_m, spec.wheel_radius_left_m, spec.half_track_m,
+                        spec.counts_per_rev, spec.counter_bits}))
+    return false;
+  if (spec.fused) {
+    if (!filter_.set_geometry(spec.wheel_radius_right_m, spec.wheel_radius_left_m, spec.half_track_m,
+                              spec.quantisation_sd_rad, spec.wheel_increment_relative_sd))
+      return false;
+    // (a history below 1 as 0: pose_filter.history's message)
+    if (!filter_.reset(spec.initial_pose, static_cast<std::size_t>(std::max(spec.history, 0)))) return false;
+  }
+  const real sp = spec.fix_position_sd_m * spec.fix_position_sd_m;
+  const real sh = spec.fix_heading_sd_rad * spec.fix_heading_sd_rad;
+  fix_cov_ = Vec3(sp, sp, sh).asDiagonal();
+  fix_cov_ += real(1e-12) * Mat3::Identity();
+  spec_ = spec;
+  ready_ = true;
+  return true;
+}
+
+Status RobotSide::measure(const MeasurementFrame& f, ControllerMeasurement& m) {
+  if (!ready_) return Status::kInvalidMeasurement;
+  Pose pose = spec_.initial_pose;
+  Velocity velocity = spec_.initial_velocity;
+  if (!started_) {
+    // the first reading: the counters start here, at the known pose
+    odo_.reset(spec_.initial_pose, f.counts_right, f.counts_left);
+    if (spec_.fused) filter_.reset(spec_.initial_pose, static_cast<std::size_t>(spec_.history));
+  } else {
+    OdometryStep step;
+    if (odo_.update(f.counts_right, f.counts_left, f.t_s - t_last_s_, step) != Status::kOk)
+      return Status::kInvalidMeasurement;
+    pose = step.pose;
+    velocity = step.velocity;
+    if (spec_.fused) filter_.predict(step.dphi_right_rad, step.dphi_left_rad);
+  }
+  if (spec_.fused) {
+    if (f.has_fix) filter_.correct(f.fix_steps_ago, f.fix, fix_cov_);
+    pose = filter_.pose();
+  }
+  started_ = true;
+  t_last_s_ = f.t_s;
+  m = {f.t_s, pose, velocity};
+  return Status::kOk;
 }
 
 }  // namespace nhtrack::wire
