@@ -34,9 +34,12 @@
 // robot has travelled R - d*: with the robot moving a few mm per output sample, a query
 // touches the blocks near the nearest point and those whose bound is within a step of d*.
 // Only the maximum of d(t) is kept, so add() first takes an upper bound u >= d(t): the
-// distance to the segment found by descending from the last nearest one along the path
-// (at most 256 segments each way). When u <= the maximum so far, d(t) cannot raise it and the
-// search is skipped; the maximum is the same number as with every d(t) computed.
+// distance to the nearer of the two segments at the vertex found by descending from the last
+// one along the path while the next vertex is nearer (at most 256 vertices each way; squared
+// distances to vertices, no division, so that following the robot over the ~10 vertices it
+// passes per output sample costs a few instructions each). When u <= the maximum so far, d(t)
+// cannot raise it and the search is skipped; the maximum is the same number as with every
+// d(t) computed (any segment's distance is an upper bound, and the search is exact).
 // Building the polyline takes one primitive_position (one sincos for `parallel`) per vertex;
 // it is built once per reference and shared by the runs that follow it (corridor_path.hpp).
 //
@@ -123,6 +126,7 @@ class PathCorridor {
       std::push_heap(heap_.begin(), heap_.end(), Later{});
     }
     last_seg_ = best_i;
+    last_vertex_ = best_i;
     return best;
   }
 
@@ -137,24 +141,43 @@ class PathCorridor {
     bool operator()(const Entry& a, const Entry& b) const { return a.key > b.key; }
   };
 
-  // an upper bound on distance(x, y) [m]: the distance to the segment reached by descending
-  // from the last nearest one to a neighbour while that is nearer, at most kWindow steps each
-  // way (it follows a robot that moves along the path; it becomes the new last nearest one)
+  // an upper bound on distance(x, y) [m]: the distance to the nearer segment at the vertex
+  // reached by descending from the last one to a neighbour while that is nearer, at most
+  // kWindow steps each way (it follows a robot that moves along the path); that segment
+  // becomes the start of the exact search
   double near_bound(double x, double y) {
-    double best2 = segment_d2(last_seg_, x, y);
-    for (std::size_t k = 0; k < kWindow && last_seg_ + 2 < path_->xs.size(); ++k) {
-      const double d2 = segment_d2(last_seg_ + 1, x, y);
+    const std::vector<double>&xs = path_->xs, &ys = path_->ys;
+    const std::size_t nv = xs.size();  // >= 2
+    const auto vertex_d2 = [&](std::size_t i) {
+      const double dx = xs[i] - x, dy = ys[i] - y;
+      return dx * dx + dy * dy;
+    };
+    std::size_t v = last_vertex_;
+    double best2 = vertex_d2(v);
+    for (std::size_t k = 0; k < kWindow && v + 1 < nv; ++k) {
+      const double d2 = vertex_d2(v + 1);
       if (!(d2 < best2)) break;
       best2 = d2;
-      ++last_seg_;
+      ++v;
     }
-    for (std::size_t k = 0; k < kWindow && last_seg_ > 0; ++k) {
-      const double d2 = segment_d2(last_seg_ - 1, x, y);
+    for (std::size_t k = 0; k < kWindow && v > 0; ++k) {
+      const double d2 = vertex_d2(v - 1);
       if (!(d2 < best2)) break;
       best2 = d2;
-      --last_seg_;
+      --v;
     }
-    return std::sqrt(best2);
+    last_vertex_ = v;
+    // the segments v - 1 and v that exist (segment i joins vertices i and i + 1)
+    last_seg_ = v + 1 < nv ? v : v - 1;
+    double seg2 = segment_d2(last_seg_, x, y);
+    if (v > 0 && v + 1 < nv) {
+      const double d2 = segment_d2(v - 1, x, y);
+      if (d2 < seg2) {
+        seg2 = d2;
+        last_seg_ = v - 1;
+      }
+    }
+    return std::sqrt(seg2);
   }
 
   // squared distance from (x, y) to segment i
@@ -167,7 +190,8 @@ class PathCorridor {
   double goal_theta_ = 0.0;
   std::shared_ptr<const CorridorPath> path_;  // the polyline (corridor_path.hpp)
   std::vector<Entry> heap_, popped_;
-  std::size_t last_seg_ = 0;
+  std::size_t last_seg_ = 0;     // the segment nearest at the last query (or near it)
+  std::size_t last_vertex_ = 0;  // where near_bound's descent starts
   double travel_m_ = 0.0;  // D
   bool has_last_ = false;
   double last_x_ = 0.0, last_y_ = 0.0;
