@@ -66,7 +66,7 @@ class Run {
     }
     const auto t_stop = std::chrono::steady_clock::now();
     Summary& s = res.summary;
-    acc_.finish(s, last_state_, t_last_, last_obs_);
+    acc_.finish(s, last_state_, t_last_, last_error_);
     s.status = status_;
     s.message = message_;
     s.integrator.name = to_string(integ_.kind);
@@ -119,7 +119,7 @@ class Run {
   }
 
   void mark_last(const State& s, double t, const Observation& o) {
-    last_obs_ = o;
+    last_error_ = o.error;
     last_state_ = s;
     t_last_ = t;
   }
@@ -234,7 +234,7 @@ class Run {
   Status status_ = Status::kOk;
   std::string message_;
   double t_last_ = 0.0;
-  Observation last_obs_;
+  TrackingError last_error_;  // at the last recorded instant
   State last_state_{};
   // the stepper's most recent evaluation, reused for the step-end observation
   Observation cache_obs_;

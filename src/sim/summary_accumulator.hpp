@@ -38,6 +38,13 @@ inline TraceRow make_row(double t, const State& s, const Observation& o) {
 
 // first non-finite quantity of a state or of the controller's outputs, or nullptr
 inline const char* non_finite(const State& s, const Observation& o) {
+  // the usual case in one vectorised pass: x - x is 0 when x is finite, NaN otherwise, and a
+  // sum with a NaN is NaN (in any order); then the names in order
+  using S = Eigen::Matrix<double, kStateSize, 1>;
+  using O = Eigen::Matrix<double, 6, 1>;
+  const O out(o.cmd.v, o.cmd.w, o.cmd.v_dot, o.cmd.w_dot, o.torque.tau_bar(0), o.torque.tau_bar(1));
+  const Eigen::Map<const S> x(s.data());
+  if ((x - x).sum() + (out - out).sum() == 0.0) return nullptr;
   for (std::size_t i = 0; i < kStateSize; ++i)
     if (!std::isfinite(s[i])) return state_name(i);
   if (!std::isfinite(o.cmd.v)) return "v_star";
@@ -143,7 +150,7 @@ class SummaryAccumulator {
     if (!sampled_ && t >= conv_.window_start_s - 1e-12)
       window_peak_ = std::max({window_peak_, std::abs(o.wheels.right_n_m), std::abs(o.wheels.left_n_m)});
     corridor_.add(t, x[0], x[1], x[2]);
-    collision_.add_pose(t, Pose{x[0], x[1], x[2]});
+    if (!collision_.empty()) collision_.add_pose(t, Pose{x[0], x[1], x[2]});
     if (t >= conv_.window_start_s - 1e-12) {
       conv_.window_reached = true;
       conv_.max_position_error_m = std::max(conv_.max_position_error_m, std::hypot(ex, ey));
@@ -152,9 +159,13 @@ class SummaryAccumulator {
   }
 
   void finish(Summary& s, const State& x, double t_end, const Observation& last) const {
+    finish(s, x, t_end, last.error);
+  }
+  // last: the tracking error at t_end
+  void finish(Summary& s, const State& x, double t_end, const TrackingError& last) const {
     s.scenario = name_;
     s.t_end = t_end;
-    s.final_error = {last.error.x_e, last.error.y_e, wrap_angle(last.error.theta_e)};
+    s.final_error = {last.x_e, last.y_e, wrap_angle(last.theta_e)};
     s.max_abs_error_last_5s = last5_;
     s.last_5s_reached = last5_reached_;
     const double n = n_ > 0 ? static_cast<double>(n_) : 1.0;
@@ -170,7 +181,7 @@ class SummaryAccumulator {
     s.final_state = x;
     s.min_theta_hat = min_theta_hat_;
     s.convergence = conv_;
-    s.convergence.final_position_error_m = std::hypot(last.error.x_e, last.error.y_e);
+    s.convergence.final_position_error_m = std::hypot(last.x_e, last.y_e);
     s.saturated_fraction =
         evaluations_ > 0 ? static_cast<double>(saturated_) / static_cast<double>(evaluations_) : 0.0;
     s.drift_window_start_s = drift_from_;
