@@ -6,6 +6,7 @@
 #include <regex>
 
 #include "nhtrack/core/error.hpp"
+#include "nhtrack/io/output.hpp"
 #include "nhtrack/sim/integrator.hpp"
 #include "nhtrack/sim/simulator.hpp"
 #include "test_util.hpp"
@@ -431,4 +432,23 @@ TEST(Simulator, SummaryStatisticsMatchTheTrace) {
   EXPECT_NEAR(r.summary.rms_error.y_e, std::sqrt(sq / static_cast<double>(r.trace.size())), 1e-12);
   EXPECT_DOUBLE_EQ(r.summary.max_abs_error_last_5s.y_e, last5);
   EXPECT_DOUBLE_EQ(r.summary.final_error.y_e, r.trace.back().error.y_e);
+}
+
+// A run reads what an earlier run on the same reference and grid recorded at the grid times
+// (src/sim/grid_reference.hpp): its trace and summary are the first run's, bit for bit (runs
+// with other robots on one grid, as in a sweep, are compared with an older build by
+// scripts/compare_builds.sh)
+TEST(Simulator, GridValuesRecordedByAnEarlierRunGiveTheSameBits) {
+  const auto text = [](const SimResult& r) {
+    return std::regex_replace(summary_json(r.summary), std::regex("\"wall_time_s\": [^,\n]*"), "") +
+           trace_csv(r.trace, r.summary.num_params);
+  };
+  for (const char* name : {"parallel", "park_parallel", "circle", "line"}) {
+    Scenario sc = test::builtin(name);
+    sc.output_dt_s = 0.0125;  // a grid no other test runs on: the first run records it
+    const SimResult first = simulate(sc, {true});
+    const SimResult second = simulate(sc, {true});
+    ASSERT_EQ(first.trace.size(), second.trace.size()) << name;
+    EXPECT_EQ(text(first), text(second)) << name;
+  }
 }

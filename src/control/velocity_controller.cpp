@@ -103,16 +103,27 @@ void check(bool ok, const char* prefix, const char* name, real v, const char* ru
 
 }  // namespace
 
-SharedTrig shared_trig(double t, const Pose& q, const ReferenceSample& r) {
-  SharedTrig tr = heading_trig(q, r);
+void time_trig(double t, real& sin_t, real& cos_t) {
 #if defined(NHTRACK_FLOAT)
   // t reduced in double first (float(t) alone is off by up to 2.4e-4 rad at t = 1 h); the
   // constant is a long double literal, since -fsingle-precision-constant makes plain ones float
   constexpr double kTwoPi = static_cast<double>(6.28318530717958647692528676655900577L);
-  sincos_of(static_cast<real>(t - kTwoPi * std::floor(t / kTwoPi)), tr.sin_t, tr.cos_t);
+  sincos_of(static_cast<real>(t - kTwoPi * std::floor(t / kTwoPi)), sin_t, cos_t);
 #else
-  sincos_of(t, tr.sin_t, tr.cos_t);
+  sincos_of(t, sin_t, cos_t);
 #endif
+}
+
+SharedTrig shared_trig(double t, const Pose& q, const ReferenceSample& r) {
+  SharedTrig tr = heading_trig(q, r);
+  time_trig(t, tr.sin_t, tr.cos_t);
+  return tr;
+}
+
+SharedTrig shared_trig(const Pose& q, const ReferenceSample& r, real sin_t, real cos_t) {
+  SharedTrig tr = heading_trig(q, r);
+  tr.sin_t = sin_t;
+  tr.cos_t = cos_t;
   return tr;
 }
 

@@ -59,15 +59,18 @@ State ClosedLoop::initial_state() const {
 }
 
 void ClosedLoop::evaluate(const State& s, double t, Observation& o, bool for_rhs,
-                          bool with_disturbance) const {
+                          bool with_disturbance, const TimeValues* at_t) const {
   const Pose q{s[0], s[1], s[2]};
-  o.ref = reference_.sample(t, piece_);
+  o.ref = at_t ? at_t->ref : reference_.sample(t, piece_);
   if (hold_) {
     o.ref.has_trig = true;
     o.ref.sin_theta = hold_sin_;
     o.ref.cos_theta = hold_cos_;
   }
-  o.trig = shared_trig(t, q, o.ref);
+  if (at_t)
+    o.trig = shared_trig(q, o.ref, at_t->sin_t, at_t->cos_t);
+  else
+    o.trig = shared_trig(t, q, o.ref);
   if (sc_.plant_mode == PlantMode::kKinematic) {
     // tpvc: velocities are x2* + v_d, no torque layer
     const Velocity c = command(velocity_, t, q, o.ref, o.trig);
@@ -117,8 +120,13 @@ void ClosedLoop::rhs(const State& s, State& ds, double t, Observation* obs) cons
 }
 
 Observation ClosedLoop::observe(const State& s, double t, bool with_disturbance) const {
+  return observe(s, t, with_disturbance, nullptr);
+}
+
+Observation ClosedLoop::observe(const State& s, double t, bool with_disturbance,
+                                const TimeValues* at_t) const {
   Observation o;
-  evaluate(s, t, o, false, with_disturbance);
+  evaluate(s, t, o, false, with_disturbance, at_t);
   with_error(s, o);
   return o;
 }

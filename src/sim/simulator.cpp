@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "grid_reference.hpp"
 #include "nhtrack/sim/integrator.hpp"
 #include "summary_accumulator.hpp"
 
@@ -18,11 +19,9 @@ namespace {
 class Run {
  public:
   Run(const Scenario& sc, const SimOptions& opt)
-      : sc_(sc), loop_(sc), opt_(opt), acc_(sc, loop_.torque_controller().num_params(), loop_.reference()) {
-    const double dt = sc.output_dt_s;
-    n_grid_ = static_cast<long>(std::floor(sc.duration_s / dt * (1.0 + 1e-12))) + 1;
-    if (grid_time(n_grid_ - 1) < sc.duration_s - 1e-9 * dt) ++n_grid_;  // final point
-    tol_ = 1e-9 * dt;
+      : sc_(sc), loop_(sc), opt_(opt), acc_(sc, loop_.torque_controller().num_params(), loop_.reference()),
+        n_grid_(grid_size(sc)), grid_ref_(loop_.reference(), sc.output_dt_s, n_grid_) {
+    tol_ = 1e-9 * sc.output_dt_s;
     if (opt_.record_trace) trace_.reserve(static_cast<std::size_t>(n_grid_));
   }
 
@@ -65,6 +64,7 @@ class Run {
       ta = tb;
     }
     const auto t_stop = std::chrono::steady_clock::now();
+    grid_ref_.publish();
     Summary& s = res.summary;
     acc_.finish(s, last_state_, t_last_, last_error_);
     s.status = status_;
@@ -90,8 +90,16 @@ class Run {
   }
 
  private:
-  double grid_time(long i) const {
-    return std::min(static_cast<double>(i) * sc_.output_dt_s, sc_.duration_s);
+  static double grid_time(const Scenario& sc, long i) {
+    return std::min(static_cast<double>(i) * sc.output_dt_s, sc.duration_s);
+  }
+  double grid_time(long i) const { return grid_time(sc_, i); }
+  // the output grid's points: 0, dt, 2 dt, ... and the final time
+  static long grid_size(const Scenario& sc) {
+    const double dt = sc.output_dt_s;
+    long n = static_cast<long>(std::floor(sc.duration_s / dt * (1.0 + 1e-12))) + 1;
+    if (grid_time(sc, n - 1) < sc.duration_s - 1e-9 * dt) ++n;  // final point
+    return n;
   }
 
   // false (and status set) if s or the controller's outputs at (s, t) are non-finite
@@ -181,7 +189,11 @@ class Run {
       if (g >= t_new - tol_) break;
       State xg;
       at(g, xg);
-      if (!record_grid(xg, g, loop_.observe(xg, g, opt_.record_trace))) return false;
+      // what depends on g alone, from an earlier run on this grid if one recorded it
+      const TimeValues* known = grid_ref_.find(gi_, g, loop_.piece());
+      const Observation o = loop_.observe(xg, g, opt_.record_trace, known);
+      if (!known) grid_ref_.record(gi_, g, loop_.piece(), o);
+      if (!record_grid(xg, g, o)) return false;
       ++gi_;
     }
     return true;
@@ -224,6 +236,7 @@ class Run {
   SummaryAccumulator acc_;
   Trace trace_;
   long n_grid_ = 0;
+  detail::GridReference grid_ref_;  // the reference and sin t, cos t at the grid times
   long gi_ = 0;
   double tol_ = 0.0;
   long steps_ = 0;

@@ -130,6 +130,10 @@ struct SharedTrig {
 };
 // Those of theta_r are taken from r when it has them (r.has_trig).
 SharedTrig shared_trig(double t, const Pose& q, const ReferenceSample& r);
+// The same with sin t, cos t given (as shared_trig(t, ...) computes them: time_trig)
+SharedTrig shared_trig(const Pose& q, const ReferenceSample& r, real sin_t, real cos_t);
+// sin t and cos t as shared_trig computes them
+void time_trig(double t, real& sin_t, real& cos_t);
 
 // (9).
 TrackingError tracking_error(const Pose& q, const ReferenceSample& r);

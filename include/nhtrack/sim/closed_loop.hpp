@@ -38,6 +38,14 @@ using State = std::array<double, kStateSize>;
 // Names of the state entries, for messages ("x", "y", "theta", "v", "w", "theta_hat[0]", ...).
 const char* state_name(std::size_t i);
 
+// What an evaluation at time t takes from t alone: the reference sample of the piece in use
+// and sin t, cos t (SharedTrig::sin_t, cos_t). The simulator gives those it recorded at the
+// same t in an earlier run (src/sim/grid_reference.hpp) to observe(), which then skips them.
+struct TimeValues {
+  ReferenceSample ref;
+  double sin_t = 0.0, cos_t = 1.0;
+};
+
 // Everything the loop computes at one instant.
 struct Observation {
   ReferenceSample ref;
@@ -67,6 +75,9 @@ class ClosedLoop {
   // Everything at (s, t) but the estimator rates (left zero). Without the disturbance, o.tau_d
   // is left zero too (the summary does not use it; a trace row does).
   Observation observe(const State& s, double t, bool with_disturbance = true) const;
+  // The same, with the values at t given (computed at the same t and piece: bit for bit what
+  // observe(s, t, with_disturbance) computes; nullptr: computed)
+  Observation observe(const State& s, double t, bool with_disturbance, const TimeValues* at_t) const;
   // Fills o.error for the state s that o was computed at (no trigonometric call).
   static void with_error(const State& s, Observation& o) {
     o.error = tracking_error({s[0], s[1], s[2]}, o.ref, o.trig);
@@ -84,7 +95,9 @@ class ClosedLoop {
 
  private:
   // for_rhs: with the estimator rates (19), (20), which an observation does not need
-  void evaluate(const State& s, double t, Observation& o, bool for_rhs, bool with_disturbance) const;
+  // at_t: the values at t, if known (else computed)
+  void evaluate(const State& s, double t, Observation& o, bool for_rhs, bool with_disturbance,
+                const TimeValues* at_t = nullptr) const;
 
   Scenario sc_;
   Reference reference_;
