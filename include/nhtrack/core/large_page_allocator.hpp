@@ -6,7 +6,9 @@
 // takes one page fault per 2 MiB when it first writes the buffer, instead of one per 4 KiB.
 // That matters where a first touch is expensive: on the virtual machine of docs/performance.md
 // a 4 KiB first-touch fault costs tens of microseconds, and the 1.3 MB trace of a 40 s run took
-// more time in page faults than the simulation itself. Smaller blocks use std::allocator; large
+// more time in page faults than the simulation itself. A freed block of up to 16 MiB stays
+// mapped for the next block of its rounded size (at most two such, src/core/large_blocks.cpp),
+// so that a run after a run in one process neither faults nor zeroes its pages again. Smaller blocks use std::allocator; large
 // ones on other systems, or in a library built with AddressSanitizer (so that it still checks
 // the trace's bounds), use operator new. The choice is made inside the library
 // (src/core/large_blocks.cpp), so every translation unit frees a block the way it was taken.
