@@ -244,6 +244,10 @@ TEST(DerivedSettings, RegressorFilterFollowsTheRateAndAutoReadsBack) {
   const Scenario given = load({"torque_controller.gamma=auto", "torque_controller.gamma=[1, 1, 4, 400]"});
   EXPECT_FALSE(given.torque_controller.gamma_auto);
   EXPECT_EQ(given.effective_torque_controller().gamma.diagonal(), Vec4(1, 1, 4, 400));
+  // show's output of an auto gamma carries the frequency; numbers given over it drop it too
+  const Scenario over = load({"torque_controller.gamma=auto", "torque_controller.adaptation_frequency_rad_per_s=5",
+                              "torque_controller.gamma=[1, 1, 4, 400]"});
+  EXPECT_TRUE(std::isnan(over.torque_controller.adaptation_frequency_rad_per_s));
   // show writes auto (the derived value as a comment), and what it writes reads back the same
   const Scenario a = load({"torque_controller.gamma=auto", "torque_controller.robust.excitation_threshold=auto"});
   const std::string text = scenario_to_yaml(a);

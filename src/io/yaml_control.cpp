@@ -343,6 +343,10 @@ void read_torque(Reader& r, const YAML::Node& n, const std::string& f, AdaptiveT
           else if (k == "gamma") {
             p.gamma_auto = is_auto(r, v, path);
             if (p.gamma_auto) return;
+            // numbers replace an earlier layer's auto, and the frequency that sized it (as kp
+            // replaces a bandwidth); given in this same mapping, it is still refused
+            if (!n["adaptation_frequency_rad_per_s"])
+              p.adaptation_frequency_rad_per_s = std::numeric_limits<double>::quiet_NaN();
             p.gamma = Mat4::Identity();
             p.gamma.topLeftCorner(np, np) = r.square(v, path, np);
           } else if (k == "p") {
