@@ -15,6 +15,8 @@ target_link_libraries(nhtrack_device_float PRIVATE Eigen3::Eigen)
 target_compile_definitions(nhtrack_device_float PRIVATE NHTRACK_FLOAT EIGEN_DONT_VECTORIZE)
 target_compile_options(nhtrack_device_float PRIVATE -fsingle-precision-constant -ffp-contract=off -fno-exceptions -fno-rtti
   ${NHTRACK_WARNINGS})
+# two unity batches (the library's controller sources are written to be concatenated)
+set_target_properties(nhtrack_device_float PROPERTIES UNITY_BUILD ${NHTRACK_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 6)
 
 add_executable(nhtrack_pil_host pil_host.cpp)
 target_link_libraries(nhtrack_pil_host PRIVATE nhtrack::nhtrack nlohmann_json::nlohmann_json)

@@ -10,6 +10,8 @@ pybind11_add_module(_nhtrack MODULE src/module.cpp src/value_types.cpp src/bind_
 # used here for Scenario.to_dict()
 target_link_libraries(_nhtrack PRIVATE nhtrack::nhtrack yaml-cpp)
 target_compile_options(_nhtrack PRIVATE -Wall -Wextra -Wno-sign-conversion)
+# two unity batches: each binding file parses and instantiates the same pybind11 and Eigen headers
+set_target_properties(_nhtrack PROPERTIES UNITY_BUILD ${NHTRACK_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 4)
 set_target_properties(_nhtrack PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${NHTRACK_PYTHON_PACKAGE_DIR})
 
 set(NHTRACK_PYTHON_FILES __init__.py _plot.py _nhtrack.pyi py.typed)

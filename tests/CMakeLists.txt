@@ -47,6 +47,11 @@ target_link_libraries(nhtrack_tests PRIVATE nhtrack::nhtrack GTest::gtest_main n
 target_include_directories(nhtrack_tests PRIVATE ${NHTRACK_OMPL_INCLUDE_DIR})
 target_compile_definitions(nhtrack_tests PRIVATE ${NHTRACK_TEST_DEFS})
 target_compile_options(nhtrack_tests PRIVATE ${NHTRACK_WARNINGS})
+# unity batches of six files (CMake's UNITY_BUILD; NHTRACK_UNITY_BUILD=OFF compiles them one by
+# one): most of a test file's compile time goes to parsing and instantiating the same gtest,
+# Eigen and nhtrack headers; six batches keep two cores busy. File-local names must therefore be
+# distinct across the test files (shared ones live in test_util.hpp)
+set_target_properties(nhtrack_tests PROPERTIES UNITY_BUILD ${NHTRACK_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 6)
 gtest_discover_tests(nhtrack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # nhtrack identify's fit against closed forms (its own executable: it builds in seconds)
@@ -61,6 +66,7 @@ add_executable(nhtrack_com_tests test_com_offset.cpp $<$<BOOL:${NHTRACK_WITH_MUJ
 target_link_libraries(nhtrack_com_tests PRIVATE nhtrack::nhtrack GTest::gtest_main)
 target_compile_definitions(nhtrack_com_tests PRIVATE ${NHTRACK_TEST_DEFS})
 target_compile_options(nhtrack_com_tests PRIVATE ${NHTRACK_WARNINGS})
+set_target_properties(nhtrack_com_tests PROPERTIES UNITY_BUILD ${NHTRACK_UNITY_BUILD})
 gtest_discover_tests(nhtrack_com_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # the ideal plant's Coulomb wheel friction (src/sim/coulomb_plant.hpp) against closed forms
@@ -96,6 +102,7 @@ add_library(nhtrack_controller_noexcept STATIC EXCLUDE_FROM_ALL
 target_include_directories(nhtrack_controller_noexcept PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(nhtrack_controller_noexcept PUBLIC Eigen3::Eigen)
 target_compile_options(nhtrack_controller_noexcept PUBLIC -fno-exceptions -fno-rtti PRIVATE ${NHTRACK_WARNINGS})
+set_target_properties(nhtrack_controller_noexcept PROPERTIES UNITY_BUILD ${NHTRACK_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 5)
 add_executable(nhtrack_controller_noexcept_test controller_noexcept_test.cpp)
 target_link_libraries(nhtrack_controller_noexcept_test PRIVATE nhtrack_controller_noexcept)
 add_test(NAME controller_without_exceptions_gives_the_same_messages COMMAND nhtrack_controller_noexcept_test)
@@ -193,6 +200,7 @@ if(NHTRACK_WITH_MUJOCO)
   target_link_libraries(nhtrack_mujoco_tests PRIVATE nhtrack::nhtrack mujoco::mujoco GTest::gtest_main)
   target_compile_definitions(nhtrack_mujoco_tests PRIVATE ${NHTRACK_TEST_DEFS})
   target_compile_options(nhtrack_mujoco_tests PRIVATE ${NHTRACK_WARNINGS})
+  set_target_properties(nhtrack_mujoco_tests PROPERTIES UNITY_BUILD ${NHTRACK_UNITY_BUILD})
   gtest_discover_tests(nhtrack_mujoco_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endif()
 

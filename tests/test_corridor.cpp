@@ -15,7 +15,7 @@
 namespace nhtrack {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using nhtrack::test::kInf;
 
 // straight 2 m along x in 4 s, then a hold at (2, 0, 0)
 Reference line_then_hold() {

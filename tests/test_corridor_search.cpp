@@ -19,7 +19,7 @@
 namespace nhtrack {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using nhtrack::test::kInf;
 
 struct Polyline {
   std::vector<double> x, y;

@@ -21,11 +21,8 @@ using namespace nhtrack;
 
 namespace {
 
-const double kInf = std::numeric_limits<double>::infinity();
+using nhtrack::test::kInf;
 
-std::string data(const std::string& name) {
-  return std::string(NHTRACK_SOURCE_DIR) + "/tests/data/" + name;
-}
 
 Reference expression(const std::string& x, const std::string& y, bool reverse = false,
                      std::vector<std::pair<std::string, double>> params = {}) {
@@ -331,7 +328,7 @@ TEST(WaypointsReference, RejectsBadInput) {
 
 TEST(SamplesReference, FigureEightAt20HzMatchesTheExpression) {
   SamplesSpec spec;
-  spec.file = data("figure_eight_20hz.csv");
+  spec.file = test::test_data("figure_eight_20hz.csv");
   const auto c = SampledCurve::load(spec);
   const Reference s = Reference::samples(c), e = expression("2*sin(t/2)", "sin(t)");
   ASSERT_EQ(s.num_pieces(), 2u);  // the curve, then the hold at 60 s
@@ -353,7 +350,7 @@ TEST(SamplesReference, FigureEightAt20HzMatchesTheExpression) {
   EXPECT_LT(c->fit_report().max_heading_mismatch_rad, 1e-6);
   EXPECT_LT(c->fit_report().max_turn_rate_mismatch_rad_per_s, 1e-5);
   // the given theta, v, w only check the fit: positions alone give the same reference
-  spec.file = data("figure_eight_xy_20hz.csv");
+  spec.file = test::test_data("figure_eight_xy_20hz.csv");
   const Reference xy = Reference::samples(SampledCurve::load(spec));
   for (double t : {0.0, 0.33, 17.0, 59.99}) {
     EXPECT_EQ(xy.sample(t).x, s.sample(t).x);
@@ -366,7 +363,7 @@ TEST(SamplesReference, CuspsSplitIntoStretchesWithContinuousHeading) {
   // p = (tau^2, tau^3), tau = t - 1 + offset: forward, a cusp at tau = 0, then reverse
   for (const char* name : {"cusp_theta.csv", "cusp_v.csv", "cusp_on_row.csv"}) {
     SamplesSpec spec;
-    spec.file = data(name);
+    spec.file = test::test_data(name);
     const auto c = SampledCurve::load(spec);
     const Reference r = Reference::samples(c);
     ASSERT_EQ(c->num_parts(), 2u) << name;
@@ -430,7 +427,7 @@ TEST(SamplesReference, FitErrorAgainstSpacing) {
 TEST(CustomReferences, OneReferenceSampledFromTwoThreadsAtOnce) {
   // as in a sweep: copies of a scenario share the compiled data; no sample may disturb another
   SamplesSpec spec;
-  spec.file = data("cusp_v.csv");
+  spec.file = test::test_data("cusp_v.csv");
   WaypointsSpec w;
   w.points = {{0, 0, {}}, {4, 0, {}}, {6, 2, {}}, {4, 4, {}}};
   const Reference refs[] = {expression("2*sin(t/2)", "sin(t)"),

@@ -21,9 +21,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string data(const std::string& name) {
-  return std::string(NHTRACK_SOURCE_DIR) + "/tests/data/" + name;
-}
 
 const std::string kStart =
     "name: t\n"
@@ -32,7 +29,7 @@ const std::string kStart =
 
 // loads kStart + text as the file tests/data/s.yaml (so relative CSV paths are in tests/data)
 Scenario load(const std::string& text, std::vector<Override> ov = {}) {
-  return load_scenario_text(kStart + text, data("s.yaml"), ov);
+  return load_scenario_text(kStart + text, test::test_data("s.yaml"), ov);
 }
 
 std::string error_of(const std::string& text, std::vector<Override> ov = {}) {
@@ -41,7 +38,7 @@ std::string error_of(const std::string& text, std::vector<Override> ov = {}) {
 
 std::string samples_error(const std::string& file) {
   const std::string msg = error_of("reference: {type: samples, file: " + file + "}\n");
-  const std::string dir = data("");
+  const std::string dir = test::test_data("");
   return msg.rfind(dir, 0) == 0 ? msg.substr(dir.size()) : msg;  // FILE relative to tests/data
 }
 
@@ -53,22 +50,22 @@ double final_position_error(const SimResult& r) {
 
 TEST(CustomReferenceIo, ExpressionErrorsAreLocatedInTheFile) {
   EXPECT_EQ(error_of("reference: {type: expression, x: 2*sinn(t/2), y: sin(t)}\n"),
-            data("s.yaml") +
+            test::test_data("s.yaml") +
                 ":4:34: reference.x: 2*sinn(t/2): unknown function 'sinn' at "
                 "column 3 (did you mean 'sin'?)");
   EXPECT_EQ(error_of("reference: {type: expression, x: 2*sin(t/2), y: sin(t}\n"),
-            data("s.yaml") +
+            test::test_data("s.yaml") +
                 ":4:49: reference.y: sin(t: syntax error at column 6: missing "
                 "parenthesis");
   EXPECT_EQ(error_of("reference: {type: expression, x: cos(t), y: 0}\n"),
-            data("s.yaml") +
+            test::test_data("s.yaml") +
                 ":4:12: reference: x = cos(t), y = 0: the speed |dp/dt| is below "
                 "1e-9 m/s at t = 0 s, so the heading is undefined there; a stop "
                 "belongs in a piecewise reference, as a hold piece");
   EXPECT_EQ(error_of("reference: {type: expression, x: t}\n"),
-            data("s.yaml") + ":4:12: reference.y: (missing): is required when type is expression");
+            test::test_data("s.yaml") + ":4:12: reference.y: (missing): is required when type is expression");
   EXPECT_EQ(error_of("reference: {type: expression, x: a*t, y: t, parameters: {a: two}}\n"),
-            data("s.yaml") +
+            test::test_data("s.yaml") +
                 ":4:61: reference.parameters.a: two: must be a number (digits, or "
                 "a product/quotient with pi)");
 }
@@ -104,22 +101,22 @@ TEST(CustomReferenceIo, SamplesErrorsUseTheCsvsOwnLineAndColumn) {
       << heading;
   // a missing file is reported at the file: key
   EXPECT_EQ(error_of("reference: {type: samples, file: nope.csv}\n"),
-            data("s.yaml") + ":4:34: reference.file: " + data("nope.csv") +
+            test::test_data("s.yaml") + ":4:34: reference.file: " + test::test_data("nope.csv") +
                 ": cannot read file (missing or not a regular file)");
 }
 
 TEST(CustomReferenceIo, WaypointsErrors) {
   EXPECT_EQ(error_of("reference: {type: waypoints, points: [[0, 0]]}\n"),
-            data("s.yaml") + ":4:38: reference.points: 1 points: must list at least 2 waypoints");
+            test::test_data("s.yaml") + ":4:38: reference.points: 1 points: must list at least 2 waypoints");
   EXPECT_EQ(error_of("reference: {type: waypoints, points: [[0, 0], [1, 1], [1, 1]]}\n"),
-            data("s.yaml") +
+            test::test_data("s.yaml") +
                 ":4:55: reference.points[2]: [1, 1]: repeats the previous waypoint; "
                 "consecutive waypoints must be more than 1e-9 m apart");
   EXPECT_EQ(
       error_of("reference: {type: waypoints, points: [[0, 0], [1, 1]], max_accel_m_per_s2: 0}\n"),
-      data("s.yaml") + ":4:76: reference.max_accel_m_per_s2: 0: must be finite, from 1e-06 to 1e+06");
+      test::test_data("s.yaml") + ":4:76: reference.max_accel_m_per_s2: 0: must be finite, from 1e-06 to 1e+06");
   EXPECT_EQ(error_of("reference: {type: waypoints, points: [[0, 0], [1, 1]], direction: back}\n"),
-            data("s.yaml") + ":4:67: reference.direction: back: must be one of forward, reverse");
+            test::test_data("s.yaml") + ":4:67: reference.direction: back: must be one of forward, reverse");
 }
 
 TEST(CustomReferenceIo, ChangingTheTypeDoesNotDropKeysSilently) {
@@ -232,7 +229,7 @@ TEST(CustomReferenceIo, OneCurveThreeWaysGivesTheSameRun) {
     Scenario s = e;
     apply_overrides(
         s, std::vector<Override>{
-               {"reference", "{type: samples, file: " + data("figure_eight_20hz.csv") + "}"}});
+               {"reference", "{type: samples, file: " + test::test_data("figure_eight_20hz.csv") + "}"}});
     // and as the reference columns of the expression run's trace.csv
     const SimResult re = simulate(e);
     const fs::path trace =

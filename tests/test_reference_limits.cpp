@@ -14,12 +14,13 @@
 #include "nhtrack/reference/maneuver.hpp"
 #include "nhtrack/reference/samples.hpp"
 #include "nhtrack/reference/waypoints.hpp"
+#include "test_util.hpp"
 
 using namespace nhtrack;
 
 namespace {
 
-const double kInf = std::numeric_limits<double>::infinity();
+using nhtrack::test::kInf;
 
 // the message of the InvalidInput f throws, and how long it took [s]
 template <class F>

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -15,6 +16,14 @@ namespace nhtrack::test {
 inline std::string scenario_path(const std::string& name) {
   return std::string(NHTRACK_SOURCE_DIR) + "/scenarios/" + name + ".yaml";
 }
+
+// a file under tests/data
+inline std::string test_data(const std::string& name) {
+  return std::string(NHTRACK_SOURCE_DIR) + "/tests/data/" + name;
+}
+
+// (one definition for every test file: the test executable is a unity build)
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 inline Scenario builtin(const std::string& name) { return load_scenario_file(scenario_path(name)); }
 
