@@ -26,16 +26,17 @@ target_compile_options(nhtrack_pil_host PRIVATE ${NHTRACK_WARNINGS})
 set(_mcu_out ${CMAKE_CURRENT_BINARY_DIR}/fw)
 add_test(NAME mcu_firmware_builds_without_heap_or_unwinding
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mcu_test.sh build ${PROJECT_SOURCE_DIR} ${_mcu_out})
-set_tests_properties(mcu_firmware_builds_without_heap_or_unwinding PROPERTIES FIXTURES_SETUP mcu_firmware TIMEOUT 900)
+set_tests_properties(mcu_firmware_builds_without_heap_or_unwinding PROPERTIES FIXTURES_SETUP mcu_firmware TIMEOUT 900
+  COST 200)  # the highest (tests/CMakeLists.txt: COST): it starts first, then the boards
 foreach(_case "an386;float" "an500;float" "an386;double")
   list(GET _case 0 _board)
   list(GET _case 1 _scalar)
   add_test(NAME mcu_pil_${_board}_${_scalar}_circle
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mcu_test.sh pil ${_board} ${_scalar} ${PROJECT_SOURCE_DIR}
       ${_mcu_out} ${PROJECT_BINARY_DIR})
-  set_tests_properties(mcu_pil_${_board}_${_scalar}_circle PROPERTIES FIXTURES_REQUIRED mcu_firmware TIMEOUT 600)
+  set_tests_properties(mcu_pil_${_board}_${_scalar}_circle PROPERTIES FIXTURES_REQUIRED mcu_firmware TIMEOUT 600 COST 60)
 endforeach()
 add_test(NAME float_controller_stays_near_the_double_one
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mcu_test.sh float ${PROJECT_SOURCE_DIR}
     ${CMAKE_CURRENT_BINARY_DIR}/float ${PROJECT_BINARY_DIR})
-set_tests_properties(float_controller_stays_near_the_double_one PROPERTIES TIMEOUT 900)
+set_tests_properties(float_controller_stays_near_the_double_one PROPERTIES TIMEOUT 900 COST 32)

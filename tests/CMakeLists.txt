@@ -239,3 +239,20 @@ if(NHTRACK_CLANGXX_FUZZ AND NOT NHTRACK_SANITIZE)
     COMMAND bash ${PROJECT_SOURCE_DIR}/fuzz/run_short.sh ${PROJECT_BINARY_DIR}/fuzz 60)
   set_tests_properties(fuzz_short PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE 77)
 endif()
+
+# The order of a first run. ctest -j2 starts the tests by descending COST, and a clean clone has
+# no measured costs yet (Testing/Temporary/CTestCostData.txt, written by a run): without these,
+# the long script tests, registered after the gtests, would start last and finish one by one on
+# a machine with a core idle. Seconds measured on an idle 2-core machine (CI: .ci/run), rounded
+# up; the mcu tests set theirs in mcu/CMakeLists.txt
+foreach(_tc "replay_browser;100" "install_find_package;50" "sweep_slurm_array_on_a_local_slurm;40"
+    "any_input_ends_within_the_bounds;34" "speed_guard;30" "cli_bad_input;30"
+    "python_cli_agreement;15" "replay_video;12" "build_options_set_each_units_optimisation;11"
+    "show_round_trips_through_a_yaml_1_1_reader;9" "sweep_merge_rejects_what_is_not_the_unsharded_sweep;8"
+    "identify_cli;6" "reference_limits_cli;5")
+  list(GET _tc 0 _name)
+  list(GET _tc 1 _cost)
+  if(TEST ${_name})
+    set_tests_properties(${_name} PROPERTIES COST ${_cost})
+  endif()
+endforeach()
