@@ -38,8 +38,16 @@ flags=("${cpu[@]}" -mthumb "${real[@]}" -std=c++20 -O2 -ffp-contract=off -DNDEBU
   -DNHTRACK_NO_THREADS -Wall -Wextra -Wno-psabi)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-# the sources compile two at a time (the machine's two cores), then link
-printf '%s\n' "${sources[@]}" | xargs -P 2 -I{} sh -c '"$0" "$@" -c {} -o "'"$tmp"'/$(basename {}).o"' "$cxx" "${flags[@]}"
+# two unity translation units (every source includes the same Eigen, which each would otherwise
+# parse and instantiate again), compiled at once on the machine's two cores, then linked; the
+# sources are written to be concatenated (cmake/NhtrackBuildSpeed.cmake)
+for i in 0 1; do
+  : > "$tmp/unity$i.cpp"
+done
+for i in "${!sources[@]}"; do
+  echo "#include \"$PWD/${sources[$i]}\"" >> "$tmp/unity$((2 * i < ${#sources[@]} ? 0 : 1)).cpp"
+done
+printf '%s\n' 0 1 | xargs -P 2 -I{} "$cxx" "${flags[@]}" -c "$tmp/unity{}.cpp" -o "$tmp/unity{}.o"
 "$cxx" "${flags[@]}" --specs=nano.specs -nostartfiles -T mcu/mps2/mps2.ld \
   -Wl,--gc-sections -Wl,-Map="$tmp/fw.map" "$tmp"/*.o -lm -o "$tmp/fw.elf"
 # no heap, no unwinding: none of these may be linked
