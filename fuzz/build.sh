@@ -22,7 +22,7 @@ command -v ccache > /dev/null && launcher=(env CCACHE_BASEDIR="$src" ccache)
 # several times faster, for the long runs; the default is the full instrumentation
 sanitizers=${FUZZ_SANITIZERS:-address,undefined}
 opt=${FUZZ_OPT:--O1}
-flags=(-std=c++20 -fsized-deallocation "$opt" -g -fsanitize=fuzzer-no-link,"$sanitizers" -fno-sanitize-recover=undefined
+flags=(-std=c++20 -fsized-deallocation "$opt" -gline-tables-only -fsanitize=fuzzer-no-link,"$sanitizers" -fno-sanitize-recover=undefined
        -DFUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
        -I"$src/include" -I"$src/src" -I/usr/include/ompl-1.5
        -DNHTRACK_SOURCE_DIR="\"$src\"" -DNHTRACK_INSTALL_DATADIR="\"\""
