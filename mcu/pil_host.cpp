@@ -11,7 +11,7 @@
 // filter (then the double controller's measurement, Sensors' in double, is the same math).
 //
 //   nhtrack_pil_host --scenario NAME_OR_FILE [--set KEY=VALUE]... --device CMD [--twin CMD]
-//                    [--json FILE] [--param-value INDEX=VALUE]
+//                    [--json FILE] [--param-value INDEX=VALUE] [--robot-param-value INDEX=VALUE]
 //
 // CMD is a shell command whose standard input and output are the device's line. Alongside, in
 // this process:
@@ -25,6 +25,11 @@
 // the differences, and the device's timer ticks per update with the board's calibration.
 // --param-value replaces one of the encoded parameter values before they are sent (a test of
 // the device's own checks: it must refuse what the host would, with the same message).
+// --robot-param-value does the same for the robot side's values, the frame's last
+// wire::kRobotSideValues (INDEX counted from the first of them, in RobotSideSpec's order: 0
+// counts_per_rev, 1 counter_bits, 2 wheel_radius_right_m, 3 wheel_radius_left_m, 4
+// half_track_m, 5-7 initial_pose, 8-9 initial_velocity, 10 fused, 11 quantisation_sd_rad, 12
+// wheel_increment_relative_sd, 13 history, 14 fix_position_sd_m, 15 fix_heading_sd_rad).
 // Exit 0 when the run ended; 1 when the device failed, broke a frame or answered late; 2 on bad
 // input (the scenario, or parameters the device refused, with its message).
 #include <poll.h>
@@ -238,7 +243,8 @@ double position_error(const Pose& q, const ReferenceSample& r) { return std::hyp
 
 int usage(const char* why) {
   std::fprintf(stderr, "nhtrack_pil_host: %s\nusage: nhtrack_pil_host --scenario NAME_OR_FILE [--set KEY=VALUE]... "
-               "--device CMD [--twin CMD] [--json FILE] [--param-value INDEX=VALUE]\n", why);
+               "--device CMD [--twin CMD] [--json FILE] [--param-value INDEX=VALUE] "
+               "[--robot-param-value INDEX=VALUE]\n", why);
   return 2;
 }
 
@@ -248,7 +254,7 @@ int main(int argc, char** argv) {
   signal(SIGPIPE, SIG_IGN);  // a device that died is a DeviceError (write fails), not a silent end
   std::string scenario, device_cmd, twin_cmd, json_path;
   std::vector<Override> sets;
-  std::vector<std::pair<int, double>> param_values;
+  std::vector<std::pair<int, double>> param_values, robot_values;  // (index, value) to replace
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -259,21 +265,25 @@ int main(int argc, char** argv) {
       else if (a == "--device") device_cmd = v;
       else if (a == "--twin") twin_cmd = v;
       else if (a == "--json") json_path = v;
-      else if (a == "--param-value") {
+      else if (a == "--param-value" || a == "--robot-param-value") {
+        // INDEX=VALUE, 0 <= INDEX < the values it counts among
+        const bool robot = a == "--robot-param-value";
+        const int limit = robot ? wire::kRobotSideValues : wire::kMaxParamValues;
         const auto eq = v.find('=');
-        std::size_t used = 0;
+        std::size_t used = 0, value_used = 0;
         int index = -1;
         double value = 0.0;
         try {
           index = std::stoi(v.substr(0, eq), &used);
-          value = std::stod(v.substr(eq + 1));
+          value = std::stod(v.substr(eq + 1), &value_used);
         } catch (const std::exception&) {
           used = 0;
         }
-        if (eq == std::string::npos || used != eq || index < 0 || index >= wire::kMaxParamValues)
-          return usage(("--param-value: " + v + ": must be INDEX=VALUE with 0 <= INDEX < " +
-                        std::to_string(wire::kMaxParamValues)).c_str());
-        param_values.emplace_back(index, value);
+        if (eq == std::string::npos || used != eq || value_used != v.size() - eq - 1 || index < 0 ||
+            index >= limit)
+          return usage((a + ": " + v + ": must be INDEX=VALUE with 0 <= INDEX < " + std::to_string(limit) +
+                        (robot ? " (the robot side's values)" : "")).c_str());
+        (robot ? robot_values : param_values).emplace_back(index, value);
       }
       else return usage(("unknown option " + a).c_str());
     }
@@ -298,6 +308,8 @@ int main(int argc, char** argv) {
                                     std::to_string(n) + " values").c_str());
       values[static_cast<std::size_t>(index)] = value;
     }
+    for (const auto& [index, value] : robot_values)  // (the index was checked: < kRobotSideValues)
+      values[static_cast<std::size_t>(n - wire::kRobotSideValues + index)] = value;
     Device dev("device", device_cmd);
     std::unique_ptr<Device> twin;
     if (!twin_cmd.empty()) twin = std::make_unique<Device>("twin", twin_cmd);

@@ -243,7 +243,8 @@ TEST(Wire, BrokenParameterFramesAreRefusedWithAReason) {
   }
 }
 
-// The robot side travels in the 'P' frame's last 16 values, each rounded once.
+// The robot side travels in the 'P' frame's last 16 values (wire::kRobotSideValues), each
+// rounded once.
 TEST(Wire, RobotSideSurvivesTheParameterFrame) {
   Scenario sc = test::builtin("circle");
   sc.control.rate_hz = 100.0;
@@ -265,7 +266,7 @@ TEST(Wire, RobotSideSurvivesTheParameterFrame) {
   std::vector<double> v(wire::kMaxParamValues), v0(wire::kMaxParamValues);
   const int n = wire::encode_params(ctl.params(), ctl.state(), v.data(), side);
   EXPECT_EQ(n, wire::encode_params(ctl.params(), ctl.state(), v0.data()));
-  EXPECT_EQ(v[n - 16], 2048.0);  // the robot side's first value
+  EXPECT_EQ(v[n - wire::kRobotSideValues], 2048.0);  // the robot side's first value
   EXPECT_EQ(v[n - 1], 0.0035);
   wire::ParamsSpec spec;
   const char* why = nullptr;

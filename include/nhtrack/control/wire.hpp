@@ -126,7 +126,9 @@ constexpr int kMaxParamValues = 200;
 constexpr int kParamsVersion = 6;
 
 // The robot side of the device: what turns the 'M' frame's counts and fixes into the
-// controller's measurement (control/odometry.hpp, pose_filter.hpp).
+// controller's measurement (control/odometry.hpp, pose_filter.hpp). Its fields are the 'P'
+// frame's last kRobotSideValues values, in this order (initial_pose as x, y, theta;
+// initial_velocity as v, w).
 struct RobotSideSpec {
   std::int64_t counts_per_rev = 4096;  // OdometryParams
   int counter_bits = 32;               // the wire's counters are 32-bit
@@ -140,6 +142,7 @@ struct RobotSideSpec {
   // sh^2) + 1e-12 I (a floor that keeps an exact fix's innovation non-singular)
   real fix_position_sd_m = 0.0, fix_heading_sd_rad = 0.0;
 };
+constexpr int kRobotSideValues = 16;
 
 int encode_params(const ControllerParams& p, const ControllerState& initial, double* out,
                   const RobotSideSpec& side = {});
