@@ -280,6 +280,30 @@ TEST(Wire, RobotSideSurvivesTheParameterFrame) {
   EXPECT_TRUE(b.fused);
   EXPECT_EQ(b.history, 7);
   EXPECT_EQ(b.fix_heading_sd_rad, 0.0035);
+  // robot-side values their checks refuse (the filter's quantisation sd, the side's value 11;
+  // the odometry's counts per revolution, value 0): decoded, then refused by set_up with the
+  // host's message, which the board sends for the same value (tests/mcu_test.sh,
+  // --robot-param-value 11=-0.25 and 0=-4096)
+  std::vector<double> w = v;
+  w[n - wire::kRobotSideValues + 11] = -0.25;
+  ASSERT_TRUE(wire::decode_params(w.data(), n, spec, why)) << why;
+  EXPECT_EQ(spec.robot_side.quantisation_sd_rad, -0.25);
+  wire::RobotSide rs;
+  try {
+    rs.set_up(spec.robot_side);
+    FAIL() << "accepted quantisation_sd_rad = -0.25";
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(), "pose_filter.quantisation_sd_rad: -0.25: must be finite and >= 0");
+  }
+  w = v;
+  w[n - wire::kRobotSideValues] = -4096;  // the odometry's counts_per_rev (--robot-param-value 0=-4096)
+  ASSERT_TRUE(wire::decode_params(w.data(), n, spec, why)) << why;
+  try {
+    rs.set_up(spec.robot_side);
+    FAIL() << "accepted counts_per_rev = -4096";
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(), "odometry.counts_per_rev: -4096: must be >= 0 (0 = the encoders give angles: update_angles)");
+  }
 }
 
 // The device's measurement (wire::RobotSide) against closed forms: r = 0.1 m, R = 0.25 m, 4096
