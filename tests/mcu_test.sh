@@ -7,6 +7,9 @@
 #   mcu_test.sh pil BOARD SCALAR SRC OUT BIN   processor in the loop: the emulated board runs the
 #                                      controller, the host the plant; the host's float
 #                                      controller runs alongside as the twin
+#   mcu_test.sh fused BOARD SCALAR SRC OUT BIN   processor in the loop with the board's pose
+#                                      filter: the first 20 s of field_circle at 100 Hz, with the
+#                                      twin; and the board's refusal of bad robot-side values
 #   mcu_test.sh float SRC OUT BIN      the float controller (natively) against the double one,
 #                                      closed loop, 10 min at 100 Hz and at 1 kHz, and
 #                                      field_circle for 1 h at 100 Hz
@@ -125,6 +128,49 @@ case $mode in
         stack_bytes_max ">=" 256 stack_bytes_max "<=" 12288
     fi
     ;;
+  fused)
+    board=$2 scalar=$3 src=$4 out=$5 bin=$6
+    elf=$out/firmware-$board-$scalar.elf
+    [ -f "$elf" ] || { echo "mcu_test: $elf missing (the mcu_firmware test builds it)" >&2; exit 1; }
+    json=$out/pil-$board-$scalar-field-circle.json
+    # field_circle as built in (the pose fused from 4096-count encoders and 50 Hz fixes by the
+    # board's PoseFilter), at 100 Hz for 20 s (about 12 s of wall time at the emulated line's
+    # 5 ms a period), the twin being the host's float controller. The run starts 5 m from the
+    # circle and is still closing on it at 20 s (it settles within 1 cm after about 60 s: the
+    # float test's hour), so the error is bounded, not settled: the final error within 2 m (of
+    # the 5 m at the start), and the device's run within 0.2 m of the double controller's
+    # closed loop. The twin's torques (the same filter and controller in float, natively) within
+    # 1e-3 N m of the board's, the double controller's on the same frames within 5e-3 N m.
+    dur=20
+    # the fixes: taken at j / 50 s, j = 0, 1, ... (every second 100 Hz sample, from t = 0), with
+    # no latency each arrives at the sample it is taken at, and the last sample is t = dur
+    fixes=$((50 * dur + 1))
+    "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=$dur \
+      --device "$(qemu_cmd "$board" "$elf")" --twin "$bin/mcu/nhtrack_device_float" --json "$json" > /dev/null
+    check "$json" device_exit_status == 0 twin_exit_status == 0 allocated_bytes_after_setup_max == 0 \
+      fused == 1 fixes_sent == $fixes \
+      twin_max_torque_difference_n_m "<=" 1e-3 max_torque_difference_vs_double_n_m "<=" 5e-3 \
+      max_position_difference_vs_double_closed_loop_m "<=" 0.2 final_position_error_m "<=" 2 \
+      instructions_per_estimator_mean ">=" 500 instructions_per_estimator_mean "<=" 8000 \
+      stack_bytes_max ">=" 256 stack_bytes_max "<=" 12288
+    # robot-side values the board's own checks refuse (the 'P' frame's last values: the
+    # filter's quantisation sd, value 11 of the robot side; the odometry's counts per
+    # revolution, value 0), with the messages a host build throws (tests/test_wire.cpp); 1 s,
+    # so that a board that accepted one would fail soon
+    expect_refusal "the board's refusal of pose_filter.quantisation_sd_rad = -0.25" \
+      "nhtrack_pil_host: the device refused the parameters: pose_filter.quantisation_sd_rad: -0.25: must be finite and >= 0" \
+      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
+      --device "$(qemu_cmd "$board" "$elf")" --robot-param-value 11=-0.25
+    expect_refusal "the board's refusal of odometry.counts_per_rev = -4096" \
+      "nhtrack_pil_host: the device refused the parameters: odometry.counts_per_rev: -4096: must be >= 0 (0 = the encoders give angles: update_angles)" \
+      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
+      --device "$(qemu_cmd "$board" "$elf")" --robot-param-value 0=-4096
+    # the host's own refusal of an index beyond the robot side's values (no device started)
+    expect_refusal "the host's refusal of --robot-param-value 16=1" \
+      "nhtrack_pil_host: --robot-param-value: 16=1: must be INDEX=VALUE with 0 <= INDEX < 16 (the robot side's values)
+usage: nhtrack_pil_host --scenario NAME_OR_FILE [--set KEY=VALUE]... --device CMD [--twin CMD] [--json FILE] [--param-value INDEX=VALUE] [--robot-param-value INDEX=VALUE]" \
+      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --device false --robot-param-value 16=1
+    ;;
   float)
     src=$2 out=$3 bin=$4
     mkdir -p "$out"
@@ -148,7 +194,7 @@ case $mode in
     check "$json" device_exit_status == 0 max_position_error_settled_m "<=" 0.01 fused == 1 fixes_sent == 180001
     ;;
   *)
-    echo "mcu_test: mode: $mode: must be build, pil or float" >&2
+    echo "mcu_test: mode: $mode: must be build, pil, fused or float" >&2
     exit 2
     ;;
 esac
