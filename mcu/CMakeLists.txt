@@ -40,7 +40,7 @@ endforeach()
 add_test(NAME mcu_pil_an386_float_field_circle
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mcu_test.sh fused an386 float ${PROJECT_SOURCE_DIR}
     ${_mcu_out} ${PROJECT_BINARY_DIR})
-set_tests_properties(mcu_pil_an386_float_field_circle PROPERTIES FIXTURES_REQUIRED mcu_firmware TIMEOUT 300)
+set_tests_properties(mcu_pil_an386_float_field_circle PROPERTIES FIXTURES_REQUIRED mcu_firmware TIMEOUT 300 COST 20)
 add_test(NAME float_controller_stays_near_the_double_one
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mcu_test.sh float ${PROJECT_SOURCE_DIR}
     ${CMAKE_CURRENT_BINARY_DIR}/float ${PROJECT_BINARY_DIR})

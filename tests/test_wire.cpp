@@ -304,6 +304,17 @@ TEST(Wire, RobotSideSurvivesTheParameterFrame) {
   } catch (const InvalidInput& e) {
     EXPECT_STREQ(e.what(), "odometry.counts_per_rev: -4096: must be >= 0 (0 = the encoders give angles: update_angles)");
   }
+  // the fixes' standard deviations (values 14, 15), which the side squares: a negative one
+  // would pass as its square, a NaN would poison every correction
+  const std::pair<int, const char*> fix_cases[] = {
+      {14, "pose_filter.fix_position_sd_m: -0.001: must be finite and >= 0"},
+      {15, "pose_filter.fix_heading_sd_rad: nan: must be finite and >= 0"}};
+  for (const auto& [index, want] : fix_cases) {
+    w = v;
+    w[n - wire::kRobotSideValues + index] = index == 14 ? -0.001 : std::nan("");
+    ASSERT_TRUE(wire::decode_params(w.data(), n, spec, why)) << why;
+    EXPECT_EQ(test::invalid_input_of([&] { rs.set_up(spec.robot_side); }), want);
+  }
 }
 
 // The device's measurement (wire::RobotSide) against closed forms: r = 0.1 m, R = 0.25 m, 4096

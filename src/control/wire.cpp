@@ -8,6 +8,8 @@
 #include <type_traits>
 #include <variant>
 
+#include "nhtrack/core/error.hpp"
+
 namespace nhtrack::wire {
 
 std::uint16_t crc16(const std::uint8_t* data, std::size_t n, std::uint16_t crc) {
@@ -412,6 +414,17 @@ bool RobotSide::set_up(const RobotSideSpec& spec) {
       return false;
     // (a history below 1 as 0: pose_filter.history's message)
     if (!filter_.reset(spec.initial_pose, static_cast<std::size_t>(std::max(spec.history, 0)))) return false;
+  }
+  if (spec.fused) {
+    // the fixes' standard deviations (squared below: a negative one would pass as its square)
+    ErrorCapture check{ErrorCapture::Internal{}};
+    const auto nonneg = [](const char* field, real v) {
+      if (!(std::isfinite(v) && v >= 0.0))
+        NHTRACK_THROW(InvalidInput(field, format_number(v), "must be finite and >= 0"));
+    };
+    nonneg("pose_filter.fix_position_sd_m", spec.fix_position_sd_m);
+    nonneg("pose_filter.fix_heading_sd_rad", spec.fix_heading_sd_rad);
+    if (check.failed()) return false;
   }
   const real sp = spec.fix_position_sd_m * spec.fix_position_sd_m;
   const real sh = spec.fix_heading_sd_rad * spec.fix_heading_sd_rad;
