@@ -27,10 +27,13 @@ cxx=${ARM_CXX:-arm-none-eabi-g++}
 command -v "$cxx" > /dev/null || { echo "mcu/build.sh: $cxx not found (scripts/setup.sh installs gcc-arm-none-eabi)" >&2; exit 1; }
 mkdir -p "$out"
 name=$out/firmware-$board-$scalar
-sources=(mcu/mps2/board.cpp mcu/device.cpp src/control/wire.cpp src/control/controller.cpp
-  src/control/velocity_controller.cpp src/control/adaptive_torque.cpp src/control/odometry.cpp
-  src/control/pose_filter.cpp
-  src/control/adaptive_torque_params.cpp src/control/estimator.cpp src/model/robot.cpp src/core/error.cpp)
+# the sources in four groups, the parts of mcu/size_report.py (its code and RAM table reads the
+# link map by object: PART.o)
+declare -A groups=(
+  [update]="src/control/controller.cpp src/control/velocity_controller.cpp src/control/adaptive_torque.cpp src/control/estimator.cpp src/model/robot.cpp"
+  [odometry]="src/control/odometry.cpp src/control/pose_filter.cpp"
+  [checks]="src/control/adaptive_torque_params.cpp src/core/error.cpp"
+  [board]="mcu/mps2/board.cpp mcu/device.cpp src/control/wire.cpp")
 flags=("${cpu[@]}" -mthumb "${real[@]}" -std=c++20 -O2 -ffp-contract=off -DNDEBUG -DEIGEN_NO_DEBUG
   -fno-exceptions -fno-rtti -fno-unwind-tables -fno-asynchronous-unwind-tables
   -fno-threadsafe-statics -ffunction-sections -fdata-sections
@@ -38,16 +41,13 @@ flags=("${cpu[@]}" -mthumb "${real[@]}" -std=c++20 -O2 -ffp-contract=off -DNDEBU
   -DNHTRACK_NO_THREADS -Wall -Wextra -Wno-psabi)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-# two unity translation units (every source includes the same Eigen, which each would otherwise
-# parse and instantiate again), compiled at once on the machine's two cores, then linked; the
-# sources are written to be concatenated (cmake/NhtrackBuildSpeed.cmake)
-for i in 0 1; do
-  : > "$tmp/unity$i.cpp"
+# each group one unity translation unit (every source includes the same Eigen, which each would
+# otherwise parse and instantiate again; the sources are written to be concatenated,
+# cmake/NhtrackBuildSpeed.cmake), two at a time (the machine's two cores), then linked
+for g in "${!groups[@]}"; do
+  for f in ${groups[$g]}; do echo "#include \"$PWD/$f\""; done > "$tmp/$g.cpp"
 done
-for i in "${!sources[@]}"; do
-  echo "#include \"$PWD/${sources[$i]}\"" >> "$tmp/unity$((2 * i < ${#sources[@]} ? 0 : 1)).cpp"
-done
-printf '%s\n' 0 1 | xargs -P 2 -I{} "$cxx" "${flags[@]}" -c "$tmp/unity{}.cpp" -o "$tmp/unity{}.o"
+printf '%s\n' "${!groups[@]}" | xargs -P 2 -I{} "$cxx" "${flags[@]}" -c "$tmp/{}.cpp" -o "$tmp/{}.o"
 "$cxx" "${flags[@]}" --specs=nano.specs -nostartfiles -T mcu/mps2/mps2.ld \
   -Wl,--gc-sections -Wl,-Map="$tmp/fw.map" "$tmp"/*.o -lm -o "$tmp/fw.elf"
 # no heap, no unwinding: none of these may be linked

@@ -30,6 +30,13 @@ for board, scalar in [("an386", "float"), ("an500", "float"), ("an386", "double"
           f"{j['instructions_per_update_max']:,.0f} | {j['instructions_per_estimator_mean']:,.0f} | "
           f"{j['instructions_per_estimator_max']:,.0f} | {j.get('stack_bytes_max', 0):,} | "
           f"{j['final_position_error_m']:.3g} | {twin} |")
+j = load(os.path.join(fw, "pil-an386-float-field-circle.json"))
+print(f"\nThe board's pose filter in the loop (`mcu_pil_an386_float_field_circle`: `field_circle`, fused, "
+      f"{j['duration_s']:g} s at 100 Hz on mps2-an386, float): update {j['instructions_per_update_mean']:,.0f} "
+      f"instructions (mean), odometry and filter {j['instructions_per_estimator_mean']:,.0f} (mean) and "
+      f"{j['instructions_per_estimator_max']:,.0f} (max) per measurement, {j['fixes_sent']:,} fixes; the twin "
+      f"{j['twin_steps_bit_identical']} of {j['steps']} identical, max {j['twin_max_torque_difference_n_m']:.2g} N m; "
+      f"final position error {j['final_position_error_m']:.3g} m (from its 5 m start, still closing).")
 f = load(os.path.join(fw, "pil-an386-float.json"))
 d = load(os.path.join(fw, "pil-an386-double.json"))
 print(f"\nbinary64 in software costs {d['instructions_per_update_mean'] / f['instructions_per_update_mean']:.1f}x "

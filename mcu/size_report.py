@@ -5,16 +5,17 @@ The parts: the controller's update (controller, laws, torque law, robot model), 
 side's odometry and pose filter (their RAM, the filter's ring, is the board loop's), its parameter
 checks and messages, the wire format and the board's loop, libstdc++'s number formatting
 (std::to_chars, for the checks' messages), the maths library, the compiler's run time (soft
-double, 64-bit division), and the rest of the C library."""
+double, 64-bit division), and the rest of the C library. mcu/build.sh compiles each of the
+first four parts as one unity translation unit, PART.o: update, odometry, checks, board."""
 import collections
 import re
 import sys
 
 PARTS = [
-    ("controller update", r"/(controller|velocity_controller|adaptive_torque|estimator|robot)\.cpp\.o$"),
-    ("odometry and pose filter", r"/(odometry|pose_filter)\.cpp\.o$"),
-    ("parameter checks and messages", r"/(adaptive_torque_params|error)\.cpp\.o$"),
-    ("wire format and board loop", r"/(wire|device|board)\.cpp\.o$"),
+    ("controller update", r"/update\.o$"),
+    ("odometry and pose filter", r"/odometry\.o$"),
+    ("parameter checks and messages", r"/checks\.o$"),
+    ("wire format and board loop", r"/board\.o$"),
     ("libstdc++ (to_chars, strings)", r"libstdc\+\+"),
     ("libm", r"libm\.a"),
     ("libgcc (soft double, division)", r"libgcc\.a"),

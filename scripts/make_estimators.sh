@@ -7,7 +7,8 @@
 # torque_controller.gamma: auto and estimator.torque_lag_s = 0.015 s (the profile's 10 ms
 # motor lag plus its 5 ms latency). A parameter that the run's window could not identify at
 # its end is marked "not excited". Then the 3 kg robot on a faster figure eight, with and
-# without the lag modelled. Prints three Markdown tables (22 runs, about 40 s).
+# without the lag modelled, and what moves its I_hat there. Prints four Markdown tables (28 runs,
+# about 50 s).
 #   usage: bash scripts/make_estimators.sh [BUILD_DIR [--set KEY=VALUE ...]]   (the --set
 #   arguments are added to every run, e.g. --set actuator.friction_solver=time_stepping)
 set -euo pipefail
@@ -54,7 +55,28 @@ for lag in 0.015 0; do
     rc=0
   done
 done
-/usr/bin/python3 - "$tmp" "${robots[@]}" <<'PY'
+# what moves the 3 kg robot's I_hat on the faster eight (least_squares, gamma auto, the lag
+# modelled): the field profile, then one thing changed at a time
+diag=("profile|"
+  "counts 10^6|--set sensing.encoders.counts_per_rev=1000000"
+  "true pose and velocity|--set sensing.pose=truth --set sensing.velocity=truth"
+  "no friction in the plant|--set actuator.coulomb_friction_n_m=0 --set actuator.viscous_friction_n_m_s=0"
+  "no lag, no latency (plant and model)|--set actuator.time_constant_s=0 --set control.latency_s=0 --set torque_controller.estimator.torque_lag_s=0"
+  "30 minutes|--set duration_s=1800")
+for k in "${!diag[@]}"; do
+  IFS='|' read -r _ opts <<< "${diag[$k]}"
+  # shellcheck disable=SC2086
+  "$bin" run tests/data/learn_18kg.yaml --set robot.mass_kg=3 --set robot.yaw_inertia_kg_m2=0.04 \
+    --set robot.wheel_radius_m=0.05 --set robot.half_track_m=0.1 --set actuator_limits.wheel_torque_n_m=1 \
+    --set torque_controller.nominal_mass_kg=3.9 --set torque_controller.nominal_yaw_inertia_kg_m2=0.052 \
+    --set "torque_controller.theta_hat0=[3.9, 0.052, 0, 0]" --set torque_controller.estimator.type=least_squares \
+    --set output_dt_s=1 --set torque_controller.gamma=auto --set torque_controller.estimator.torque_lag_s=0.015 \
+    "${fast[@]}" $opts --out "$tmp/diag/$k" --no-replay --no-figure "${@:2}" > /dev/null || rc=$?
+  [ "${rc:-0}" = 0 ] || [ "${rc:-0}" = 3 ] || { echo "make_estimators: nhtrack run exited $rc" >&2; exit 1; }
+  rc=0
+done
+names=$(for e in "${diag[@]}"; do printf '%s|' "${e%%|*}"; done)
+DIAG_NAMES=${names%|} /usr/bin/python3 - "$tmp" "${robots[@]}" <<'PY'
 import json, sys
 d = sys.argv[1]
 titles = {"defaults": "With the defaults (gamma [1, 1, 4, 400]):",
@@ -94,4 +116,19 @@ for lag in ["0.015", "0"]:
         mh, ih = s["final_theta_hat"][0], s["final_theta_hat"][1]
         cells.append(f"{mh:.4g} ({100 * (mh / 3 - 1):+.2g} %), {ih:.4g} ({100 * (ih / 0.04 - 1):+.2g} %)")
     print(f"| {lag} | " + " | ".join(cells) + " |")
+print()
+print("What moves the 3 kg robot's Î there (least_squares, `gamma: auto`, `torque_lag_s: 0.015`;")
+print("one change at a time; the drift is over the window `estimate_drift` reads, the run's last half")
+print("up to its last 10 minutes):")
+print()
+print("| run | M̂ | Î | Î drift (window) |")
+print("|---|---|---|---|")
+import os
+for k, name in enumerate(os.environ["DIAG_NAMES"].split("|")):
+    s = json.load(open(f"{d}/diag/{k}/summary.json"))
+    mh, ih = s["final_theta_hat"][0], s["final_theta_hat"][1]
+    di = s["long_run"]["estimate_drift_per_h"]["I_hat_kg_m2"]
+    window = s["t_end"] - s["long_run"]["drift_window_start_s"]
+    print(f"| {name} | {mh:.4g} ({100 * (mh / 3 - 1):+.2g} %) | {ih:.4g} ({100 * (ih / 0.04 - 1):+.2g} %) | "
+          f"{di:+.3g} kg m²/h ({100 * di / 0.04:+.0f} % of I per hour; last {window:.0f} s) |")
 PY
