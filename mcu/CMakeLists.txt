@@ -36,11 +36,15 @@ foreach(_case "an386;float" "an500;float" "an386;double")
       ${_mcu_out} ${PROJECT_BINARY_DIR})
   set_tests_properties(mcu_pil_${_board}_${_scalar}_circle PROPERTIES FIXTURES_REQUIRED mcu_firmware TIMEOUT 600 COST 60)
 endforeach()
-# the board's pose filter: field_circle's first 20 s (fused), and robot-side values refused
+# the board's pose filter: field_circle's first 20 s (fused)
 add_test(NAME mcu_pil_an386_float_field_circle
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mcu_test.sh fused an386 float ${PROJECT_SOURCE_DIR}
     ${_mcu_out} ${PROJECT_BINARY_DIR})
 set_tests_properties(mcu_pil_an386_float_field_circle PROPERTIES FIXTURES_REQUIRED mcu_firmware TIMEOUT 300 COST 20)
+# the boards' refusals of bad parameters: about 8 runs of a fraction of a second each
+add_test(NAME mcu_boards_refuse_bad_parameters
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mcu_test.sh refuse ${PROJECT_SOURCE_DIR} ${_mcu_out} ${PROJECT_BINARY_DIR})
+set_tests_properties(mcu_boards_refuse_bad_parameters PROPERTIES FIXTURES_REQUIRED mcu_firmware TIMEOUT 300 COST 10)
 add_test(NAME float_controller_stays_near_the_double_one
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mcu_test.sh float ${PROJECT_SOURCE_DIR}
     ${CMAKE_CURRENT_BINARY_DIR}/float ${PROJECT_BINARY_DIR})

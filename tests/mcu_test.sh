@@ -9,7 +9,10 @@
 #                                      controller runs alongside as the twin
 #   mcu_test.sh fused BOARD SCALAR SRC OUT BIN   processor in the loop with the board's pose
 #                                      filter: the first 20 s of field_circle at 100 Hz, with the
-#                                      twin; and the board's refusal of bad robot-side values
+#                                      twin
+#   mcu_test.sh refuse SRC OUT BIN     the boards' refusals of bad parameters (a controller value
+#                                      on both float boards, robot-side values on the M4F), and
+#                                      the host's of a robot-side index out of range
 #   mcu_test.sh float SRC OUT BIN      the float controller (natively) against the double one,
 #                                      closed loop, 10 min at 100 Hz and at 1 kHz, and
 #                                      field_circle for 1 h at 100 Hz
@@ -110,12 +113,6 @@ case $mode in
         instructions_per_update_mean ">=" 500 instructions_per_update_mean "<=" 20000 \
         instructions_per_estimator_mean ">=" 50 instructions_per_estimator_mean "<=" 4000 \
         stack_bytes_max ">=" 256 stack_bytes_max "<=" 12288
-      # a parameter the board's own checks refuse (the paper law's k0_per_s, value 3 of the
-      # frame), with the message a host build throws (tests/test_wire.cpp)
-      expect_refusal "the board's refusal of k0_per_s = -4" \
-        "nhtrack_pil_host: the device refused the parameters: velocity_controller.k0_per_s: -4: must be finite and > 0" \
-        "$bin/mcu/nhtrack_pil_host" --scenario circle "${odo[@]}" --set control.rate_hz=100 \
-        --device "$(qemu_cmd "$board" "$elf")" --param-value 3=-4
     else
       # binary64 in software: the cost per update against the float board's, on the first 20 s of
       # the same run (the cost does not depend on the run's length; the emulated line costs about
@@ -153,28 +150,6 @@ case $mode in
       max_position_difference_vs_double_closed_loop_m "<=" 0.2 final_position_error_m "<=" 2 \
       instructions_per_estimator_mean ">=" 500 instructions_per_estimator_mean "<=" 8000 \
       stack_bytes_max ">=" 256 stack_bytes_max "<=" 12288
-    # robot-side values the board's own checks refuse (the 'P' frame's last values: the
-    # filter's quantisation sd, value 11 of the robot side; the odometry's counts per
-    # revolution, value 0), with the messages a host build throws (tests/test_wire.cpp); 1 s,
-    # so that a board that accepted one would fail soon
-    expect_refusal "the board's refusal of pose_filter.quantisation_sd_rad = -0.25" \
-      "nhtrack_pil_host: the device refused the parameters: pose_filter.quantisation_sd_rad: -0.25: must be finite and >= 0" \
-      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
-      --device "$(qemu_cmd "$board" "$elf")" --robot-param-value 11=-0.25
-    expect_refusal "the board's refusal of odometry.counts_per_rev = -4096" \
-      "nhtrack_pil_host: the device refused the parameters: odometry.counts_per_rev: -4096: must be >= 0 (0 = the encoders give angles: update_angles)" \
-      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
-      --device "$(qemu_cmd "$board" "$elf")" --robot-param-value 0=-4096
-    # (value 14: the fixes' position sd, which the side squares)
-    expect_refusal "the board's refusal of pose_filter.fix_position_sd_m = -0.001" \
-      "nhtrack_pil_host: the device refused the parameters: pose_filter.fix_position_sd_m: -0.001: must be finite and >= 0" \
-      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
-      --device "$(qemu_cmd "$board" "$elf")" --robot-param-value 14=-0.001
-    # the host's own refusal of an index beyond the robot side's values (no device started)
-    expect_refusal "the host's refusal of --robot-param-value 16=1" \
-      "nhtrack_pil_host: --robot-param-value: 16=1: must be INDEX=VALUE with 0 <= INDEX < 16 (the robot side's values)
-usage: nhtrack_pil_host --scenario NAME_OR_FILE [--set KEY=VALUE]... --device CMD [--twin CMD] [--json FILE] [--param-value INDEX=VALUE] [--robot-param-value INDEX=VALUE]" \
-      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --device false --robot-param-value 16=1
     ;;
   float)
     src=$2 out=$3 bin=$4
@@ -198,8 +173,48 @@ usage: nhtrack_pil_host --scenario NAME_OR_FILE [--set KEY=VALUE]... --device CM
     # the board's filter corrects with every fix: 50 Hz for 3600 s from t = 0, 180,001
     check "$json" device_exit_status == 0 max_position_error_settled_m "<=" 0.01 fused == 1 fixes_sent == 180001
     ;;
+  refuse)
+    # the boards' refusals of bad parameters, each with the message a host build throws
+    # (tests/test_wire.cpp); each run is 1 s of its scenario, so that a board that accepted a
+    # value would fail soon. Short, so that CI runs it under its command trace (.ci/run: the
+    # emulated boards' closed loops, mcu_pil_*, run untraced)
+    src=$2 out=$3 bin=$4
+    for board in an386 an500; do
+      elf=$out/firmware-$board-float.elf
+      [ -f "$elf" ] || { echo "mcu_test: $elf missing (the mcu_firmware test builds it)" >&2; exit 1; }
+      # a parameter the board's own checks refuse (the paper law's k0_per_s, value 3 of the
+      # frame), with the message a host build throws (tests/test_wire.cpp)
+      expect_refusal "the board's refusal of k0_per_s = -4" \
+        "nhtrack_pil_host: the device refused the parameters: velocity_controller.k0_per_s: -4: must be finite and > 0" \
+        "$bin/mcu/nhtrack_pil_host" --scenario circle "${odo[@]}" --set control.rate_hz=100 --set duration_s=1 \
+        --device "$(qemu_cmd "$board" "$elf")" --param-value 3=-4
+    done
+    board=an386 elf=$out/firmware-an386-float.elf
+    # robot-side values the board's own checks refuse (the 'P' frame's last values: the
+    # filter's quantisation sd, value 11 of the robot side; the odometry's counts per
+    # revolution, value 0), with the messages a host build throws (tests/test_wire.cpp); 1 s,
+    # so that a board that accepted one would fail soon
+    expect_refusal "the board's refusal of pose_filter.quantisation_sd_rad = -0.25" \
+      "nhtrack_pil_host: the device refused the parameters: pose_filter.quantisation_sd_rad: -0.25: must be finite and >= 0" \
+      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
+      --device "$(qemu_cmd "$board" "$elf")" --robot-param-value 11=-0.25
+    expect_refusal "the board's refusal of odometry.counts_per_rev = -4096" \
+      "nhtrack_pil_host: the device refused the parameters: odometry.counts_per_rev: -4096: must be >= 0 (0 = the encoders give angles: update_angles)" \
+      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
+      --device "$(qemu_cmd "$board" "$elf")" --robot-param-value 0=-4096
+    # (value 14: the fixes' position sd, which the side squares)
+    expect_refusal "the board's refusal of pose_filter.fix_position_sd_m = -0.001" \
+      "nhtrack_pil_host: the device refused the parameters: pose_filter.fix_position_sd_m: -0.001: must be finite and >= 0" \
+      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
+      --device "$(qemu_cmd "$board" "$elf")" --robot-param-value 14=-0.001
+    # the host's own refusal of an index beyond the robot side's values (no device started)
+    expect_refusal "the host's refusal of --robot-param-value 16=1" \
+      "nhtrack_pil_host: --robot-param-value: 16=1: must be INDEX=VALUE with 0 <= INDEX < 16 (the robot side's values)
+usage: nhtrack_pil_host --scenario NAME_OR_FILE [--set KEY=VALUE]... --device CMD [--twin CMD] [--json FILE] [--param-value INDEX=VALUE] [--robot-param-value INDEX=VALUE]" \
+      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --device false --robot-param-value 16=1
+    ;;
   *)
-    echo "mcu_test: mode: $mode: must be build, pil, fused or float" >&2
+    echo "mcu_test: mode: $mode: must be build, pil, fused, refuse or float" >&2
     exit 2
     ;;
 esac
