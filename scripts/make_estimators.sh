@@ -7,8 +7,8 @@
 # torque_controller.gamma: auto and estimator.torque_lag_s = 0.015 s (the profile's 10 ms
 # motor lag plus its 5 ms latency). A parameter that the run's window could not identify at
 # its end is marked "not excited". Then the 3 kg robot on a faster figure eight, with and
-# without the lag modelled, and what moves its I_hat there. Prints four Markdown tables (28 runs,
-# about 50 s).
+# without the lag modelled, and what moves its I_hat there. Prints four Markdown tables (31 runs,
+# about 60 s).
 #   usage: bash scripts/make_estimators.sh [BUILD_DIR [--set KEY=VALUE ...]]   (the --set
 #   arguments are added to every run, e.g. --set actuator.friction_solver=time_stepping)
 set -euo pipefail
@@ -61,6 +61,9 @@ diag=("profile|"
   "counts 10^6|--set sensing.encoders.counts_per_rev=1000000"
   "true pose and velocity|--set sensing.pose=truth --set sensing.velocity=truth"
   "no friction in the plant|--set actuator.coulomb_friction_n_m=0 --set actuator.viscous_friction_n_m_s=0"
+  "Coulomb friction only (no viscous)|--set actuator.viscous_friction_n_m_s=0"
+  "viscous friction only (no Coulomb)|--set actuator.coulomb_friction_n_m=0"
+  "sign_smoothing_rad_per_s 0.01 (of 0.1)|--set torque_controller.wheel_friction.sign_smoothing_rad_per_s=0.01"
   "no lag, no latency (plant and model)|--set actuator.time_constant_s=0 --set control.latency_s=0 --set torque_controller.estimator.torque_lag_s=0"
   "30 minutes|--set duration_s=1800")
 for k in "${!diag[@]}"; do
