@@ -207,6 +207,11 @@ case $mode in
       "nhtrack_pil_host: the device refused the parameters: pose_filter.fix_position_sd_m: -0.001: must be finite and >= 0" \
       "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
       --device "$(qemu_cmd "$board" "$elf")" --robot-param-value 14=-0.001
+    # (counts_per_rev 0: the odometry's angle mode, which the side's count frames cannot feed)
+    expect_refusal "the board's refusal of odometry.counts_per_rev = 0" \
+      "nhtrack_pil_host: the device refused the parameters: odometry.counts_per_rev: 0: must be > 0 on the robot side (its measurement frames carry the encoders' counts)" \
+      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
+      --device "$(qemu_cmd "$board" "$elf")" --robot-param-value 0=0
     # the host's own refusal of an index beyond the robot side's values (no device started)
     expect_refusal "the host's refusal of --robot-param-value 16=1" \
       "nhtrack_pil_host: --robot-param-value: 16=1: must be INDEX=VALUE with 0 <= INDEX < 16 (the robot side's values)

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <tuple>
 #include <type_traits>
 #include <vector>
 
@@ -306,12 +307,16 @@ TEST(Wire, RobotSideSurvivesTheParameterFrame) {
   }
   // the fixes' standard deviations (values 14, 15), which the side squares: a negative one
   // would pass as its square, a NaN would poison every correction
-  const std::pair<int, const char*> fix_cases[] = {
-      {14, "pose_filter.fix_position_sd_m: -0.001: must be finite and >= 0"},
-      {15, "pose_filter.fix_heading_sd_rad: nan: must be finite and >= 0"}};
-  for (const auto& [index, want] : fix_cases) {
+  // and counts_per_rev 0, the odometry's angle mode, which the side's frames (counts) cannot feed
+  const std::tuple<int, double, const char*> side_cases[] = {
+      {14, -0.001, "pose_filter.fix_position_sd_m: -0.001: must be finite and >= 0"},
+      {15, std::nan(""), "pose_filter.fix_heading_sd_rad: nan: must be finite and >= 0"},
+      {0, 0.0,
+       "odometry.counts_per_rev: 0: must be > 0 on the robot side (its measurement frames carry the encoders' "
+       "counts)"}};
+  for (const auto& [index, value, want] : side_cases) {
     w = v;
-    w[n - wire::kRobotSideValues + index] = index == 14 ? -0.001 : std::nan("");
+    w[n - wire::kRobotSideValues + index] = value;
     ASSERT_TRUE(wire::decode_params(w.data(), n, spec, why)) << why;
     EXPECT_EQ(test::invalid_input_of([&] { rs.set_up(spec.robot_side); }), want);
   }

@@ -408,6 +408,16 @@ bool RobotSide::set_up(const RobotSideSpec& spec) {
   if (!odo_.set_params({spec.wheel_radius_right_m, spec.wheel_radius_left_m, spec.half_track_m,
                         spec.counts_per_rev, spec.counter_bits}))
     return false;
+  if (spec.counts_per_rev == 0) {
+    // the odometry's angle mode (update_angles) has no frame here: every update would fail
+    // (in a void function: without exceptions NHTRACK_THROW records and returns)
+    ErrorCapture check{ErrorCapture::Internal{}};
+    [] {
+      NHTRACK_THROW(InvalidInput("odometry.counts_per_rev", "0",
+                                 "must be > 0 on the robot side (its measurement frames carry the encoders' counts)"));
+    }();
+    if (check.failed()) return false;
+  }
   if (spec.fused) {
     if (!filter_.set_geometry(spec.wheel_radius_right_m, spec.wheel_radius_left_m, spec.half_track_m,
                               spec.quantisation_sd_rad, spec.wheel_increment_relative_sd))

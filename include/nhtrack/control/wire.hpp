@@ -184,7 +184,9 @@ ControllerState initial_state_of(const ParamsSpec& spec);
 class RobotSide {
  public:
   // false with the parameter check's message in the ErrorCapture alive (odometry.*,
-  // pose_filter.*); the side is then not set up
+  // pose_filter.*); the side is then not set up. Beyond the odometry's and the filter's own
+  // checks: counts_per_rev 0 (the odometry's angle mode: the frames carry counts) and, when
+  // fused, fix_position_sd_m or fix_heading_sd_rad negative or not finite
   bool set_up(const RobotSideSpec& spec);
   // kInvalidMeasurement (m left as it was) when not set up, or for a period that is not > 0
   Status measure(const MeasurementFrame& f, ControllerMeasurement& m);
