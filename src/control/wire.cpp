@@ -424,8 +424,6 @@ bool RobotSide::set_up(const RobotSideSpec& spec) {
       return false;
     // (a history below 1 as 0: pose_filter.history's message)
     if (!filter_.reset(spec.initial_pose, static_cast<std::size_t>(std::max(spec.history, 0)))) return false;
-  }
-  if (spec.fused) {
     // the fixes' standard deviations (squared below: a negative one would pass as its square)
     ErrorCapture check{ErrorCapture::Internal{}};
     const auto nonneg = [](const char* field, real v) {
