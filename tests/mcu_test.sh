@@ -190,28 +190,20 @@ case $mode in
         --device "$(qemu_cmd "$board" "$elf")" --param-value 3=-4
     done
     board=an386 elf=$out/firmware-an386-float.elf
-    # robot-side values the board's own checks refuse (the 'P' frame's last values: the
-    # filter's quantisation sd, value 11 of the robot side; the odometry's counts per
-    # revolution, value 0), with the messages a host build throws (tests/test_wire.cpp); 1 s,
-    # so that a board that accepted one would fail soon
-    expect_refusal "the board's refusal of pose_filter.quantisation_sd_rad = -0.25" \
-      "nhtrack_pil_host: the device refused the parameters: pose_filter.quantisation_sd_rad: -0.25: must be finite and >= 0" \
-      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
-      --device "$(qemu_cmd "$board" "$elf")" --robot-param-value 11=-0.25
-    expect_refusal "the board's refusal of odometry.counts_per_rev = -4096" \
-      "nhtrack_pil_host: the device refused the parameters: odometry.counts_per_rev: -4096: must be >= 0 (0 = the encoders give angles: update_angles)" \
-      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
-      --device "$(qemu_cmd "$board" "$elf")" --robot-param-value 0=-4096
-    # (value 14: the fixes' position sd, which the side squares)
-    expect_refusal "the board's refusal of pose_filter.fix_position_sd_m = -0.001" \
-      "nhtrack_pil_host: the device refused the parameters: pose_filter.fix_position_sd_m: -0.001: must be finite and >= 0" \
-      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
-      --device "$(qemu_cmd "$board" "$elf")" --robot-param-value 14=-0.001
-    # (counts_per_rev 0: the odometry's angle mode, which the side's count frames cannot feed)
-    expect_refusal "the board's refusal of odometry.counts_per_rev = 0" \
-      "nhtrack_pil_host: the device refused the parameters: odometry.counts_per_rev: 0: must be > 0 on the robot side (its measurement frames carry the encoders' counts)" \
-      "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
-      --device "$(qemu_cmd "$board" "$elf")" --robot-param-value 0=0
+    # robot-side values the board's own checks refuse (the 'P' frame's last values, counted from
+    # the first of them: 11 the filter's quantisation sd; 0 the odometry's counts per revolution,
+    # negative, and 0, its angle mode, which the side's count frames cannot feed; 14 the fixes'
+    # position sd, which the side squares), each with the message a host build throws
+    # (tests/test_wire.cpp); INDEX=VALUE|FIELD: VALUE: RULE
+    for c in "11=-0.25|pose_filter.quantisation_sd_rad: -0.25: must be finite and >= 0" \
+        "0=-4096|odometry.counts_per_rev: -4096: must be >= 0 (0 = the encoders give angles: update_angles)" \
+        "14=-0.001|pose_filter.fix_position_sd_m: -0.001: must be finite and >= 0" \
+        "0=0|odometry.counts_per_rev: 0: must be > 0 on the robot side (its measurement frames carry the encoders' counts)"; do
+      expect_refusal "the board's refusal of robot-side value ${c%%|*}" \
+        "nhtrack_pil_host: the device refused the parameters: ${c#*|}" \
+        "$bin/mcu/nhtrack_pil_host" --scenario field_circle --set control.rate_hz=100 --set duration_s=1 \
+        --device "$(qemu_cmd "$board" "$elf")" --robot-param-value "${c%%|*}"
+    done
     # the host's own refusal of an index beyond the robot side's values (no device started)
     expect_refusal "the host's refusal of --robot-param-value 16=1" \
       "nhtrack_pil_host: --robot-param-value: 16=1: must be INDEX=VALUE with 0 <= INDEX < 16 (the robot side's values)
